@@ -1,0 +1,211 @@
+//! Luminance adjustment (eq. 2 and 3): `Lc = L + Σᵢ αᵢ S'ᵢ` on linear luminance.
+//!
+//! The added light `ΔL` is given the pixel's own chromaticity where the pixel has colour to
+//! keep, so the surface looks lit rather than painted over: `rgb' = rgb + ΔL · c` with
+//! `c = rgb / L` when `L ≥ black_level`. Below `black_level` the chromaticity is noise, so
+//! `c` blends towards white: `c = (rgb + (black_level − L)·1) / black_level`, continuous at
+//! the threshold and pure white at L = 0. Either way `luminance(c) = 1`, so the output's
+//! luminance is exactly `L + ΔL`. A tint (coloured glass) multiplies `c` and is renormalised
+//! to unit luminance, so it changes hue, never the amount of light. Pixels with `ΔL = 0`
+//! (α = 0, outside every quad) are left untouched, bit for bit.
+
+use crate::projection::PlacedPlane;
+use crate::raster::{luminance, Image};
+use crate::{Error, Result};
+use serde::{Deserialize, Serialize};
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CompositeParams {
+    /// Colour of the light through the glass, linear RGB; `[1, 1, 1]` is clear glass.
+    pub tint: [f32; 3],
+    /// Luminance below which a pixel's chromaticity is not kept (see module docs).
+    pub black_level: f32,
+}
+
+impl Default for CompositeParams {
+    fn default() -> Self {
+        CompositeParams {
+            tint: [1.0, 1.0, 1.0],
+            black_level: 0.005,
+        }
+    }
+}
+
+impl CompositeParams {
+    pub fn validate(&self) -> Result<()> {
+        if self.tint.iter().any(|c| !c.is_finite() || *c < 0.0) || luminance(self.tint) <= 0.0 {
+            return Err(Error::param(
+                "composite.tint",
+                format!("{:?}", self.tint),
+                "components must be finite, ≥ 0 and not all 0",
+            ));
+        }
+        if !(self.black_level.is_finite() && self.black_level > 0.0) {
+            return Err(Error::param(
+                "composite.black_level",
+                self.black_level,
+                "must be finite and > 0",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Checks an α: finite and ≥ 0 (negative light is not a caustic).
+pub fn validate_alpha(name: &'static str, alpha: f64) -> Result<()> {
+    if alpha.is_finite() && (0.0..=1e6).contains(&alpha) {
+        Ok(())
+    } else {
+        Err(Error::param(name, alpha, "α must be a finite number in [0, 1e6]"))
+    }
+}
+
+/// One term `αᵢ S'ᵢ` of eq. 3.
+#[derive(Clone, Copy)]
+pub struct Layer<'a> {
+    pub alpha: f32,
+    pub map: &'a PlacedPlane,
+}
+
+/// The colour one unit of added luminance takes at a pixel of colour `rgb`.
+#[inline]
+pub fn added_colour(rgb: [f32; 3], p: &CompositeParams) -> [f32; 3] {
+    let l = luminance(rgb);
+    let b = p.black_level;
+    let mut c = if l >= b {
+        [rgb[0] / l, rgb[1] / l, rgb[2] / l]
+    } else {
+        let k = b - l;
+        [(rgb[0] + k) / b, (rgb[1] + k) / b, (rgb[2] + k) / b]
+    };
+    if p.tint != [1.0, 1.0, 1.0] {
+        let t = [c[0] * p.tint[0], c[1] * p.tint[1], c[2] * p.tint[2]];
+        let lt = luminance(t);
+        if lt > 0.0 {
+            c = [t[0] / lt, t[1] / lt, t[2] / lt];
+        }
+    }
+    c
+}
+
+/// Adds the layers to `image` in place (eq. 3). Only the layers' rectangles are visited.
+pub fn composite_in_place(image: &mut Image, layers: &[Layer], p: &CompositeParams) {
+    use rayon::prelude::*;
+    let layers: Vec<Layer> = layers
+        .iter()
+        .copied()
+        .filter(|l| l.alpha != 0.0 && l.map.rect.area() > 0)
+        .collect();
+    if layers.is_empty() {
+        return;
+    }
+    let w = image.width;
+    let y0 = layers.iter().map(|l| l.map.rect.y).min().unwrap().max(0) as usize;
+    let y1 = layers
+        .iter()
+        .map(|l| l.map.rect.y + l.map.rect.height as i64)
+        .max()
+        .unwrap()
+        .min(image.height as i64) as usize;
+    let x0 = layers.iter().map(|l| l.map.rect.x).min().unwrap().max(0) as usize;
+    let x1 = layers
+        .iter()
+        .map(|l| l.map.rect.x + l.map.rect.width as i64)
+        .max()
+        .unwrap()
+        .min(w as i64) as usize;
+    if y1 <= y0 || x1 <= x0 {
+        return;
+    }
+    image.pixels[y0 * w..y1 * w]
+        .par_chunks_mut(w)
+        .enumerate()
+        .for_each(|(j, row)| {
+            let y = y0 + j;
+            for (x, px) in row.iter_mut().enumerate().take(x1).skip(x0) {
+                let dl: f32 = layers.iter().map(|l| l.alpha * l.map.at(x, y)).sum();
+                if dl == 0.0 {
+                    continue;
+                }
+                let c = added_colour([px[0], px[1], px[2]], p);
+                px[0] += dl * c[0];
+                px[1] += dl * c[1];
+                px[2] += dl * c[2];
+            }
+        });
+}
+
+/// `image` with the layers added (eq. 3).
+pub fn composite(image: &Image, layers: &[Layer], p: &CompositeParams) -> Image {
+    let mut out = image.clone();
+    composite_in_place(&mut out, layers, p);
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::raster::{Plane, Rect};
+
+    fn layer_plane() -> PlacedPlane {
+        PlacedPlane {
+            rect: Rect::new(1, 1, 2, 2),
+            plane: Plane::from_fn(2, 2, |x, y| 0.25 * (1 + x + 2 * y) as f32),
+        }
+    }
+
+    fn test_image() -> Image {
+        Image::from_fn(4, 4, |x, y| [0.1 * x as f32, 0.2, 0.05 * y as f32, 1.0])
+    }
+
+    #[test]
+    fn alpha_zero_is_bit_identical() {
+        let img = test_image();
+        let pl = layer_plane();
+        let out = composite(&img, &[Layer { alpha: 0.0, map: &pl }], &Default::default());
+        assert_eq!(out, img);
+    }
+
+    #[test]
+    fn luminance_rises_by_exactly_alpha_s_and_chroma_is_kept() {
+        let img = test_image();
+        let pl = layer_plane();
+        let out = composite(&img, &[Layer { alpha: 2.0, map: &pl }], &Default::default());
+        for y in 0..4 {
+            for x in 0..4 {
+                let a = img.get(x, y);
+                let b = out.get(x, y);
+                let dl = luminance([b[0], b[1], b[2]]) - luminance([a[0], a[1], a[2]]);
+                assert!((dl - 2.0 * pl.at(x, y)).abs() < 1e-5, "({x},{y})");
+                let la = luminance([a[0], a[1], a[2]]);
+                if la >= 0.005 && pl.at(x, y) > 0.0 {
+                    let lb = luminance([b[0], b[1], b[2]]);
+                    for c in 0..3 {
+                        assert!((a[c] / la - b[c] / lb).abs() < 1e-5);
+                    }
+                }
+            }
+        }
+        assert_eq!(out.get(0, 0), img.get(0, 0));
+    }
+
+    #[test]
+    fn black_gets_white_light_and_tint_keeps_luminance() {
+        let black = Image::from_fn(1, 1, |_, _| [0.0, 0.0, 0.0, 1.0]);
+        let pl = PlacedPlane {
+            rect: Rect::new(0, 0, 1, 1),
+            plane: Plane::filled(1, 1, 1.0),
+        };
+        let out = composite(&black, &[Layer { alpha: 0.5, map: &pl }], &Default::default());
+        assert_eq!(&out.get(0, 0)[..3], &[0.5, 0.5, 0.5]);
+        let tinted = CompositeParams {
+            tint: [1.0, 0.5, 0.2],
+            ..Default::default()
+        };
+        let out = composite(&black, &[Layer { alpha: 0.5, map: &pl }], &tinted);
+        let p = out.get(0, 0);
+        assert!((luminance([p[0], p[1], p[2]]) - 0.5).abs() < 1e-6);
+        assert!(p[0] > p[1] && p[1] > p[2]);
+    }
+}

@@ -1,0 +1,100 @@
+//! Precise errors: each variant says what failed and where (a file, a parameter, a stage).
+
+use std::path::PathBuf;
+
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// The file could not be opened, read or written at the OS level.
+    #[error("{}: {source}", path.display())]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// The file exists but its contents could not be decoded.
+    #[error("{}: cannot decode {format} image: {reason}", path.display())]
+    Decode {
+        path: PathBuf,
+        format: &'static str,
+        reason: String,
+    },
+    /// The file's extension or signature names no format we read or write.
+    #[error("{}: unsupported format: {reason}", path.display())]
+    UnsupportedFormat { path: PathBuf, reason: String },
+    /// The header announces more pixels than [`crate::io::MAX_PIXELS`] (decompression bombs).
+    #[error("{}: image of {width}×{height} exceeds the limit of {limit} pixels", path.display())]
+    TooLarge {
+        path: PathBuf,
+        width: u64,
+        height: u64,
+        limit: u64,
+    },
+    /// Encoding an output file failed; nothing was left at the destination.
+    #[error("{}: cannot encode {format}: {reason}", path.display())]
+    Encode {
+        path: PathBuf,
+        format: &'static str,
+        reason: String,
+    },
+    /// A mask, depth source or other companion raster does not match the image.
+    #[error("{what} is {got_w}×{got_h} but the image is {want_w}×{want_h}")]
+    SizeMismatch {
+        what: String,
+        got_w: usize,
+        got_h: usize,
+        want_w: usize,
+        want_h: usize,
+    },
+    /// A parameter is outside its documented range.
+    #[error("parameter {name} = {value}: {reason}")]
+    Parameter {
+        name: &'static str,
+        value: String,
+        reason: String,
+    },
+    /// The mask selects no pixel.
+    #[error("the mask is empty: paint the object first")]
+    EmptyMask,
+    /// The four corners do not span a usable quadrilateral.
+    #[error("degenerate quad: {0}")]
+    DegenerateQuad(String),
+    /// A project file could not be understood; `reason` names the field.
+    #[error("{}: {reason}", path.display())]
+    Project { path: PathBuf, reason: String },
+    /// A project written by a newer version of this program.
+    #[error("{}: project version {found} is newer than this program understands (up to {supported}); update caustics", path.display())]
+    ProjectVersion {
+        path: PathBuf,
+        found: u32,
+        supported: u32,
+    },
+    /// The job was cancelled because its inputs changed.
+    #[error("cancelled")]
+    Cancelled,
+    /// Anything else from a stage, with the stage named.
+    #[error("{stage}: {reason}")]
+    Stage { stage: &'static str, reason: String },
+}
+
+impl Error {
+    pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+        Error::Io {
+            path: path.into(),
+            source,
+        }
+    }
+
+    pub fn param(name: &'static str, value: impl std::fmt::Display, reason: impl Into<String>) -> Self {
+        Error::Parameter {
+            name,
+            value: value.to_string(),
+            reason: reason.into(),
+        }
+    }
+
+    pub fn is_cancelled(&self) -> bool {
+        matches!(self, Error::Cancelled)
+    }
+}

@@ -1,0 +1,332 @@
+//! In-memory rasters: linear-light RGBA images and single-channel planes.
+//!
+//! Everything the engine computes on is `f32` in linear light; sRGB exists only at file
+//! boundaries ([`crate::io`]). Pixel (x, y) has its centre at (x + 0.5, y + 0.5), x right, y down.
+
+/// Rec. 709 / sRGB luminance weights on linear RGB.
+pub const LUMA: [f32; 3] = [0.2126, 0.7152, 0.0722];
+
+#[inline]
+pub fn luminance(rgb: [f32; 3]) -> f32 {
+    LUMA[0] * rgb[0] + LUMA[1] * rgb[1] + LUMA[2] * rgb[2]
+}
+
+/// A single-channel raster (mask, depth, symmetry map, projected map), row-major.
+#[derive(Clone, PartialEq)]
+pub struct Plane {
+    pub width: usize,
+    pub height: usize,
+    pub data: Vec<f32>,
+}
+
+impl std::fmt::Debug for Plane {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Plane({}×{})", self.width, self.height)
+    }
+}
+
+impl Plane {
+    pub fn new(width: usize, height: usize) -> Self {
+        Self::filled(width, height, 0.0)
+    }
+
+    pub fn filled(width: usize, height: usize, value: f32) -> Self {
+        Plane {
+            width,
+            height,
+            data: vec![value; width * height],
+        }
+    }
+
+    pub fn from_fn(width: usize, height: usize, mut f: impl FnMut(usize, usize) -> f32) -> Self {
+        let mut data = Vec::with_capacity(width * height);
+        for y in 0..height {
+            for x in 0..width {
+                data.push(f(x, y));
+            }
+        }
+        Plane {
+            width,
+            height,
+            data,
+        }
+    }
+
+    #[inline]
+    pub fn get(&self, x: usize, y: usize) -> f32 {
+        self.data[y * self.width + x]
+    }
+
+    #[inline]
+    pub fn set(&mut self, x: usize, y: usize, v: f32) {
+        self.data[y * self.width + x] = v;
+    }
+
+    /// Value at (x, y), 0 outside the raster (the background of masks and depth maps).
+    #[inline]
+    pub fn get_or_zero(&self, x: i64, y: i64) -> f32 {
+        if x < 0 || y < 0 || x >= self.width as i64 || y >= self.height as i64 {
+            0.0
+        } else {
+            self.data[y as usize * self.width + x as usize]
+        }
+    }
+
+    /// Bilinear sample at continuous coordinates (pixel centres at +0.5), zero outside.
+    #[inline]
+    pub fn sample_bilinear(&self, x: f32, y: f32) -> f32 {
+        let fx = x - 0.5;
+        let fy = y - 0.5;
+        let x0 = fx.floor();
+        let y0 = fy.floor();
+        let tx = fx - x0;
+        let ty = fy - y0;
+        let (x0, y0) = (x0 as i64, y0 as i64);
+        let a = self.get_or_zero(x0, y0);
+        let b = self.get_or_zero(x0 + 1, y0);
+        let c = self.get_or_zero(x0, y0 + 1);
+        let d = self.get_or_zero(x0 + 1, y0 + 1);
+        (a * (1.0 - tx) + b * tx) * (1.0 - ty) + (c * (1.0 - tx) + d * tx) * ty
+    }
+
+    /// The sub-raster `rect`, zero where it leaves this raster.
+    pub fn crop(&self, rect: Rect) -> Plane {
+        Plane::from_fn(rect.width, rect.height, |x, y| {
+            self.get_or_zero(rect.x + x as i64, rect.y + y as i64)
+        })
+    }
+
+    pub fn max(&self) -> f32 {
+        self.data.iter().copied().fold(0.0f32, f32::max)
+    }
+
+    pub fn sum(&self) -> f64 {
+        self.data.iter().map(|&v| v as f64).sum()
+    }
+
+    /// Box-filtered downscale by an integer factor (partial blocks at the edge are averaged
+    /// over the pixels they hold), used to build the preview pipe.
+    pub fn downscale(&self, factor: usize) -> Plane {
+        if factor <= 1 {
+            return self.clone();
+        }
+        let w = self.width.div_ceil(factor);
+        let h = self.height.div_ceil(factor);
+        Plane::from_fn(w, h, |x, y| {
+            let (x0, y0) = (x * factor, y * factor);
+            let (x1, y1) = ((x0 + factor).min(self.width), (y0 + factor).min(self.height));
+            let mut s = 0.0f64;
+            for yy in y0..y1 {
+                for xx in x0..x1 {
+                    s += self.get(xx, yy) as f64;
+                }
+            }
+            (s / ((x1 - x0) * (y1 - y0)) as f64) as f32
+        })
+    }
+}
+
+/// A linear-light RGBA image, straight (not premultiplied) alpha.
+#[derive(Clone, PartialEq)]
+pub struct Image {
+    pub width: usize,
+    pub height: usize,
+    pub pixels: Vec<[f32; 4]>,
+    /// Whether the source had an alpha channel worth writing back out.
+    pub has_alpha: bool,
+}
+
+impl std::fmt::Debug for Image {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Image({}×{}, alpha: {})", self.width, self.height, self.has_alpha)
+    }
+}
+
+impl Image {
+    pub fn new(width: usize, height: usize) -> Self {
+        Image {
+            width,
+            height,
+            pixels: vec![[0.0, 0.0, 0.0, 1.0]; width * height],
+            has_alpha: false,
+        }
+    }
+
+    pub fn from_fn(width: usize, height: usize, mut f: impl FnMut(usize, usize) -> [f32; 4]) -> Self {
+        let mut pixels = Vec::with_capacity(width * height);
+        for y in 0..height {
+            for x in 0..width {
+                pixels.push(f(x, y));
+            }
+        }
+        Image {
+            width,
+            height,
+            pixels,
+            has_alpha: false,
+        }
+    }
+
+    #[inline]
+    pub fn get(&self, x: usize, y: usize) -> [f32; 4] {
+        self.pixels[y * self.width + x]
+    }
+
+    /// Linear luminance of every pixel.
+    pub fn luminance(&self) -> Plane {
+        Plane {
+            width: self.width,
+            height: self.height,
+            data: self
+                .pixels
+                .iter()
+                .map(|p| luminance([p[0], p[1], p[2]]))
+                .collect(),
+        }
+    }
+
+    /// Luminance of the sub-rectangle `rect`, zero outside the image.
+    pub fn luminance_in(&self, rect: Rect) -> Plane {
+        Plane::from_fn(rect.width, rect.height, |x, y| {
+            let (ix, iy) = (rect.x + x as i64, rect.y + y as i64);
+            if ix < 0 || iy < 0 || ix >= self.width as i64 || iy >= self.height as i64 {
+                0.0
+            } else {
+                let p = self.get(ix as usize, iy as usize);
+                luminance([p[0], p[1], p[2]])
+            }
+        })
+    }
+
+    pub fn size(&self) -> (usize, usize) {
+        (self.width, self.height)
+    }
+
+    /// Replaces NaN by 0 and ±Inf by 0 / the largest finite value seen; returns how many
+    /// samples were changed so the caller can warn.
+    pub fn sanitize(&mut self) -> usize {
+        let mut max_finite = 0.0f32;
+        for p in &self.pixels {
+            for &c in p {
+                if c.is_finite() {
+                    max_finite = max_finite.max(c);
+                }
+            }
+        }
+        let mut bad = 0;
+        for p in &mut self.pixels {
+            let mut pixel_bad = false;
+            for c in p.iter_mut() {
+                if !c.is_finite() {
+                    pixel_bad = true;
+                    *c = if *c == f32::INFINITY { max_finite } else { 0.0 };
+                }
+            }
+            bad += pixel_bad as usize;
+        }
+        bad
+    }
+}
+
+/// An axis-aligned rectangle of whole pixels; may extend beyond the image (x, y negative).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Rect {
+    pub x: i64,
+    pub y: i64,
+    pub width: usize,
+    pub height: usize,
+}
+
+impl Rect {
+    pub fn new(x: i64, y: i64, width: usize, height: usize) -> Self {
+        Rect {
+            x,
+            y,
+            width,
+            height,
+        }
+    }
+
+    /// Grown by `margin` pixels on every side.
+    pub fn expand(self, margin: usize) -> Rect {
+        Rect {
+            x: self.x - margin as i64,
+            y: self.y - margin as i64,
+            width: self.width + 2 * margin,
+            height: self.height + 2 * margin,
+        }
+    }
+
+    /// Intersection with `[0, w) × [0, h)`; `None` when empty.
+    pub fn clip(self, w: usize, h: usize) -> Option<Rect> {
+        let x0 = self.x.max(0);
+        let y0 = self.y.max(0);
+        let x1 = (self.x + self.width as i64).min(w as i64);
+        let y1 = (self.y + self.height as i64).min(h as i64);
+        (x1 > x0 && y1 > y0).then(|| Rect::new(x0, y0, (x1 - x0) as usize, (y1 - y0) as usize))
+    }
+
+    pub fn area(&self) -> usize {
+        self.width * self.height
+    }
+}
+
+/// Bounding box of the pixels where `mask > threshold`; `None` for an empty mask.
+pub fn bounding_box(mask: &Plane, threshold: f32) -> Option<Rect> {
+    let (mut x0, mut y0, mut x1, mut y1) = (usize::MAX, usize::MAX, 0usize, 0usize);
+    for y in 0..mask.height {
+        let row = &mask.data[y * mask.width..(y + 1) * mask.width];
+        if let Some(first) = row.iter().position(|&v| v > threshold) {
+            let last = row.iter().rposition(|&v| v > threshold).unwrap();
+            x0 = x0.min(first);
+            x1 = x1.max(last);
+            y0 = y0.min(y);
+            y1 = y1.max(y);
+        }
+    }
+    (x0 != usize::MAX).then(|| Rect::new(x0 as i64, y0 as i64, x1 - x0 + 1, y1 - y0 + 1))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bounding_box_finds_extent_and_rejects_empty() {
+        let mut m = Plane::new(10, 8);
+        assert_eq!(bounding_box(&m, 0.0), None);
+        m.set(2, 3, 1.0);
+        m.set(7, 5, 0.5);
+        assert_eq!(bounding_box(&m, 0.0), Some(Rect::new(2, 3, 6, 3)));
+    }
+
+    #[test]
+    fn bilinear_sampling_hits_pixel_centres_exactly() {
+        let p = Plane::from_fn(4, 3, |x, y| (x + 10 * y) as f32);
+        assert_eq!(p.sample_bilinear(2.5, 1.5), 12.0);
+        assert!((p.sample_bilinear(2.0, 1.5) - 11.5).abs() < 1e-6);
+        assert_eq!(p.sample_bilinear(-3.0, 1.5), 0.0);
+    }
+
+    #[test]
+    fn downscale_averages_blocks_including_partial_edges() {
+        let p = Plane::from_fn(5, 3, |x, _| x as f32);
+        let d = p.downscale(2);
+        assert_eq!((d.width, d.height), (3, 2));
+        assert_eq!(d.get(0, 0), 0.5);
+        assert_eq!(d.get(2, 1), 4.0);
+    }
+
+    #[test]
+    fn sanitize_counts_and_replaces_non_finite() {
+        let mut img = Image::from_fn(3, 1, |x, _| match x {
+            0 => [f32::NAN, 0.5, 0.5, 1.0],
+            1 => [f32::INFINITY, 2.0, 0.0, 1.0],
+            _ => [0.1, 0.2, 0.3, 1.0],
+        });
+        assert_eq!(img.sanitize(), 2);
+        assert_eq!(img.get(0, 0)[0], 0.0);
+        assert_eq!(img.get(1, 0)[0], 2.0);
+        assert!(img.pixels.iter().flatten().all(|c| c.is_finite()));
+    }
+}
