@@ -85,7 +85,12 @@ pub enum FileFormat {
 }
 
 impl FileFormat {
-    pub const ALL: [FileFormat; 4] = [FileFormat::Png, FileFormat::Jpeg, FileFormat::Tiff, FileFormat::Exr];
+    pub const ALL: [FileFormat; 4] = [
+        FileFormat::Png,
+        FileFormat::Jpeg,
+        FileFormat::Tiff,
+        FileFormat::Exr,
+    ];
 
     /// The format named by the path's extension, case-insensitive: `png`, `jpg`/`jpeg`,
     /// `tif`/`tiff`, `exr`. Used to choose the output format; input files are recognised by
@@ -237,7 +242,9 @@ pub fn srgb16_lut() -> &'static [f32] {
 // ---------------------------------------------------------------------------------------------
 
 /// How linear values above 1 are brought into an 8/16-bit (LDR) file.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum Highlights {
     /// Clamp to [0, 1]: values up to 1 are written exactly as they are (the default, so that
@@ -365,10 +372,15 @@ fn decode_raw(path: &Path) -> Result<Raw> {
     if meta.is_dir() {
         return Err(Error::io(
             path,
-            std::io::Error::new(std::io::ErrorKind::IsADirectory, "is a directory, not an image file"),
+            std::io::Error::new(
+                std::io::ErrorKind::IsADirectory,
+                "is a directory, not an image file",
+            ),
         ));
     }
-    let hint = FileFormat::from_path(path).map(FileFormat::name).unwrap_or("image");
+    let hint = FileFormat::from_path(path)
+        .map(FileFormat::name)
+        .unwrap_or("image");
     if meta.len() == 0 {
         return Err(decode_error(path, hint, "the file is empty (0 bytes)"));
     }
@@ -388,7 +400,8 @@ fn decode_raw(path: &Path) -> Result<Raw> {
         path: path.to_path_buf(),
         reason: "the content is not PNG, JPEG, TIFF or OpenEXR (no known signature)".into(),
     })?;
-    file.seek(SeekFrom::Start(0)).map_err(|e| Error::io(path, e))?;
+    file.seek(SeekFrom::Start(0))
+        .map_err(|e| Error::io(path, e))?;
 
     match catch_unwind(AssertUnwindSafe(|| match format {
         FileFormat::Exr => decode_exr(path, file),
@@ -403,7 +416,12 @@ fn decode_raw(path: &Path) -> Result<Raw> {
     }
 }
 
-fn map_image_error(path: &Path, format: FileFormat, dims: Option<(u32, u32)>, err: ImageError) -> Error {
+fn map_image_error(
+    path: &Path,
+    format: FileFormat,
+    dims: Option<(u32, u32)>,
+    err: ImageError,
+) -> Error {
     match err {
         ImageError::Limits(l) => match dims {
             Some((w, h)) => Error::TooLarge {
@@ -438,7 +456,10 @@ fn decode_ldr(path: &Path, file: File, head: &[u8], format: FileFormat) -> Resul
         let h = u32::from_be_bytes([head[20], head[21], head[22], head[23]]);
         check_dimensions(path, w as u64, h as u64)?;
     }
-    let mut reader = image::ImageReader::with_format(BufReader::with_capacity(1 << 16, file), format.image_format());
+    let mut reader = image::ImageReader::with_format(
+        BufReader::with_capacity(1 << 16, file),
+        format.image_format(),
+    );
     let mut limits = image::Limits::default();
     limits.max_image_width = None;
     limits.max_image_height = None;
@@ -454,7 +475,8 @@ fn decode_ldr(path: &Path, file: File, head: &[u8], format: FileFormat) -> Resul
     let orientation = decoder
         .orientation()
         .unwrap_or(image::metadata::Orientation::NoTransforms);
-    let mut img = DynamicImage::from_decoder(decoder).map_err(|e| map_image_error(path, format, Some((w, h)), e))?;
+    let mut img = DynamicImage::from_decoder(decoder)
+        .map_err(|e| map_image_error(path, format, Some((w, h)), e))?;
     img.apply_orientation(orientation);
     let (width, height) = (img.width() as usize, img.height() as usize);
     let (channels, bits, samples) = match img {
@@ -492,7 +514,9 @@ fn map_exr_error(path: &Path, err: exr::error::Error) -> Error {
             "OpenEXR",
             "the file is truncated (unexpected end of data)",
         ),
-        E::Io(e) if e.kind() == std::io::ErrorKind::InvalidData => decode_error(path, "OpenEXR", e.to_string()),
+        E::Io(e) if e.kind() == std::io::ErrorKind::InvalidData => {
+            decode_error(path, "OpenEXR", e.to_string())
+        }
         E::Io(e) => Error::io(path, e),
         other => decode_error(path, "OpenEXR", other.to_string()),
     }
@@ -528,7 +552,11 @@ fn decode_exr(path: &Path, file: File) -> Result<Raw> {
     let meta = exr::meta::MetaData::read_from_buffered(BufReader::new(file), false)
         .map_err(|e| map_exr_error(path, e))?;
     for header in meta.headers.iter() {
-        check_dimensions(path, header.layer_size.width() as u64, header.layer_size.height() as u64)?;
+        check_dimensions(
+            path,
+            header.layer_size.width() as u64,
+            header.layer_size.height() as u64,
+        )?;
     }
     let header = meta
         .headers
@@ -545,7 +573,10 @@ fn decode_exr(path: &Path, file: File) -> Result<Raw> {
     };
     let chosen: Vec<&exr::meta::attribute::ChannelDescription> =
         match (find("R"), find("G"), find("B"), find("Y"), find("A")) {
-            (Some(r), Some(g), Some(b), _, a) => [Some(r), Some(g), Some(b), a].into_iter().flatten().collect(),
+            (Some(r), Some(g), Some(b), _, a) => [Some(r), Some(g), Some(b), a]
+                .into_iter()
+                .flatten()
+                .collect(),
             (_, _, _, Some(y), a) => [Some(y), a].into_iter().flatten().collect(),
             _ => list.first().into_iter().collect(),
         };
@@ -555,7 +586,10 @@ fn decode_exr(path: &Path, file: File) -> Result<Raw> {
     if let Some(c) = chosen.iter().find(|c| c.sampling != Vec2(1, 1)) {
         return Err(Error::UnsupportedFormat {
             path: path.to_path_buf(),
-            reason: format!("OpenEXR channel {} is subsampled, which is not supported", c.name),
+            reason: format!(
+                "OpenEXR channel {} is subsampled, which is not supported",
+                c.name
+            ),
         });
     }
     let bits = match chosen[0].sample_type {
@@ -566,7 +600,10 @@ fn decode_exr(path: &Path, file: File) -> Result<Raw> {
     let n = names.len();
     let (width, height) = (header.layer_size.width(), header.layer_size.height());
 
-    let base = read().no_deep_data().largest_resolution_level().specific_channels();
+    let base = read()
+        .no_deep_data()
+        .largest_resolution_level()
+        .specific_channels();
     let buf: ExrBuf = match n {
         4 => base
             .required(names[0].clone())
@@ -617,7 +654,11 @@ fn decode_exr(path: &Path, file: File) -> Result<Raw> {
     }
     .map_err(|e| map_exr_error(path, e))?;
     if buf.data.len() != width * height * n {
-        return Err(decode_error(path, "OpenEXR", "the layer read does not match the header's size"));
+        return Err(decode_error(
+            path,
+            "OpenEXR",
+            "the layer read does not match the header's size",
+        ));
     }
     Ok(Raw {
         width,
@@ -858,7 +899,10 @@ impl Drop for TempGuard {
 /// in `write`) the temporary file is removed and a previous file at `path` is left untouched.
 /// The new file takes the permissions of the file it replaces. A symbolic link at `path` is
 /// replaced by a regular file.
-pub fn write_atomic(path: &Path, write: impl FnOnce(&mut BufWriter<File>) -> Result<()>) -> Result<()> {
+pub fn write_atomic(
+    path: &Path,
+    write: impl FnOnce(&mut BufWriter<File>) -> Result<()>,
+) -> Result<()> {
     write_atomic_with_hook(path, write, |_| Ok(()))
 }
 
@@ -901,7 +945,9 @@ pub fn write_atomic_with_hook(
     }
     let mut writer = BufWriter::with_capacity(1 << 20, file);
     write(&mut writer)?;
-    let file = writer.into_inner().map_err(|e| Error::io(path, e.into_error()))?;
+    let file = writer
+        .into_inner()
+        .map_err(|e| Error::io(path, e.into_error()))?;
     file.sync_all().map_err(|e| Error::io(path, e))?;
     drop(file);
     before_rename(&temp)?;
@@ -994,9 +1040,19 @@ fn map_encode_error(path: &Path, format: FileFormat, err: ImageError) -> Error {
     }
 }
 
-fn check_raster(path: &Path, format: FileFormat, width: usize, height: usize, len: usize) -> Result<(u32, u32)> {
+fn check_raster(
+    path: &Path,
+    format: FileFormat,
+    width: usize,
+    height: usize,
+    len: usize,
+) -> Result<(u32, u32)> {
     if width == 0 || height == 0 {
-        return Err(encode_error(path, format, format!("cannot write an empty image ({width}×{height})")));
+        return Err(encode_error(
+            path,
+            format,
+            format!("cannot write an empty image ({width}×{height})"),
+        ));
     }
     if width.checked_mul(height) != Some(len) {
         return Err(encode_error(
@@ -1005,9 +1061,17 @@ fn check_raster(path: &Path, format: FileFormat, width: usize, height: usize, le
             format!("{len} samples for a {width}×{height} raster"),
         ));
     }
-    let limit = if format == FileFormat::Jpeg { 65535 } else { u32::MAX as usize };
+    let limit = if format == FileFormat::Jpeg {
+        65535
+    } else {
+        u32::MAX as usize
+    };
     if width > limit || height > limit {
-        return Err(encode_error(path, format, format!("{width}×{height} exceeds the format's limit of {limit} per side")));
+        return Err(encode_error(
+            path,
+            format,
+            format!("{width}×{height} exceeds the format's limit of {limit} per side"),
+        ));
     }
     Ok((width as u32, height as u32))
 }
@@ -1048,7 +1112,10 @@ where
         if alpha {
             // Straight (unassociated) alpha, so other readers do not take it for a 4th colour.
             img.encoder()
-                .write_tag(tiff::tags::Tag::ExtraSamples, tiff::tags::ExtraSamples::UnassociatedAlpha.to_u16())
+                .write_tag(
+                    tiff::tags::Tag::ExtraSamples,
+                    tiff::tags::ExtraSamples::UnassociatedAlpha.to_u16(),
+                )
                 .map_err(|e| tiff_error(path, e))?;
         }
         img.write_data(data).map_err(|e| tiff_error(path, e))
@@ -1073,7 +1140,11 @@ pub fn save_image(path: &Path, image: &Image, opts: &ExportOptions) -> Result<()
         (_, Some(b)) => return Err(Error::param("bits", b, "must be 8 or 16")),
     };
     if format == FileFormat::Jpeg && !(1..=100).contains(&opts.jpeg_quality) {
-        return Err(Error::param("jpeg_quality", opts.jpeg_quality, "must be 1 to 100"));
+        return Err(Error::param(
+            "jpeg_quality",
+            opts.jpeg_quality,
+            "must be 1 to 100",
+        ));
     }
     let (w, h) = check_raster(path, format, image.width, image.height, image.pixels.len())?;
     let hl = opts.highlights;
@@ -1091,7 +1162,13 @@ pub fn save_image(path: &Path, image: &Image, opts: &ExportOptions) -> Result<()
                     |v| q16(encode_colour(v, hl)).to_ne_bytes(),
                     |a| q16(unit(a)).to_ne_bytes(),
                 );
-                write_png(path, w, h, buf.as_flattened(), if alpha { C::Rgba16 } else { C::Rgb16 })
+                write_png(
+                    path,
+                    w,
+                    h,
+                    buf.as_flattened(),
+                    if alpha { C::Rgba16 } else { C::Rgb16 },
+                )
             }
         }
         FileFormat::Jpeg => {
@@ -1108,9 +1185,19 @@ pub fn save_image(path: &Path, image: &Image, opts: &ExportOptions) -> Result<()
             let c16 = |v| q16(encode_colour(v, hl));
             match (bits, alpha) {
                 (8, false) => write_tiff::<RGB8>(path, w, h, &quantise(image, 3, c8, |_| 0), false),
-                (8, true) => write_tiff::<RGBA8>(path, w, h, &quantise(image, 4, c8, |a| q8(unit(a))), true),
-                (_, false) => write_tiff::<RGB16>(path, w, h, &quantise(image, 3, c16, |_| 0), false),
-                (_, true) => write_tiff::<RGBA16>(path, w, h, &quantise(image, 4, c16, |a| q16(unit(a))), true),
+                (8, true) => {
+                    write_tiff::<RGBA8>(path, w, h, &quantise(image, 4, c8, |a| q8(unit(a))), true)
+                }
+                (_, false) => {
+                    write_tiff::<RGB16>(path, w, h, &quantise(image, 3, c16, |_| 0), false)
+                }
+                (_, true) => write_tiff::<RGBA16>(
+                    path,
+                    w,
+                    h,
+                    &quantise(image, 4, c16, |a| q16(unit(a))),
+                    true,
+                ),
             }
         }
         FileFormat::Exr => write_exr(path, image, opts.exr_half),
@@ -1134,13 +1221,23 @@ fn to_half(v: f32) -> half::f16 {
     }
 }
 
+/// PIZ (lossless wavelet) on scan lines: on 24 Mpx float RGB about 3× faster to write and 3×
+/// smaller than ZIP, and scan lines are read by every OpenEXR reader.
+fn exr_encoding() -> exr::prelude::Encoding {
+    use exr::prelude::{Blocks, Compression, Encoding, LineOrder};
+    Encoding {
+        compression: Compression::PIZ,
+        blocks: Blocks::ScanLines,
+        line_order: LineOrder::Increasing,
+    }
+}
+
 fn write_exr(path: &Path, image: &Image, half_float: bool) -> Result<()> {
-    use exr::prelude::{Encoding, SpecificChannels, Vec2, WritableImage};
+    use exr::prelude::{SpecificChannels, Vec2, WritableImage};
     let (w, h) = (image.width, image.height);
     let px = &image.pixels;
     let at = move |p: Vec2<usize>| px[p.y() * w + p.x()];
-    // ZIP, 16 scan lines per block: lossless, compact, readable everywhere.
-    let enc = Encoding::SMALL_LOSSLESS;
+    let enc = exr_encoding();
     write_atomic(path, |out| {
         let result = match (image.has_alpha, half_float) {
             (true, true) => exr::image::Image::from_encoded_channels(
@@ -1190,14 +1287,20 @@ fn write_exr(path: &Path, image: &Image, half_float: bool) -> Result<()> {
 
 /// Saves a plane as a single-channel `Y`, `f32` OpenEXR file (values as they are). Atomic.
 pub fn save_plane_exr(path: &Path, plane: &Plane) -> Result<()> {
-    use exr::prelude::{Encoding, SpecificChannels, Vec2, WritableImage};
-    check_raster(path, FileFormat::Exr, plane.width, plane.height, plane.data.len())?;
+    use exr::prelude::{SpecificChannels, Vec2, WritableImage};
+    check_raster(
+        path,
+        FileFormat::Exr,
+        plane.width,
+        plane.height,
+        plane.data.len(),
+    )?;
     let (w, h) = (plane.width, plane.height);
     let data = &plane.data;
     write_atomic(path, |out| {
         exr::image::Image::from_encoded_channels(
             (w, h),
-            Encoding::SMALL_LOSSLESS,
+            exr_encoding(),
             SpecificChannels::build()
                 .with_channel("Y")
                 .with_pixel_fn(|p: Vec2<usize>| (data[p.y() * w + p.x()],)),
@@ -1211,15 +1314,33 @@ pub fn save_plane_exr(path: &Path, plane: &Plane) -> Result<()> {
 /// Saves a plane as a 16-bit gray PNG: values clamped to [0, 1], stored linearly
 /// (`round(v · 65535)`, no sRGB curve), so [`load_plane`] gives them back within 1/131070.
 pub fn save_plane_png16(path: &Path, plane: &Plane) -> Result<()> {
-    let (w, h) = check_raster(path, FileFormat::Png, plane.width, plane.height, plane.data.len())?;
+    let (w, h) = check_raster(
+        path,
+        FileFormat::Png,
+        plane.width,
+        plane.height,
+        plane.data.len(),
+    )?;
     let buf = quantise_plane(plane, |v| q16(unit(v)).to_ne_bytes());
-    write_png(path, w, h, buf.as_flattened(), image::ExtendedColorType::L16)
+    write_png(
+        path,
+        w,
+        h,
+        buf.as_flattened(),
+        image::ExtendedColorType::L16,
+    )
 }
 
 /// Saves a mask as an 8-bit gray PNG: coverage clamped to [0, 1], stored linearly
 /// (`round(v · 255)`, no sRGB curve), the convention [`load_mask`] reads back.
 pub fn save_mask_png(path: &Path, plane: &Plane) -> Result<()> {
-    let (w, h) = check_raster(path, FileFormat::Png, plane.width, plane.height, plane.data.len())?;
+    let (w, h) = check_raster(
+        path,
+        FileFormat::Png,
+        plane.width,
+        plane.height,
+        plane.data.len(),
+    )?;
     let buf = quantise_plane(plane, |v| q8(unit(v)));
     write_png(path, w, h, &buf, image::ExtendedColorType::L8)
 }
@@ -1273,7 +1394,11 @@ mod tests {
         for &b in bytes {
             crc ^= b as u32;
             for _ in 0..8 {
-                crc = if crc & 1 != 0 { (crc >> 1) ^ 0xEDB8_8320 } else { crc >> 1 };
+                crc = if crc & 1 != 0 {
+                    (crc >> 1) ^ 0xEDB8_8320
+                } else {
+                    crc >> 1
+                };
             }
         }
         !crc
@@ -1344,13 +1469,19 @@ mod tests {
     fn luts_match_the_formula() {
         let l8 = srgb8_lut();
         for (i, &v) in l8.iter().enumerate() {
-            assert!((v - srgb_to_linear(i as f32 / 255.0)).abs() < 2e-7, "8-bit code {i}");
+            assert!(
+                (v - srgb_to_linear(i as f32 / 255.0)).abs() < 2e-7,
+                "8-bit code {i}"
+            );
         }
         assert!((l8[128] - 0.215_860_53).abs() < 1e-7);
         let l16 = srgb16_lut();
         assert_eq!(l16.len(), 65536);
         for (i, &v) in l16.iter().enumerate() {
-            assert!((v - srgb_to_linear(i as f32 / 65535.0)).abs() < 4e-7, "16-bit code {i}");
+            assert!(
+                (v - srgb_to_linear(i as f32 / 65535.0)).abs() < 4e-7,
+                "16-bit code {i}"
+            );
         }
     }
 
@@ -1409,8 +1540,14 @@ mod tests {
             let p = PathBuf::from(format!("out.{}", fmt.extension()));
             assert_eq!(FileFormat::from_path(&p).unwrap(), fmt);
         }
-        assert_eq!(serde_json::to_string(&FileFormat::Jpeg).unwrap(), "\"jpeg\"");
-        assert_eq!(serde_json::from_str::<FileFormat>("\"exr\"").unwrap(), FileFormat::Exr);
+        assert_eq!(
+            serde_json::to_string(&FileFormat::Jpeg).unwrap(),
+            "\"jpeg\""
+        );
+        assert_eq!(
+            serde_json::from_str::<FileFormat>("\"exr\"").unwrap(),
+            FileFormat::Exr
+        );
     }
 
     #[test]
@@ -1441,10 +1578,21 @@ mod tests {
         assert!(check_dimensions(p, 16384, 16384).is_ok());
         assert!(matches!(
             check_dimensions(p, 16385, 16384),
-            Err(Error::TooLarge { width: 16385, height: 16384, limit: MAX_PIXELS, .. })
+            Err(Error::TooLarge {
+                width: 16385,
+                height: 16384,
+                limit: MAX_PIXELS,
+                ..
+            })
         ));
-        assert!(matches!(check_dimensions(p, u64::MAX, 2), Err(Error::TooLarge { .. })));
-        assert!(matches!(check_dimensions(p, 0, 5), Err(Error::Decode { .. })));
+        assert!(matches!(
+            check_dimensions(p, u64::MAX, 2),
+            Err(Error::TooLarge { .. })
+        ));
+        assert!(matches!(
+            check_dimensions(p, 0, 5),
+            Err(Error::Decode { .. })
+        ));
     }
 
     // --- round trips ---------------------------------------------------------------------------
@@ -1489,7 +1637,10 @@ mod tests {
             assert_eq!(info.has_alpha, alpha);
             let e = max_diff(&back, &img);
             assert!(e < 3e-5, "max error {e}");
-            assert!(e > 0.0 || !alpha, "16-bit quantisation should show somewhere");
+            assert!(
+                e > 0.0 || !alpha,
+                "16-bit quantisation should show somewhere"
+            );
         }
     }
 
@@ -1518,12 +1669,18 @@ mod tests {
             jpeg_quality: 0,
             ..Default::default()
         };
-        assert!(matches!(save_image(&p, &img, &bad), Err(Error::Parameter { .. })));
+        assert!(matches!(
+            save_image(&p, &img, &bad),
+            Err(Error::Parameter { .. })
+        ));
         let bad = ExportOptions {
             bits: Some(16),
             ..Default::default()
         };
-        assert!(matches!(save_image(&p, &img, &bad), Err(Error::Parameter { .. })));
+        assert!(matches!(
+            save_image(&p, &img, &bad),
+            Err(Error::Parameter { .. })
+        ));
     }
 
     #[test]
@@ -1532,7 +1689,15 @@ mod tests {
         for alpha in [false, true] {
             let img = coded_image(19, 11, alpha);
             let p8 = d.path().join(format!("d{alpha}.tif"));
-            save_image(&p8, &img, &ExportOptions { bits: Some(8), ..Default::default() }).unwrap();
+            save_image(
+                &p8,
+                &img,
+                &ExportOptions {
+                    bits: Some(8),
+                    ..Default::default()
+                },
+            )
+            .unwrap();
             let (back, info) = load_image(&p8).unwrap();
             assert_eq!(info.format, FileFormat::Tiff);
             assert_eq!(info.bits_per_sample, 8);
@@ -1573,7 +1738,10 @@ mod tests {
             save_image(&p, &img, &ExportOptions::default()).unwrap();
             let (back, info) = load_image(&p).unwrap();
             assert_eq!(back, img);
-            assert_eq!(back.get(0, 0), [5.0, -0.25, 1e-3, if alpha { 0.5 } else { 1.0 }]);
+            assert_eq!(
+                back.get(0, 0),
+                [5.0, -0.25, 1e-3, if alpha { 0.5 } else { 1.0 }]
+            );
             assert_eq!(info.format, FileFormat::Exr);
             assert_eq!(info.bits_per_sample, 32);
             assert!(info.hdr);
@@ -1603,7 +1771,10 @@ mod tests {
             assert_eq!(info.non_finite, 0);
             for (a, b) in back.pixels.iter().zip(&img.pixels).skip(2) {
                 for c in 0..4 {
-                    assert!((a[c] - b[c]).abs() <= b[c].abs() * 1e-3 + 1e-6, "{a:?} vs {b:?}");
+                    assert!(
+                        (a[c] - b[c]).abs() <= b[c].abs() * 1e-3 + 1e-6,
+                        "{a:?} vs {b:?}"
+                    );
                 }
             }
         }
@@ -1639,7 +1810,10 @@ mod tests {
         .to_file(&ya)
         .unwrap();
         let (img, info) = load_image(&ya).unwrap();
-        assert_eq!((info.channels, info.has_alpha, info.bits_per_sample), (2, true, 16));
+        assert_eq!(
+            (info.channels, info.has_alpha, info.bits_per_sample),
+            (2, true, 16)
+        );
         assert_eq!(img.get(3, 2), [6.0, 6.0, 6.0, 0.25]);
         // A single oddly named uint channel reads as gray.
         let id = d.path().join("id.exr");
@@ -1705,8 +1879,18 @@ mod tests {
         let p = d.path().join("g8.png");
         save_raw(&p, &[0, 128, 255, 64], 2, 2, C::L8);
         let (img, info) = load_image(&p).unwrap();
-        assert_eq!((info.channels, info.has_alpha, info.bits_per_sample), (1, false, 8));
-        assert_eq!(img.get(1, 0), [srgb8_lut()[128]; 3].map(|v| v).into_iter().chain([1.0]).collect::<Vec<_>>()[..]);
+        assert_eq!(
+            (info.channels, info.has_alpha, info.bits_per_sample),
+            (1, false, 8)
+        );
+        assert_eq!(
+            img.get(1, 0),
+            [srgb8_lut()[128]; 3]
+                .map(|v| v)
+                .into_iter()
+                .chain([1.0])
+                .collect::<Vec<_>>()[..]
+        );
 
         let p = d.path().join("ga8.png");
         save_raw(&p, &[200, 51, 10, 255], 2, 1, C::La8);
@@ -1717,10 +1901,16 @@ mod tests {
         assert_eq!(img.get(1, 0)[0], srgb8_lut()[10]);
 
         let p = d.path().join("g16.tif");
-        let v: Vec<u8> = [0u16, 30000, 65535].iter().flat_map(|v| v.to_ne_bytes()).collect();
+        let v: Vec<u8> = [0u16, 30000, 65535]
+            .iter()
+            .flat_map(|v| v.to_ne_bytes())
+            .collect();
         save_raw(&p, &v, 3, 1, C::L16);
         let (img, info) = load_image(&p).unwrap();
-        assert_eq!((info.format, info.channels, info.bits_per_sample), (FileFormat::Tiff, 1, 16));
+        assert_eq!(
+            (info.format, info.channels, info.bits_per_sample),
+            (FileFormat::Tiff, 1, 16)
+        );
         assert_eq!(img.get(1, 0)[1], srgb16_lut()[30000]);
         assert_eq!(load_plane(&p).unwrap().get(1, 0), 30000.0 / 65535.0);
     }
@@ -1734,26 +1924,52 @@ mod tests {
         let p = d.path().join("m.png");
         save_raw(&p, &[0, 128, 255, 255, 0, 64], 3, 2, C::L8);
         let m = load_mask(&p, Some((3, 2))).unwrap();
-        assert_eq!(m.data, vec![0.0, 128.0 / 255.0, 1.0, 1.0, 0.0, 64.0 / 255.0]);
+        assert_eq!(
+            m.data,
+            vec![0.0, 128.0 / 255.0, 1.0, 1.0, 0.0, 64.0 / 255.0]
+        );
 
         // Size mismatch names the mask.
         match load_mask(&p, Some((4, 2))) {
-            Err(Error::SizeMismatch { what, got_w: 3, got_h: 2, want_w: 4, want_h: 2 }) => {
-                assert!(what.starts_with("mask ") && what.contains("m.png"), "{what}")
+            Err(Error::SizeMismatch {
+                what,
+                got_w: 3,
+                got_h: 2,
+                want_w: 4,
+                want_h: 2,
+            }) => {
+                assert!(
+                    what.starts_with("mask ") && what.contains("m.png"),
+                    "{what}"
+                )
             }
             other => panic!("{other:?}"),
         }
 
         // White paint on transparency: the alpha is the mask.
         let p = d.path().join("alpha.png");
-        save_raw(&p, &[255, 255, 255, 0, 255, 255, 255, 102, 255, 255, 255, 255], 3, 1, C::Rgba8);
+        save_raw(
+            &p,
+            &[255, 255, 255, 0, 255, 255, 255, 102, 255, 255, 255, 255],
+            3,
+            1,
+            C::Rgba8,
+        );
         assert_eq!(load_mask(&p, None).unwrap().data, vec![0.0, 0.4, 1.0]);
 
         // Varying colour with alpha: luminance times alpha.
         let p = d.path().join("mixed.png");
-        save_raw(&p, &[255, 255, 255, 255, 0, 0, 0, 255, 255, 255, 255, 51], 3, 1, C::Rgba8);
+        save_raw(
+            &p,
+            &[255, 255, 255, 255, 0, 0, 0, 255, 255, 255, 255, 51],
+            3,
+            1,
+            C::Rgba8,
+        );
         let m = load_mask(&p, None).unwrap();
-        assert!((m.data[0] - 1.0).abs() < 1e-6 && m.data[1] == 0.0 && (m.data[2] - 0.2).abs() < 1e-6);
+        assert!(
+            (m.data[0] - 1.0).abs() < 1e-6 && m.data[1] == 0.0 && (m.data[2] - 0.2).abs() < 1e-6
+        );
 
         // RGB: luminance of the stored values, no sRGB decoding.
         let p = d.path().join("rgb.png");
@@ -1765,7 +1981,10 @@ mod tests {
         // Float masks clamp to [0, 1].
         let p = d.path().join("m.exr");
         save_plane_exr(&p, &Plane::from_fn(3, 1, |x, _| x as f32 - 0.5)).unwrap();
-        assert_eq!(load_mask(&p, Some((3, 1))).unwrap().data, vec![0.0, 0.5, 1.0]);
+        assert_eq!(
+            load_mask(&p, Some((3, 1))).unwrap().data,
+            vec![0.0, 0.5, 1.0]
+        );
     }
 
     #[test]
@@ -1785,11 +2004,18 @@ mod tests {
     #[test]
     fn planes_are_data_not_light() {
         let d = dir();
-        let plane = Plane::from_fn(20, 3, |x, y| (x as f32 / 19.0) * (0.999 - y as f32 * 0.3) + 1e-4);
+        let plane = Plane::from_fn(20, 3, |x, y| {
+            (x as f32 / 19.0) * (0.999 - y as f32 * 0.3) + 1e-4
+        });
         let p = d.path().join("depth16.png");
         save_plane_png16(&p, &plane).unwrap();
         let back = load_plane(&p).unwrap();
-        let err = back.data.iter().zip(&plane.data).map(|(a, b)| (a - b).abs()).fold(0.0, f32::max);
+        let err = back
+            .data
+            .iter()
+            .zip(&plane.data)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f32::max);
         assert!(err <= 0.5 / 65535.0 + 1e-7, "error {err}");
         assert!(err > 0.0);
         let (_, info) = load_image(&p).unwrap();
@@ -1798,7 +2024,13 @@ mod tests {
         // Colour depth maps: Rec. 709 weights on the stored values.
         use image::ExtendedColorType as C;
         let p = d.path().join("rgbdepth.png");
-        save_raw(&p, &[255, 0, 0, 0, 255, 0, 0, 0, 255, 128, 128, 128], 4, 1, C::Rgb8);
+        save_raw(
+            &p,
+            &[255, 0, 0, 0, 255, 0, 0, 0, 255, 128, 128, 128],
+            4,
+            1,
+            C::Rgb8,
+        );
         let pl = load_plane(&p).unwrap();
         assert!((pl.data[0] - 0.2126).abs() < 1e-6);
         assert!((pl.data[1] - 0.7152).abs() < 1e-6);
@@ -1823,11 +2055,22 @@ mod tests {
         assert_eq!(clip[3], 0);
         assert_eq!(clip[6], q8(linear_to_srgb(0.9)));
         assert_eq!(clip[9], 188);
-        save_image(&p, &img, &ExportOptions { highlights: Highlights::Rolloff, ..Default::default() }).unwrap();
+        save_image(
+            &p,
+            &img,
+            &ExportOptions {
+                highlights: Highlights::Rolloff,
+                ..Default::default()
+            },
+        )
+        .unwrap();
         let roll = raw8(&p);
         assert_eq!(roll[0], q8(linear_to_srgb(Highlights::Rolloff.apply(2.0))));
         assert_eq!(roll[0], 255, "2.0 rolls off to 0.9995, 255 after rounding");
-        assert_eq!(roll[6], q8(linear_to_srgb(0.8 + 0.2 * (1.0 - (-0.5f32).exp()))));
+        assert_eq!(
+            roll[6],
+            q8(linear_to_srgb(0.8 + 0.2 * (1.0 - (-0.5f32).exp())))
+        );
         assert!(roll[6] < clip[6]);
         assert_eq!(roll[9], clip[9], "below the knee nothing changes");
         assert_eq!(roll[3], 0);
@@ -1839,21 +2082,40 @@ mod tests {
         let p = d.path().join("x.png");
         let mut img = Image::new(3, 3);
         assert!(matches!(
-            save_image(&p, &img, &ExportOptions { bits: Some(12), ..Default::default() }),
+            save_image(
+                &p,
+                &img,
+                &ExportOptions {
+                    bits: Some(12),
+                    ..Default::default()
+                }
+            ),
             Err(Error::Parameter { name: "bits", .. })
         ));
         img.pixels.pop();
-        assert!(matches!(save_image(&p, &img, &ExportOptions::default()), Err(Error::Encode { .. })));
+        assert!(matches!(
+            save_image(&p, &img, &ExportOptions::default()),
+            Err(Error::Encode { .. })
+        ));
         assert!(matches!(
             save_image(&p, &Image::new(0, 0), &ExportOptions::default()),
             Err(Error::Encode { .. })
         ));
         assert!(matches!(
-            save_image(&d.path().join("x.bmp"), &Image::new(2, 2), &ExportOptions::default()),
+            save_image(
+                &d.path().join("x.bmp"),
+                &Image::new(2, 2),
+                &ExportOptions::default()
+            ),
             Err(Error::UnsupportedFormat { .. })
         ));
         assert!(!p.exists());
-        let e = save_image(&d.path().join("no/such/dir/x.png"), &Image::new(2, 2), &ExportOptions::default()).unwrap_err();
+        let e = save_image(
+            &d.path().join("no/such/dir/x.png"),
+            &Image::new(2, 2),
+            &ExportOptions::default(),
+        )
+        .unwrap_err();
         assert!(matches!(e, Error::Io { .. }), "{e:?}");
         assert_eq!(std::fs::read_dir(d.path()).unwrap().count(), 0);
     }
@@ -1862,7 +2124,13 @@ mod tests {
 
     /// 16×8, left half red, right half blue.
     fn halves() -> Image {
-        Image::from_fn(16, 8, |x, _| if x < 8 { [1.0, 0.0, 0.0, 1.0] } else { [0.0, 0.0, 1.0, 1.0] })
+        Image::from_fn(16, 8, |x, _| {
+            if x < 8 {
+                [1.0, 0.0, 0.0, 1.0]
+            } else {
+                [0.0, 0.0, 1.0, 1.0]
+            }
+        })
     }
 
     fn is_red(p: [f32; 4]) -> bool {
@@ -1877,7 +2145,15 @@ mod tests {
     fn jpeg_exif_orientation_is_applied() {
         let d = dir();
         let p = d.path().join("plain.jpg");
-        save_image(&p, &halves(), &ExportOptions { jpeg_quality: 100, ..Default::default() }).unwrap();
+        save_image(
+            &p,
+            &halves(),
+            &ExportOptions {
+                jpeg_quality: 100,
+                ..Default::default()
+            },
+        )
+        .unwrap();
         let bytes = std::fs::read(&p).unwrap();
         assert_eq!(&bytes[..2], &[0xFF, 0xD8]);
         let tiff = exif_orientation(6); // rotate 90° clockwise to display
@@ -1927,6 +2203,45 @@ mod tests {
         assert!(is_blue(img.get(1, 1)) && is_red(img.get(14, 1)));
     }
 
+    #[test]
+    fn tiff_orientation_tag_is_applied() {
+        use tiff::encoder::{colortype::RGB8, TiffEncoder};
+        let d = dir();
+        let p = d.path().join("oriented.tif");
+        let buf = quantise(
+            &halves(),
+            3,
+            |v| q8(encode_colour(v, Highlights::Clip)),
+            |_| 0,
+        );
+        let mut file = std::fs::File::create(&p).unwrap();
+        let mut enc = TiffEncoder::new(&mut file).unwrap();
+        let mut img = enc.new_image::<RGB8>(16, 8).unwrap();
+        img.encoder()
+            .write_tag(tiff::tags::Tag::Orientation, 6u16)
+            .unwrap();
+        img.write_data(&buf).unwrap();
+        drop(file);
+        let (img, info) = load_image(&p).unwrap();
+        assert_eq!(info.format, FileFormat::Tiff);
+        assert_eq!((img.width, img.height), (8, 16));
+        assert!(is_red(img.get(4, 2)) && is_blue(img.get(4, 13)));
+    }
+
+    #[test]
+    fn float_tiff_is_linear_hdr() {
+        let d = dir();
+        let p = d.path().join("float.tif");
+        let samples: Vec<f32> = vec![5.0, -0.25, 0.5, 0.0, 1.0, 2.0];
+        let bytes: Vec<u8> = samples.iter().flat_map(|v| v.to_ne_bytes()).collect();
+        save_raw(&p, &bytes, 2, 1, image::ExtendedColorType::Rgb32F);
+        let (img, info) = load_image(&p).unwrap();
+        assert!(info.hdr);
+        assert_eq!((info.bits_per_sample, info.channels), (32, 3));
+        assert_eq!(img.get(0, 0), [5.0, -0.25, 0.5, 1.0]);
+        assert_eq!(img.get(1, 0), [0.0, 1.0, 2.0, 1.0]);
+    }
+
     // --- broken inputs -------------------------------------------------------------------------
 
     fn noisy_png(d: &Path) -> PathBuf {
@@ -1974,7 +2289,11 @@ mod tests {
         assert!(load_mask(&bad, None).is_err() && load_plane(&bad).is_err());
 
         // Other formats, truncated or damaged: errors or (lenient JPEG) pixels, never a panic.
-        for (name, img) in [("t.jpg", smooth_image(64, 64)), ("t.tif", smooth_image(64, 64)), ("t.exr", hdr_image(true))] {
+        for (name, img) in [
+            ("t.jpg", smooth_image(64, 64)),
+            ("t.tif", smooth_image(64, 64)),
+            ("t.exr", hdr_image(true)),
+        ] {
             let p = d.path().join(name);
             save_image(&p, &img, &ExportOptions::default()).unwrap();
             let bytes = std::fs::read(&p).unwrap();
@@ -2044,12 +2363,20 @@ mod tests {
         ihdr.extend_from_slice(&[8, 2, 0, 0, 0]);
         let mut bytes = vec![0x89, b'P', b'N', b'G', 0x0D, 0x0A, 0x1A, 0x0A];
         bytes.extend_from_slice(&png_chunk(b"IHDR", &ihdr));
-        bytes.extend_from_slice(&png_chunk(b"IDAT", &[0x78, 0x9C, 0x03, 0x00, 0x00, 0x00, 0x00, 0x01]));
+        bytes.extend_from_slice(&png_chunk(
+            b"IDAT",
+            &[0x78, 0x9C, 0x03, 0x00, 0x00, 0x00, 0x00, 0x01],
+        ));
         bytes.extend_from_slice(&png_chunk(b"IEND", &[]));
         let p = d.path().join("bomb.png");
         std::fs::write(&p, &bytes).unwrap();
         match load_image(&p) {
-            Err(Error::TooLarge { width: 100_000, height: 100_000, limit, .. }) => assert_eq!(limit, MAX_PIXELS),
+            Err(Error::TooLarge {
+                width: 100_000,
+                height: 100_000,
+                limit,
+                ..
+            }) => assert_eq!(limit, MAX_PIXELS),
             other => panic!("{other:?}"),
         }
         assert!(matches!(load_mask(&p, None), Err(Error::TooLarge { .. })));
@@ -2068,7 +2395,11 @@ mod tests {
         bytes[at + 12..at + 16].copy_from_slice(&99_999i32.to_le_bytes());
         std::fs::write(&p, &bytes).unwrap();
         match load_image(&p) {
-            Err(Error::TooLarge { width: 200_000, height: 100_000, .. }) => {}
+            Err(Error::TooLarge {
+                width: 200_000,
+                height: 100_000,
+                ..
+            }) => {}
             other => panic!("{other:?}"),
         }
     }
@@ -2089,7 +2420,8 @@ mod tests {
         let d = dir();
         let p = d.path().join("out.bin");
         write_atomic(&p, |w| {
-            w.write_all(b"first version").map_err(|e| Error::io("out.bin", e))
+            w.write_all(b"first version")
+                .map_err(|e| Error::io("out.bin", e))
         })
         .unwrap();
         assert_eq!(std::fs::read(&p).unwrap(), b"first version");
@@ -2141,7 +2473,10 @@ mod tests {
         assert_eq!(entries(d.path()), vec!["out.bin".to_string()]);
 
         // And a success replaces the content.
-        write_atomic(&p, |w| w.write_all(b"third").map_err(|e| Error::io("out.bin", e))).unwrap();
+        write_atomic(&p, |w| {
+            w.write_all(b"third").map_err(|e| Error::io("out.bin", e))
+        })
+        .unwrap();
         assert_eq!(std::fs::read(&p).unwrap(), b"third");
         assert_eq!(entries(d.path()), vec!["out.bin".to_string()]);
     }
@@ -2162,7 +2497,10 @@ mod tests {
         ));
         assert!(sub.is_dir());
         assert_eq!(std::fs::read(&p).unwrap(), before);
-        assert_eq!(entries(d.path()), vec!["dir.png".to_string(), "photo.png".to_string()]);
+        assert_eq!(
+            entries(d.path()),
+            vec!["dir.png".to_string(), "photo.png".to_string()]
+        );
     }
 
     #[test]
@@ -2175,7 +2513,10 @@ mod tests {
             std::fs::write(&p, b"a").unwrap();
             std::fs::set_permissions(&p, std::fs::Permissions::from_mode(0o640)).unwrap();
             write_atomic(&p, |w| w.write_all(b"b").map_err(|e| Error::io("perm", e))).unwrap();
-            assert_eq!(std::fs::metadata(&p).unwrap().permissions().mode() & 0o777, 0o640);
+            assert_eq!(
+                std::fs::metadata(&p).unwrap().permissions().mode() & 0o777,
+                0o640
+            );
         }
     }
 }

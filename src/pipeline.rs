@@ -39,6 +39,9 @@ pub const FRAME_ALIGN: usize = 8;
 /// The smallest wavelength a pipe may analyse, in its pixels (Nyquist is 2).
 pub const MIN_WAVELENGTH_PX: f64 = 2.5;
 
+/// The preview factor the editor starts with, chosen from `caustics bench`'s table (README).
+pub const DEFAULT_PREVIEW_FACTOR: usize = 4;
+
 /// The θ* search runs on a frame whose larger side is at most this many pixels.
 pub const THETA_SEARCH_SIZE: usize = 256;
 

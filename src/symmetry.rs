@@ -199,6 +199,9 @@ pub struct RadialBank {
     pub radial: Vec<Vec<f32>>,
     /// `atan2(-fy, fx)` per frequency, transposed layout.
     pub angle: Vec<f32>,
+    /// Per scale, the largest radial weight in each frequency row (fixed kx): rows whose
+    /// peak times the spread's is negligible are skipped without being read.
+    pub row_peak: Vec<Vec<f32>>,
 }
 
 #[derive(Clone, Copy, PartialEq)]
@@ -302,7 +305,7 @@ fn build_radial_bank(w: usize, h: usize, p: &FilterParams) -> RadialBank {
                 a[ky] = (-fy).atan2(fx) as f32;
             }
         });
-    let radial = (0..p.nscale)
+    let radial: Vec<Vec<f32>> = (0..p.nscale)
         .map(|s| {
             let f0 = 1.0 / (p.min_wavelength * p.mult.powi(s as i32));
             radius
@@ -311,7 +314,19 @@ fn build_radial_bank(w: usize, h: usize, p: &FilterParams) -> RadialBank {
                 .collect()
         })
         .collect();
-    RadialBank { radial, angle }
+    let row_peak = radial
+        .iter()
+        .map(|r| {
+            r.par_chunks(h)
+                .map(|row| row.iter().copied().fold(0.0f32, f32::max))
+                .collect()
+        })
+        .collect();
+    RadialBank {
+        radial,
+        angle,
+        row_peak,
+    }
 }
 
 /// Why a map came out all zero.
@@ -377,10 +392,9 @@ pub fn phase_symmetry(
     let fw = spec.frame_width;
     let fh = spec.frame_height;
     let m = fw * fh;
-    let n = (w * h) as f32;
     let mut work = Work {
         product: vec![C32::default(); w * h],
-        out: vec![C32::default(); w * h],
+        out: vec![C32::default(); w * spec.frame_height],
         spread: vec![0.0; w * h],
     };
     let mut total_energy = vec![0.0f32; m];
@@ -395,16 +409,24 @@ pub fn phase_symmetry(
     for o in 0..d {
         let angle = theta_deg.to_radians() + o as f64 * PI / d as f64;
         orientations.push((angle.to_degrees()).rem_euclid(360.0));
-        fill_spread(&mut work.spread, &bank.angle, angle, d, p);
+        let spread_peak = fill_spread(&mut work.spread, &bank.angle, h, angle, d, p);
         energy_o.fill(0.0);
         an_o.fill(0.0);
         let mut tau = 0.0f64;
         for s in 0..p.nscale as usize {
             ctl.check()?;
             ctl.progress("symmetry", (o * p.nscale + s as u32) as f32 / units);
-            filter_and_invert(spec, &bank.radial[s], &mut work);
+            filter_invert_accumulate(
+                spec,
+                &bank.radial[s],
+                &bank.row_peak[s],
+                &spread_peak,
+                &mut work,
+                p.polarity,
+                &mut energy_o,
+                &mut an_o,
+            );
             fft_count += 1;
-            accumulate(spec, &work.out, n, p.polarity, &mut energy_o, &mut an_o);
             if s == 0 && p.noise_threshold.is_none() {
                 tau = median(&an_o) / (4.0f64).ln().sqrt();
             }
@@ -460,49 +482,95 @@ pub fn phase_symmetry(
     })
 }
 
-fn fill_spread(spread: &mut [f32], angle: &[f32], a: f64, d: u32, p: &FilterParams) {
+/// Fills the orientation's angular spread and returns each frequency row's peak.
+fn fill_spread(spread: &mut [f32], angle: &[f32], h: usize, a: f64, d: u32, p: &FilterParams) -> Vec<f32> {
     use rayon::prelude::*;
-    spread.par_chunks_mut(4096).zip(angle.par_chunks(4096)).for_each(|(s, phi)| {
-        for (s, &phi) in s.iter_mut().zip(phi) {
-            *s = angular_spread(angle_difference(phi as f64, a), d, p.dtheta_on_sigma, p.spread)
-                as f32;
-        }
-    });
-}
-
-fn filter_and_invert(spec: &Spectrum, radial: &[f32], work: &mut Work) {
-    use rayon::prelude::*;
-    work.product
-        .par_chunks_mut(4096)
-        .zip(spec.data.par_chunks(4096))
-        .zip(radial.par_chunks(4096).zip(work.spread.par_chunks(4096)))
-        .for_each(|((out, f), (r, s))| {
-            for i in 0..out.len() {
-                out[i] = f[i] * (r[i] * s[i]);
+    use std::f32::consts::PI as PI32;
+    let a = a.rem_euclid(2.0 * PI) as f32;
+    let sigma = ((PI / d as f64) / p.dtheta_on_sigma) as f32;
+    let inv2s2 = 1.0 / (2.0 * sigma * sigma);
+    let half_d = d as f32 / 2.0;
+    let spread_kind = p.spread;
+    spread
+        .par_chunks_mut(h)
+        .zip(angle.par_chunks(h))
+        .map(|(s, phi)| {
+            let mut peak = 0.0f32;
+            for (s, &phi) in s.iter_mut().zip(phi) {
+                // phi ∈ [-π, π], a ∈ [0, 2π): one or two corrections wrap the difference.
+                let mut x = phi - a;
+                if x < -PI32 {
+                    x += 2.0 * PI32;
+                }
+                if x < -PI32 {
+                    x += 2.0 * PI32;
+                }
+                if x > PI32 {
+                    x -= 2.0 * PI32;
+                }
+                let dt = x.abs();
+                let v = match spread_kind {
+                    Spread::Gaussian => (-(dt * dt) * inv2s2).exp(),
+                    Spread::Cosine => ((dt * half_d).min(PI32).cos() + 1.0) * 0.5,
+                };
+                *s = v;
+                peak = peak.max(v);
             }
-        });
-    spec.plan.inverse_transposed(&mut work.product, &mut work.out);
+            peak
+        })
+        .collect()
 }
 
-/// Adds one scale's responses over the analysed frame to the orientation's sums.
-fn accumulate(
+/// A frequency row whose filter weight never exceeds this (relative to the filter's peak
+/// of 1) is left out of the inverse transform: its contribution is below f32 round-off of
+/// the response. Large scales and narrow orientations make most rows negligible.
+pub const NEGLIGIBLE_FILTER: f32 = 1e-7;
+
+/// Multiplies the spectrum by one filter and inverse-transforms it, fused so each row is
+/// touched while it is in cache, skipping negligible frequency rows and computing only the
+/// output rows inside the analysed frame; adds the responses to the orientation's sums.
+#[allow(clippy::too_many_arguments)]
+fn filter_invert_accumulate(
     spec: &Spectrum,
-    out: &[C32],
-    n: f32,
+    radial: &[f32],
+    radial_peak: &[f32],
+    spread_peak: &[f32],
+    work: &mut Work,
     polarity: i32,
     energy: &mut [f32],
     an: &mut [f32],
 ) {
     use rayon::prelude::*;
-    let (w, _) = spec.padded_size();
-    let fw = spec.frame_width;
-    let inv = 1.0 / n;
-    energy
-        .par_chunks_mut(fw)
-        .zip(an.par_chunks_mut(fw))
-        .enumerate()
-        .for_each(|(y, (erow, arow))| {
-            let src = &out[(y + spec.offset_y) * w + spec.offset_x..][..fw];
+    let (w, h) = spec.padded_size();
+    let col = spec.plan.column_inverse();
+    let row = spec.plan.row_inverse();
+    // Pass 1: rows of the transposed spectrum (fixed kx), inverse along ky.
+    work.product
+        .par_chunks_mut(h)
+        .zip(spec.data.par_chunks(h))
+        .zip(radial.par_chunks(h).zip(work.spread.par_chunks(h)))
+        .zip(radial_peak.par_iter().zip(spread_peak.par_iter()))
+        .for_each(|(((out, f), (r, s)), (&rp, &sp))| {
+            if rp * sp < NEGLIGIBLE_FILTER {
+                out.fill(C32::default());
+                return;
+            }
+            for i in 0..h {
+                out[i] = f[i] * (r[i] * s[i]);
+            }
+            fft::process_row(col, out);
+        });
+    // Pass 2: only the frame's rows, inverse along x, accumulated straight away.
+    let (y0, fh, fw) = (spec.offset_y, spec.frame_height, spec.frame_width);
+    let out = &mut work.out[..fh * w];
+    fft::transpose_rows(&work.product, out, w, h, y0, y0 + fh);
+    let inv = 1.0 / (w * h) as f32;
+    let x0 = spec.offset_x;
+    out.par_chunks_mut(w)
+        .zip(energy.par_chunks_mut(fw).zip(an.par_chunks_mut(fw)))
+        .for_each(|(line, (erow, arow))| {
+            fft::process_row(row, line);
+            let src = &line[x0..x0 + fw];
             for x in 0..fw {
                 let e = src[x].re * inv;
                 let o = src[x].im * inv;
@@ -516,22 +584,47 @@ fn accumulate(
         });
 }
 
-/// Median (the lower middle element for even counts, like a selection would give; Kovesi
-/// uses MATLAB's mean of the two middles — the difference is below the noise estimate's own
-/// precision and the tests compare with the average).
+/// Median of non-negative values (amplitudes), the mean of the two middle values for an
+/// even count as numpy's and MATLAB's. Exact, by a two-pass radix selection on the f32 bit
+/// patterns (which order like the values for v ≥ 0): O(n), no copy of the data.
 pub fn median(v: &[f32]) -> f64 {
-    if v.is_empty() {
+    let n = v.len();
+    if n == 0 {
         return 0.0;
     }
-    let mut c = v.to_vec();
-    let mid = c.len() / 2;
-    let (_, &mut hi, _) = c.select_nth_unstable_by(mid, f32::total_cmp);
-    if c.len() % 2 == 1 {
-        hi as f64
+    if n % 2 == 1 {
+        select_nonneg(v, n / 2) as f64
     } else {
-        let lo = c[..mid].iter().copied().fold(f32::NEG_INFINITY, f32::max);
-        (lo as f64 + hi as f64) / 2.0
+        (select_nonneg(v, n / 2 - 1) as f64 + select_nonneg(v, n / 2) as f64) / 2.0
     }
+}
+
+/// The `k`-th smallest (0-based) of non-negative floats.
+fn select_nonneg(v: &[f32], k: usize) -> f32 {
+    let key = |x: f32| x.max(0.0).to_bits();
+    let mut hist = vec![0usize; 1 << 16];
+    for &x in v {
+        hist[(key(x) >> 16) as usize] += 1;
+    }
+    let (mut hi, mut seen) = (0usize, 0usize);
+    while seen + hist[hi] <= k {
+        seen += hist[hi];
+        hi += 1;
+    }
+    let rank = k - seen;
+    hist.fill(0);
+    for &x in v {
+        let b = key(x);
+        if (b >> 16) as usize == hi {
+            hist[(b & 0xffff) as usize] += 1;
+        }
+    }
+    let (mut lo, mut seen) = (0usize, 0usize);
+    while seen + hist[lo] <= rank {
+        seen += hist[lo];
+        lo += 1;
+    }
+    f32::from_bits(((hi as u32) << 16) | lo as u32)
 }
 
 /// How θ* is searched.
@@ -692,6 +785,23 @@ mod tests {
         let m = phase_symmetry(&spec, &FilterParams::default(), 4, 0.0, &Control::default())
             .unwrap();
         assert_eq!(m.empty, Some(EmptyReason::FlatDepth));
+    }
+
+    #[test]
+    fn radix_median_matches_sorting() {
+        for n in [1usize, 2, 5, 1000, 4097] {
+            let v: Vec<f32> = (0..n)
+                .map(|i| ((i * 2654435761usize) % 1000) as f32 * 1e-3 + (i % 7) as f32 * 1e-9)
+                .collect();
+            let mut s = v.clone();
+            s.sort_by(f32::total_cmp);
+            let want = if n % 2 == 1 {
+                s[n / 2] as f64
+            } else {
+                (s[n / 2 - 1] as f64 + s[n / 2] as f64) / 2.0
+            };
+            assert_eq!(median(&v), want, "n = {n}");
+        }
     }
 
     #[test]
