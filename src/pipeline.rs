@@ -28,9 +28,10 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 /// The default smallest wavelength, as a fraction of the object's size. With 4 scales and
-/// mult 2.1 the largest is ≈ 0.37 of the object: wavelengths comparable to the object give
-/// the focused spot plus rings one expects (NOTES: "scale is relative to the object").
-pub const DEFAULT_MIN_WAVELENGTH: f64 = 0.04;
+/// mult 2.1 the largest is ≈ 0.56 of the object: wavelengths comparable to the object give
+/// the focused spot plus rings one expects of glass (NOTES: "scale is relative to the
+/// object"); 0.04 gave mostly rings at the silhouette on the demo, 0.1 a blur.
+pub const DEFAULT_MIN_WAVELENGTH: f64 = 0.06;
 
 /// The frame's sides are rounded up to a multiple of this, so every preview factor
 /// (1, 2, 4, 8) divides the frame exactly and all pipes map the same frame onto the quad.
@@ -40,7 +41,7 @@ pub const FRAME_ALIGN: usize = 8;
 pub const MIN_WAVELENGTH_PX: f64 = 2.5;
 
 /// The preview factor the editor starts with, chosen from `caustics bench`'s table (README).
-pub const DEFAULT_PREVIEW_FACTOR: usize = 4;
+pub const DEFAULT_PREVIEW_FACTOR: usize = 8;
 
 /// The θ* search runs on a frame whose larger side is at most this many pixels.
 pub const THETA_SEARCH_SIZE: usize = 256;
@@ -71,7 +72,7 @@ impl Default for FrameParams {
     fn default() -> Self {
         FrameParams {
             margin: 0.15,
-            pad: 1.35,
+            pad: 1.0,
         }
     }
 }
@@ -270,7 +271,10 @@ impl FrameGeometry {
 
 /// The frame of the object in `mask` for a pipe of `factor`.
 pub fn frame_geometry(mask: &Plane, params: &EditParams, factor: usize) -> Result<FrameGeometry> {
-    let bbox = bounding_box(mask, 0.0).ok_or(Error::EmptyMask)?;
+    geometry_from_bbox(bounding_box(mask, 0.0).ok_or(Error::EmptyMask)?, params, factor)
+}
+
+fn geometry_from_bbox(bbox: Rect, params: &EditParams, factor: usize) -> Result<FrameGeometry> {
     let size = bbox.width.max(bbox.height) as f64;
     let margin = (params.frame.margin * size).ceil() as usize;
     let grown = bbox.expand(margin);
@@ -450,6 +454,9 @@ pub struct Pipeline {
     theta: StageCache<ThetaResult>,
     maps: StageCache<SymmetryMap>,
     projected: StageCache<PlacedPlane>,
+    /// The object's bounding box for the last mask: scanning a 24 MP mask costs more than
+    /// a whole α edit.
+    bbox: Option<(u64, Option<Rect>)>,
 }
 
 impl Default for Pipeline {
@@ -480,7 +487,21 @@ impl Pipeline {
             theta: StageCache::new(8),
             maps: StageCache::new(8),
             projected: StageCache::new(4),
+            bbox: None,
         }
+    }
+
+    /// [`frame_geometry`] at full resolution, with the mask's bounding box cached by key.
+    fn full_geometry(&mut self, inputs: &Inputs, params: &EditParams) -> Result<FrameGeometry> {
+        let bbox = match self.bbox {
+            Some((k, b)) if k == inputs.mask_key => b,
+            _ => {
+                let b = bounding_box(&inputs.mask, 0.0);
+                self.bbox = Some((inputs.mask_key, b));
+                b
+            }
+        };
+        geometry_from_bbox(bbox.ok_or(Error::EmptyMask)?, params, 1)
     }
 
     /// Drops every cached stage (memory pressure, or a new document).
@@ -491,6 +512,7 @@ impl Pipeline {
         self.theta.clear();
         self.maps.clear();
         self.projected.clear();
+        self.bbox = None;
     }
 
     /// Depth and spectrum of a pipe, cached; returns (depth key, depth, spectrum).
@@ -621,7 +643,7 @@ impl Pipeline {
         params.validate()?;
         let mut stats = RunStats::default();
         let mut warnings = Vec::new();
-        let full = frame_geometry(&inputs.mask, params, 1)?;
+        let full = self.full_geometry(inputs, params)?;
         let f = effective_factor(factor, full.object_size, params);
         if f < factor {
             warnings.push(format!(
@@ -824,8 +846,8 @@ mod tests {
     #[test]
     fn preview_factor_is_limited_by_the_finest_wavelength() {
         let p = EditParams::default();
-        // 0.04 × 100 px = 4 px at full resolution: only a factor of 1 keeps ≥ 2.5 px.
-        assert_eq!(effective_factor(8, 100.0, &p), 1);
+        // 0.06 × 60 px = 3.6 px at full resolution: only a factor of 1 keeps ≥ 2.5 px.
+        assert_eq!(effective_factor(8, 60.0, &p), 1);
         assert_eq!(effective_factor(8, 1000.0, &p), 8);
         assert_eq!(effective_factor(4, 1000.0, &p), 4);
     }
