@@ -38,6 +38,15 @@ pub fn next_fast_size(n: usize) -> usize {
     m
 }
 
+/// The smallest fast size at least `n` that is a multiple of `k`.
+pub fn next_fast_multiple(n: usize, k: usize) -> usize {
+    let mut m = n.max(1).div_ceil(k) * k;
+    while !is_fast_size(m) {
+        m += k;
+    }
+    m
+}
+
 /// The 1-D DFT frequency (cycles per pixel) of bin `k` of an `n`-point transform, in
 /// `[-0.5, 0.5)`: bins past the middle are negative frequencies.
 #[inline]

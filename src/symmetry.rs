@@ -57,6 +57,9 @@ pub struct FilterParams {
     pub epsilon: f64,
     /// 0: symmetric features of both polarities; +1: bright only (`e − |o|`); −1: dark only.
     pub polarity: i32,
+    /// Run each large-wavelength scale on a decimated grid (its filter is band-limited) and
+    /// interpolate the response back (see [`decimation`]); off = every scale at full size.
+    pub multirate: bool,
 }
 
 impl Default for FilterParams {
@@ -72,6 +75,7 @@ impl Default for FilterParams {
             noise_threshold: None,
             epsilon: 0.01,
             polarity: 0,
+            multirate: true,
         }
     }
 }
@@ -167,8 +171,17 @@ impl Spectrum {
     /// FFT's periodic copies of the object stay `2·pad` apart), rounds up to a fast FFT size
     /// and transforms it.
     pub fn new(depth: &Plane, pad: usize) -> Spectrum {
-        let fw = fft::next_fast_size(depth.width + 2 * pad);
-        let fh = fft::next_fast_size(depth.height + 2 * pad);
+        // A padded frame is also made divisible by 8 so large scales can run decimated;
+        // an unpadded one keeps its size (it is analysed periodically, as Kovesi's code does).
+        let size = |n: usize| {
+            if pad == 0 {
+                n
+            } else {
+                fft::next_fast_multiple(n + 2 * pad, MAX_DECIMATION)
+            }
+        };
+        let fw = size(depth.width);
+        let fh = size(depth.height);
         let mut frame = vec![0.0f32; fw * fh];
         for y in 0..depth.height {
             let dst = (y + pad) * fw + pad;
@@ -375,6 +388,10 @@ struct Work {
     product: Vec<C32>,
     out: Vec<C32>,
     spread: Vec<f32>,
+    /// Buffers of the decimated scales (sized on first use).
+    dec_a: Vec<C32>,
+    dec_b: Vec<C32>,
+    dec_x: Vec<C32>,
 }
 
 /// Computes the symmetry map of eq. 1 with `d` orientations starting at `theta_deg`.
@@ -396,7 +413,11 @@ pub fn phase_symmetry(
         product: vec![C32::default(); w * h],
         out: vec![C32::default(); w * spec.frame_height],
         spread: vec![0.0; w * h],
+        dec_a: Vec::new(),
+        dec_b: Vec::new(),
+        dec_x: Vec::new(),
     };
+    let decim: Vec<usize> = (0..p.nscale as usize).map(|s| decimation(w, h, p, s)).collect();
     let mut total_energy = vec![0.0f32; m];
     let mut total_an = vec![0.0f32; m];
     let mut energy_o = vec![0.0f32; m];
@@ -416,16 +437,28 @@ pub fn phase_symmetry(
         for s in 0..p.nscale as usize {
             ctl.check()?;
             ctl.progress("symmetry", (o * p.nscale + s as u32) as f32 / units);
-            filter_invert_accumulate(
-                spec,
-                &bank.radial[s],
-                &bank.row_peak[s],
-                &spread_peak,
-                &mut work,
-                p.polarity,
-                &mut energy_o,
-                &mut an_o,
-            );
+            if decim[s] > 1 {
+                decimated_invert_accumulate(
+                    spec,
+                    &bank.radial[s],
+                    decim[s],
+                    &mut work,
+                    p.polarity,
+                    &mut energy_o,
+                    &mut an_o,
+                );
+            } else {
+                filter_invert_accumulate(
+                    spec,
+                    &bank.radial[s],
+                    &bank.row_peak[s],
+                    &spread_peak,
+                    &mut work,
+                    p.polarity,
+                    &mut energy_o,
+                    &mut an_o,
+                );
+            }
             fft_count += 1;
             if s == 0 && p.noise_threshold.is_none() {
                 tau = median(&an_o) / (4.0f64).ln().sqrt();
@@ -519,6 +552,148 @@ fn fill_spread(spread: &mut [f32], angle: &[f32], h: usize, a: f64, d: u32, p: &
             peak
         })
         .collect()
+}
+
+/// The coarsest decimation of a scale's grid.
+pub const MAX_DECIMATION: usize = 8;
+
+/// Highest centre frequency of a decimated scale, in cycles per decimated sample: the
+/// response is then sampled ≥ 40 times per period, where cubic interpolation errs by ~1e-5.
+pub const DECIMATED_MAX_F0: f64 = 0.025;
+
+/// Largest radial weight a decimated scale may drop outside its band.
+pub const DECIMATION_DROP: f64 = 1e-5;
+
+/// The decimation factor q (1, 2, 4 or 8) of scale `s` on a `w × h` padded frame: the
+/// largest that divides both sides, keeps the scale's centre frequency below
+/// [`DECIMATED_MAX_F0`] per decimated sample, and drops only radial weights below
+/// [`DECIMATION_DROP`] (the band edge 0.5/q is far out on the log-Gabor's tail).
+pub fn decimation(w: usize, h: usize, p: &FilterParams, s: usize) -> usize {
+    if !p.multirate {
+        return 1;
+    }
+    let f0 = 1.0 / (p.min_wavelength * p.mult.powi(s as i32));
+    let mut q = 1;
+    for cand in [2usize, 4, 8] {
+        let edge = 0.5 / cand as f64;
+        if w % cand == 0
+            && h % cand == 0
+            && f0 * cand as f64 <= DECIMATED_MAX_F0
+            && log_gabor(edge, f0, p.sigma_onf) * lowpass(edge) <= DECIMATION_DROP
+        {
+            q = cand;
+        }
+    }
+    q
+}
+
+/// Catmull-Rom weights for the four samples around fractional offset `u` ∈ [0, 1).
+#[inline]
+fn cubic_weights(u: f32) -> [f32; 4] {
+    let u2 = u * u;
+    let u3 = u2 * u;
+    [
+        0.5 * (-u3 + 2.0 * u2 - u),
+        0.5 * (3.0 * u3 - 5.0 * u2 + 2.0),
+        0.5 * (-3.0 * u3 + 4.0 * u2 + u),
+        0.5 * (u3 - u2),
+    ]
+}
+
+/// For output pixels `offset..offset+n` of a periodic axis sampled every `q` pixels on a
+/// grid of `m` samples: the four sample indices and weights of each.
+fn cubic_taps(offset: usize, n: usize, q: usize, m: usize) -> Vec<([usize; 4], [f32; 4])> {
+    (0..n)
+        .map(|i| {
+            let t = (offset + i) as f64 / q as f64;
+            let i0 = t.floor() as i64;
+            let u = (t - i0 as f64) as f32;
+            let idx = [-1i64, 0, 1, 2].map(|d| (i0 + d).rem_euclid(m as i64) as usize);
+            (idx, cubic_weights(u))
+        })
+        .collect()
+}
+
+/// Maps bin `k` of an `m`-point decimated axis to the bin of the same frequency on the
+/// full `n`-point axis.
+#[inline]
+fn full_bin(k: usize, m: usize, n: usize) -> usize {
+    if 2 * k < m {
+        k
+    } else {
+        k + n - m
+    }
+}
+
+/// The decimated counterpart of [`filter_invert_accumulate`]: the product is cropped to the
+/// scale's band, inverse-transformed on a grid `q` times coarser, and interpolated back to
+/// the frame's pixels with separable Catmull-Rom cubics before |e|, |o| and A are taken.
+#[allow(clippy::too_many_arguments)]
+fn decimated_invert_accumulate(
+    spec: &Spectrum,
+    radial: &[f32],
+    q: usize,
+    work: &mut Work,
+    polarity: i32,
+    energy: &mut [f32],
+    an: &mut [f32],
+) {
+    use rayon::prelude::*;
+    let (w, h) = spec.padded_size();
+    let (wd, hd) = (w / q, h / q);
+    let plan = fft::plan(wd, hd);
+    let spread = &work.spread;
+    work.dec_a.resize(wd * hd, C32::default());
+    work.dec_b.resize(wd * hd, C32::default());
+    // Pass 1: cropped product, transposed layout (wd rows of hd), inverse along ky.
+    work.dec_a.par_chunks_mut(hd).enumerate().for_each(|(kxd, out)| {
+        let kx = full_bin(kxd, wd, w);
+        let base = kx * h;
+        for (kyd, o) in out.iter_mut().enumerate() {
+            let i = base + full_bin(kyd, hd, h);
+            *o = spec.data[i] * (radial[i] * spread[i]);
+        }
+        fft::process_row(plan.column_inverse(), out);
+    });
+    // Pass 2: transpose to (hd rows of wd) and inverse along x.
+    fft::transpose(&work.dec_a, &mut work.dec_b, hd, wd);
+    work.dec_b
+        .par_chunks_mut(wd)
+        .for_each(|line| fft::process_row(plan.row_inverse(), line));
+    // Interpolate along x for every decimated row, then along y per frame row.
+    let (fw, fh) = (spec.frame_width, spec.frame_height);
+    let xt = cubic_taps(spec.offset_x, fw, q, wd);
+    let yt = cubic_taps(spec.offset_y, fh, q, hd);
+    work.dec_x.resize(hd * fw, C32::default());
+    let src = &work.dec_b;
+    work.dec_x
+        .par_chunks_mut(fw)
+        .enumerate()
+        .for_each(|(yd, out)| {
+            let row = &src[yd * wd..(yd + 1) * wd];
+            for (o, (idx, wt)) in out.iter_mut().zip(&xt) {
+                *o = row[idx[0]] * wt[0] + row[idx[1]] * wt[1] + row[idx[2]] * wt[2] + row[idx[3]] * wt[3];
+            }
+        });
+    let inv = 1.0 / (w * h) as f32;
+    let xs = &work.dec_x;
+    energy
+        .par_chunks_mut(fw)
+        .zip(an.par_chunks_mut(fw))
+        .zip(yt.par_iter())
+        .for_each(|((erow, arow), (idx, wt))| {
+            let rows = idx.map(|i| &xs[i * fw..(i + 1) * fw]);
+            for x in 0..fw {
+                let v = (rows[0][x] * wt[0] + rows[1][x] * wt[1] + rows[2][x] * wt[2] + rows[3][x] * wt[3]) * inv;
+                let (e, o) = (v.re, v.im);
+                arow[x] += (e * e + o * o).sqrt();
+                erow[x] += match polarity {
+                    0 => e.abs() - o.abs(),
+                    1 => e - o.abs(),
+                    _ => -e - o.abs(),
+                };
+            }
+        });
 }
 
 /// A frequency row whose filter weight never exceeds this (relative to the filter's peak
@@ -785,6 +960,46 @@ mod tests {
         let m = phase_symmetry(&spec, &FilterParams::default(), 4, 0.0, &Control::default())
             .unwrap();
         assert_eq!(m.empty, Some(EmptyReason::FlatDepth));
+    }
+
+    #[test]
+    fn multirate_scales_match_full_size_ones() {
+        let depth = Plane::from_fn(160, 140, |x, y| {
+            let (u, v) = ((x as f64 - 80.0) / 55.0, (y as f64 - 70.0) / 45.0);
+            let r2 = u * u + v * v;
+            if r2 < 1.0 {
+                ((1.0 - r2).sqrt() * (1.0 + 0.2 * (5.0 * u).sin())) as f32
+            } else {
+                0.0
+            }
+        });
+        let exact = FilterParams {
+            min_wavelength: 20.0,
+            multirate: false,
+            ..FilterParams::default()
+        };
+        let fast = FilterParams {
+            multirate: true,
+            ..exact
+        };
+        let spec = Spectrum::new(&depth, (exact.max_wavelength()).ceil() as usize);
+        let (w, h) = spec.padded_size();
+        let q: Vec<usize> = (0..4).map(|s| decimation(w, h, &fast, s)).collect();
+        assert!(q.iter().any(|&q| q > 1), "the test must exercise decimation: {q:?}");
+        for d in [1, 6] {
+            let a = phase_symmetry(&spec, &exact, d, 20.0, &Control::default()).unwrap();
+            let b = phase_symmetry(&spec, &fast, d, 20.0, &Control::default()).unwrap();
+            let worst = a
+                .map
+                .data
+                .iter()
+                .zip(&b.map.data)
+                .map(|(x, y)| (x - y).abs())
+                .fold(0.0f32, f32::max);
+            // Interpolating a response sampled ≥ 40× per period errs by ~1e-5 of its
+            // amplitude, and the dropped band tail weighs < 1e-5: S (in [0, 1]) moves < 1e-3.
+            assert!(worst < 1e-3, "d = {d}: multirate differs by {worst} (q = {q:?})");
+        }
     }
 
     #[test]
