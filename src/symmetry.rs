@@ -543,7 +543,15 @@ fn fill_spread(spread: &mut [f32], angle: &[f32], h: usize, a: f64, d: u32, p: &
                 }
                 let dt = x.abs();
                 let v = match spread_kind {
-                    Spread::Gaussian => (-(dt * dt) * inv2s2).exp(),
+                    // Past 17 (e⁻¹⁷ ≈ 4e-8) the weight is below NEGLIGIBLE_FILTER anyway.
+                    Spread::Gaussian => {
+                        let a = dt * dt * inv2s2;
+                        if a > 17.0 {
+                            0.0
+                        } else {
+                            (-a).exp()
+                        }
+                    }
                     Spread::Cosine => ((dt * half_d).min(PI32).cos() + 1.0) * 0.5,
                 };
                 *s = v;
