@@ -125,7 +125,12 @@ fn synthetic(width: usize, height: usize) -> Result<Scene> {
     params.maps[1].d = 20;
     params.maps[1].alpha = 0.4;
     Ok(Scene {
-        name: format!("synthetic {}×{} ({:.0} MP)", width, height, (width * height) as f64 / 1e6),
+        name: format!(
+            "synthetic {}×{} ({:.0} MP)",
+            width,
+            height,
+            (width * height) as f64 / 1e6
+        ),
         inputs: Inputs::new(Arc::new(image), None, Arc::new(mask))?,
         params,
     })
@@ -215,7 +220,10 @@ fn psnr(a: &Image, b: &Image, rect: Rect) -> f64 {
 }
 
 /// Max and mean |ΔS'| over the projected rectangles, α-weighted sum of both maps.
-fn projected_error(a: &[Option<Arc<PlacedPlane>>; 2], b: &[Option<Arc<PlacedPlane>>; 2]) -> (f64, f64) {
+fn projected_error(
+    a: &[Option<Arc<PlacedPlane>>; 2],
+    b: &[Option<Arc<PlacedPlane>>; 2],
+) -> (f64, f64) {
     let (mut max, mut sum, mut n) = (0.0f64, 0.0f64, 0usize);
     for i in 0..2 {
         if let (Some(pa), Some(pb)) = (&a[i], &b[i]) {
@@ -254,7 +262,10 @@ fn preview_table(scene: &Scene, exact: &crate::pipeline::RenderOutput) -> Result
         .next()
         .unwrap_or(Rect::new(0, 0, 1, 1));
     let mut rows = Vec::new();
-    println!("\n### {}: preview scale vs exact export (θ* fixed at {}°)\n", scene.name, exact.maps.theta);
+    println!(
+        "\n### {}: preview scale vs exact export (θ* fixed at {}°)\n",
+        scene.name, exact.maps.theta
+    );
     println!("| preview | maps time (ms) | speed-up | composite PSNR (dB) | max abs err S' | mean abs err S' |\n|---|---:|---:|---:|---:|---:|");
     let mut full_ms = None;
     for factor in [1usize, 2, 4, 8] {
@@ -272,7 +283,11 @@ fn preview_table(scene: &Scene, exact: &crate::pipeline::RenderOutput) -> Result
         println!(
             "| 1/{f} | {tm:.1} | {:.1}× | {} | {max_err:.4} | {mean_err:.5} |",
             full_ms.unwrap() / tm,
-            if p.is_finite() { format!("{p:.1}") } else { "∞ (exact)".into() }
+            if p.is_finite() {
+                format!("{p:.1}")
+            } else {
+                "∞ (exact)".into()
+            }
         );
         rows.push(PreviewRow {
             factor: f,
@@ -297,10 +312,20 @@ fn theta_table(scene: &Scene, reference: bool) -> Result<()> {
             object_size: full.object_size / factor as f64,
             ..full
         };
-        let src = scene.inputs.depth_source.as_deref().unwrap_or(&scene.inputs.image);
+        let src = scene
+            .inputs
+            .depth_source
+            .as_deref()
+            .unwrap_or(&scene.inputs.image);
         let lum = src.luminance_in(geom.frame).downscale(factor);
         let mask = scene.inputs.mask.crop(geom.frame).downscale(factor);
-        let depth = crate::depth::recover_depth(&lum, &mask, geom.object_size, 1.0 / factor as f64, &params.depth)?;
+        let depth = crate::depth::recover_depth(
+            &lum,
+            &mask,
+            geom.object_size,
+            1.0 / factor as f64,
+            &params.depth,
+        )?;
         let filter = pipeline::filter_in_pixels(params, geom.object_size);
         let pad = (params.frame.pad * filter.max_wavelength()).ceil() as usize;
         Ok((Spectrum::new(&depth, pad), mask, filter))
@@ -308,7 +333,13 @@ fn theta_table(scene: &Scene, reference: bool) -> Result<()> {
     let (spec1, mask1, filter1) = prep(1)?;
     let best_full = if reference {
         let t = Instant::now();
-        let r = symmetry::search_theta(&spec1, &filter1, Some(&mask1), ThetaSearch::Exhaustive, &Control::default())?;
+        let r = symmetry::search_theta(
+            &spec1,
+            &filter1,
+            Some(&mask1),
+            ThetaSearch::Exhaustive,
+            &Control::default(),
+        )?;
         Some((r, ms(t.elapsed())))
     } else {
         None
@@ -319,7 +350,10 @@ fn theta_table(scene: &Scene, reference: bool) -> Result<()> {
     };
     if let Some((r, t)) = &best_full {
         let (w, h) = spec1.padded_size();
-        println!("| exhaustive 1° (reference) | 1/1 ({w}×{h}) | {} | {t:.0} | {} | 0 | 1.0000 |", r.evaluations, r.theta_deg);
+        println!(
+            "| exhaustive 1° (reference) | 1/1 ({w}×{h}) | {} | {t:.0} | {} | 0 | 1.0000 |",
+            r.evaluations, r.theta_deg
+        );
     }
     let mut factors = vec![1usize];
     let side = full.frame.width.max(full.frame.height);
@@ -342,12 +376,16 @@ fn theta_table(scene: &Scene, reference: bool) -> Result<()> {
                 continue;
             }
             let t = Instant::now();
-            let r = symmetry::search_theta(&spec, &filter, Some(&mask), method, &Control::default())?;
+            let r =
+                symmetry::search_theta(&spec, &filter, Some(&mask), method, &Control::default())?;
             let tm = ms(t.elapsed());
             let (err, ratio) = match &best_full {
                 Some((b, _)) => {
                     let d = (r.theta_deg - b.theta_deg).rem_euclid(180.0);
-                    (format!("{:.0}", d.min(180.0 - d)), format!("{:.4}", score_full(r.theta_deg)? / b.score))
+                    (
+                        format!("{:.0}", d.min(180.0 - d)),
+                        format!("{:.4}", score_full(r.theta_deg)? / b.score),
+                    )
                 }
                 None => ("–".into(), "–".into()),
             };
@@ -405,7 +443,13 @@ fn kernel_table() -> Result<()> {
         ..p
     };
     let t = Instant::now();
-    let r = symmetry::search_theta(&spec, &p2, None, ThetaSearch::CoarseToFine, &Control::default())?;
+    let r = symmetry::search_theta(
+        &spec,
+        &p2,
+        None,
+        ThetaSearch::CoarseToFine,
+        &Control::default(),
+    )?;
     println!(
         "| θ* search 512² coarse-to-fine ({} angles) | {:.0} | | |",
         r.evaluations,
@@ -439,7 +483,11 @@ fn phasepack_ms(depth: &Plane) -> Option<f64> {
         depth.height,
         depth.width
     );
-    let out = std::process::Command::new("python3").arg("-c").arg(script).output().ok();
+    let out = std::process::Command::new("python3")
+        .arg("-c")
+        .arg(script)
+        .output()
+        .ok();
     let _ = std::fs::remove_dir_all(&dir);
     let out = out?;
     if !out.status.success() {
@@ -453,22 +501,37 @@ fn interactive_table(scene: &Scene, factor: usize) -> Result<()> {
     let mut pipe = Pipeline::new();
     let mut p = scene.params.clone();
     pipe.maps(&scene.inputs, &p, factor, &Control::default())?;
-    println!("\n### {}: interactive edits (preview 1/{factor}, warm caches)\n", scene.name);
+    println!(
+        "\n### {}: interactive edits (preview 1/{factor}, warm caches)\n",
+        scene.name
+    );
     println!("| edit | time (ms) | FFTs |\n|---|---:|---:|");
     p.maps[1].d = 12;
     let t = Instant::now();
     let m = pipe.maps(&scene.inputs, &p, factor, &Control::default())?;
-    println!("| d₂ 20 → 12 | {:.1} | {} |", ms(t.elapsed()), m.stats.fft_count);
+    println!(
+        "| d₂ 20 → 12 | {:.1} | {} |",
+        ms(t.elapsed()),
+        m.stats.fft_count
+    );
     p.maps[0].alpha *= 1.5;
     let t = Instant::now();
     let m = pipe.maps(&scene.inputs, &p, factor, &Control::default())?;
-    println!("| α₁ × 1.5 | {:.2} | {} |", ms(t.elapsed()), m.stats.fft_count);
+    println!(
+        "| α₁ × 1.5 | {:.2} | {} |",
+        ms(t.elapsed()),
+        m.stats.fft_count
+    );
     if let Some(q) = p.projection.quad.as_mut() {
         q[2][0] += 10.0;
     }
     let t = Instant::now();
     let m = pipe.maps(&scene.inputs, &p, factor, &Control::default())?;
-    println!("| quad corner moved | {:.2} | {} |", ms(t.elapsed()), m.stats.fft_count);
+    println!(
+        "| quad corner moved | {:.2} | {} |",
+        ms(t.elapsed()),
+        m.stats.fft_count
+    );
     Ok(())
 }
 

@@ -33,6 +33,8 @@ pub struct Cli {
     pub command: Command,
 }
 
+// Parsed once per process: the size difference between variants costs nothing.
+#[allow(clippy::large_enum_variant)]
 #[derive(Subcommand, Debug)]
 pub enum Command {
     /// Phase symmetry S of a depth map (paper eq. 1), written as a float EXR.
@@ -308,12 +310,14 @@ pub fn parse_quad(s: &str) -> Result<Quad> {
     }
     let mut q = [[0.0; 2]; 4];
     for (i, p) in pts.iter().enumerate() {
-        let (x, y) = p
-            .split_once(',')
-            .ok_or_else(|| bad("each corner is x,y"))?;
+        let (x, y) = p.split_once(',').ok_or_else(|| bad("each corner is x,y"))?;
         q[i] = [
-            x.trim().parse().map_err(|_| bad("corner coordinates must be numbers"))?,
-            y.trim().parse().map_err(|_| bad("corner coordinates must be numbers"))?,
+            x.trim()
+                .parse()
+                .map_err(|_| bad("corner coordinates must be numbers"))?,
+            y.trim()
+                .parse()
+                .map_err(|_| bad("corner coordinates must be numbers"))?,
         ];
     }
     crate::projection::validate_quad(&q)?;
@@ -584,6 +588,9 @@ mod tests {
         assert_eq!(q[2], [10.5, 9.0]);
         assert!(parse_quad("1,2 3,4").is_err());
         assert!(parse_quad("a,2 10,2 10,9 1,9").is_err());
-        assert!(parse_quad("0,0 0,0 10,9 1,9").unwrap_err().to_string().contains("same point"));
+        assert!(parse_quad("0,0 0,0 10,9 1,9")
+            .unwrap_err()
+            .to_string()
+            .contains("same point"));
     }
 }

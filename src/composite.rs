@@ -57,7 +57,11 @@ pub fn validate_alpha(name: &'static str, alpha: f64) -> Result<()> {
     if alpha.is_finite() && (0.0..=1e6).contains(&alpha) {
         Ok(())
     } else {
-        Err(Error::param(name, alpha, "α must be a finite number in [0, 1e6]"))
+        Err(Error::param(
+            name,
+            alpha,
+            "α must be a finite number in [0, 1e6]",
+        ))
     }
 }
 
@@ -163,7 +167,14 @@ mod tests {
     fn alpha_zero_is_bit_identical() {
         let img = test_image();
         let pl = layer_plane();
-        let out = composite(&img, &[Layer { alpha: 0.0, map: &pl }], &Default::default());
+        let out = composite(
+            &img,
+            &[Layer {
+                alpha: 0.0,
+                map: &pl,
+            }],
+            &Default::default(),
+        );
         assert_eq!(out, img);
     }
 
@@ -171,7 +182,14 @@ mod tests {
     fn luminance_rises_by_exactly_alpha_s_and_chroma_is_kept() {
         let img = test_image();
         let pl = layer_plane();
-        let out = composite(&img, &[Layer { alpha: 2.0, map: &pl }], &Default::default());
+        let out = composite(
+            &img,
+            &[Layer {
+                alpha: 2.0,
+                map: &pl,
+            }],
+            &Default::default(),
+        );
         for y in 0..4 {
             for x in 0..4 {
                 let a = img.get(x, y);
@@ -197,13 +215,27 @@ mod tests {
             rect: Rect::new(0, 0, 1, 1),
             plane: Plane::filled(1, 1, 1.0),
         };
-        let out = composite(&black, &[Layer { alpha: 0.5, map: &pl }], &Default::default());
+        let out = composite(
+            &black,
+            &[Layer {
+                alpha: 0.5,
+                map: &pl,
+            }],
+            &Default::default(),
+        );
         assert_eq!(&out.get(0, 0)[..3], &[0.5, 0.5, 0.5]);
         let tinted = CompositeParams {
             tint: [1.0, 0.5, 0.2],
             ..Default::default()
         };
-        let out = composite(&black, &[Layer { alpha: 0.5, map: &pl }], &tinted);
+        let out = composite(
+            &black,
+            &[Layer {
+                alpha: 0.5,
+                map: &pl,
+            }],
+            &tinted,
+        );
         let p = out.get(0, 0);
         assert!((luminance([p[0], p[1], p[2]]) - 0.5).abs() < 1e-6);
         assert!(p[0] > p[1] && p[1] > p[2]);

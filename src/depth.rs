@@ -102,16 +102,27 @@ pub fn recover_depth(
     } else {
         mask.clone()
     };
-    let inside: Vec<usize> = (0..mask.data.len()).filter(|&i| mask.data[i] > 0.0).collect();
+    let inside: Vec<usize> = (0..mask.data.len())
+        .filter(|&i| mask.data[i] > 0.0)
+        .collect();
     if inside.is_empty() {
         return Err(Error::EmptyMask);
     }
     // 1-2. Luminance, sanitised and compressed. Work in f64 for the statistics so
     // 1e-8..1e8 inputs keep their ratios.
-    let clean = |v: f32| if v.is_finite() { v.max(0.0) as f64 } else { 0.0 };
+    let clean = |v: f32| {
+        if v.is_finite() {
+            v.max(0.0) as f64
+        } else {
+            0.0
+        }
+    };
     let log_avg = {
         let floor = 1e-12;
-        let s: f64 = inside.iter().map(|&i| (clean(lum.data[i]) + floor).ln()).sum();
+        let s: f64 = inside
+            .iter()
+            .map(|&i| (clean(lum.data[i]) + floor).ln())
+            .sum();
         (s / inside.len() as f64).exp()
     };
     let compress = |l: f64| -> f64 {
@@ -212,7 +223,11 @@ pub fn bilateral_direct(l: &Plane, mask: &Plane, sigma_s: f64, sigma_r: f64) -> 
                     den += ws * wr * m;
                 }
             }
-            *o = if den > 0.0 { (num / den) as f32 } else { c as f32 };
+            *o = if den > 0.0 {
+                (num / den) as f32
+            } else {
+                c as f32
+            };
         }
     });
     out
@@ -329,8 +344,7 @@ fn blur_axis(buf: &mut [f64], gw: usize, gh: usize, gr: usize, stride: usize) {
                     line[j as usize]
                 }
             };
-            buf[start + k * stride] =
-                (g(-2) + 4.0 * g(-1) + 6.0 * g(0) + 4.0 * g(1) + g(2)) / 16.0;
+            buf[start + k * stride] = (g(-2) + 4.0 * g(-1) + 6.0 * g(0) + 4.0 * g(1) + g(2)) / 16.0;
         }
     }
 }

@@ -86,7 +86,11 @@ impl Error {
         }
     }
 
-    pub fn param(name: &'static str, value: impl std::fmt::Display, reason: impl Into<String>) -> Self {
+    pub fn param(
+        name: &'static str,
+        value: impl std::fmt::Display,
+        reason: impl Into<String>,
+    ) -> Self {
         Error::Parameter {
             name,
             value: value.to_string(),

@@ -68,8 +68,10 @@ pub struct Fft2d {
     col_inv: Arc<dyn Fft<f32>>,
 }
 
-fn plans() -> &'static Mutex<HashMap<(usize, usize), Arc<Fft2d>>> {
-    static PLANS: OnceLock<Mutex<HashMap<(usize, usize), Arc<Fft2d>>>> = OnceLock::new();
+type PlanCache = Mutex<HashMap<(usize, usize), Arc<Fft2d>>>;
+
+fn plans() -> &'static PlanCache {
+    static PLANS: OnceLock<PlanCache> = OnceLock::new();
     PLANS.get_or_init(Default::default)
 }
 
@@ -108,7 +110,14 @@ pub fn process_row(fft: &Arc<dyn Fft<f32>>, row: &mut [Complex32]) {
 }
 
 /// Rows `y0..y1` of the transpose of a `w × h` row-major `src`, into `dst` (`(y1−y0) × w`).
-pub fn transpose_rows(src: &[Complex32], dst: &mut [Complex32], w: usize, h: usize, y0: usize, y1: usize) {
+pub fn transpose_rows(
+    src: &[Complex32],
+    dst: &mut [Complex32],
+    w: usize,
+    h: usize,
+    y0: usize,
+    y1: usize,
+) {
     const B: usize = 32;
     let _ = w;
     // dst row j is column (y0 + j) of src, read across all w rows of src.
@@ -232,7 +241,16 @@ mod tests {
 
     #[test]
     fn forward_matches_naive_dft_at_many_sizes() {
-        for &(w, h) in &[(1, 1), (1, 7), (8, 1), (4, 4), (6, 10), (9, 5), (16, 12), (13, 11)] {
+        for &(w, h) in &[
+            (1, 1),
+            (1, 7),
+            (8, 1),
+            (4, 4),
+            (6, 10),
+            (9, 5),
+            (16, 12),
+            (13, 11),
+        ] {
             let data: Vec<f64> = (0..w * h)
                 .map(|i| ((i * 7919) % 13) as f64 / 13.0 - 0.3)
                 .collect();

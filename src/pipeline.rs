@@ -136,7 +136,11 @@ impl EditParams {
         }
         if let Some(t) = self.theta {
             if !t.is_finite() {
-                return Err(Error::param("theta", t, "must be a finite angle in degrees"));
+                return Err(Error::param(
+                    "theta",
+                    t,
+                    "must be a finite angle in degrees",
+                ));
             }
         }
         for (i, m) in self.maps.iter().enumerate() {
@@ -150,10 +154,18 @@ impl EditParams {
             composite::validate_alpha(["maps[0].alpha", "maps[1].alpha"][i], m.alpha)?;
         }
         if !(self.frame.margin.is_finite() && (0.0..=2.0).contains(&self.frame.margin)) {
-            return Err(Error::param("frame.margin", self.frame.margin, "must be in [0, 2]"));
+            return Err(Error::param(
+                "frame.margin",
+                self.frame.margin,
+                "must be in [0, 2]",
+            ));
         }
         if !(self.frame.pad.is_finite() && (0.0..=10.0).contains(&self.frame.pad)) {
-            return Err(Error::param("frame.pad", self.frame.pad, "must be in [0, 10]"));
+            return Err(Error::param(
+                "frame.pad",
+                self.frame.pad,
+                "must be in [0, 10]",
+            ));
         }
         self.projection.validate()?;
         self.composite.validate()?;
@@ -208,7 +220,11 @@ pub fn plane_key(p: &Plane) -> u64 {
 
 impl Inputs {
     /// Checks sizes and computes content keys.
-    pub fn new(image: Arc<Image>, depth_source: Option<Arc<Image>>, mask: Arc<Plane>) -> Result<Self> {
+    pub fn new(
+        image: Arc<Image>,
+        depth_source: Option<Arc<Image>>,
+        mask: Arc<Plane>,
+    ) -> Result<Self> {
         let (w, h) = image.size();
         if (mask.width, mask.height) != (w, h) {
             return Err(Error::SizeMismatch {
@@ -265,13 +281,20 @@ pub struct FrameGeometry {
 impl FrameGeometry {
     /// Frame size in this pipe's pixels.
     pub fn size(&self) -> (usize, usize) {
-        (self.frame.width / self.factor, self.frame.height / self.factor)
+        (
+            self.frame.width / self.factor,
+            self.frame.height / self.factor,
+        )
     }
 }
 
 /// The frame of the object in `mask` for a pipe of `factor`.
 pub fn frame_geometry(mask: &Plane, params: &EditParams, factor: usize) -> Result<FrameGeometry> {
-    geometry_from_bbox(bounding_box(mask, 0.0).ok_or(Error::EmptyMask)?, params, factor)
+    geometry_from_bbox(
+        bounding_box(mask, 0.0).ok_or(Error::EmptyMask)?,
+        params,
+        factor,
+    )
 }
 
 fn geometry_from_bbox(bbox: Rect, params: &EditParams, factor: usize) -> Result<FrameGeometry> {
@@ -579,7 +602,8 @@ impl Pipeline {
                 s
             }
             None => {
-                let s = Timer { stats }.run("spectrum", || Ok(Arc::new(Spectrum::new(&depth, pad))))?;
+                let s =
+                    Timer { stats }.run("spectrum", || Ok(Arc::new(Spectrum::new(&depth, pad))))?;
                 stats.fft_count += 1;
                 self.spectrum.put(spec_key, s.clone());
                 s
@@ -612,19 +636,37 @@ impl Pipeline {
             object_size: full.object_size / factor as f64,
             ..*full
         };
-        let (_, _, spec_key, spectrum) = self.depth_and_spectrum(inputs, params, &geom, stats, ctl)?;
+        let (_, _, spec_key, spectrum) =
+            self.depth_and_spectrum(inputs, params, &geom, stats, ctl)?;
         let filter = filter_in_pixels(params, geom.object_size);
-        let key = key_of(&[&"theta", &spec_key, &Json(&filter), &Json(&params.theta_search)]);
+        let key = key_of(&[
+            &"theta",
+            &spec_key,
+            &Json(&filter),
+            &Json(&params.theta_search),
+        ]);
         if let Some(t) = self.theta.get(key) {
             stats.reused.push("theta".into());
             return Ok((t.theta_deg, Some((*t).clone())));
         }
         let prep_mask = {
-            let k = key_of(&[&"prep", &inputs.depth_image().1, &inputs.mask_key, &geom.frame, &factor]);
+            let k = key_of(&[
+                &"prep",
+                &inputs.depth_image().1,
+                &inputs.mask_key,
+                &geom.frame,
+                &factor,
+            ]);
             self.prepared.get(k).map(|p| p.mask.clone())
         };
         let t = Timer { stats }.run("theta", || {
-            symmetry::search_theta(&spectrum, &filter, prep_mask.as_ref(), params.theta_search, ctl)
+            symmetry::search_theta(
+                &spectrum,
+                &filter,
+                prep_mask.as_ref(),
+                params.theta_search,
+                ctl,
+            )
         })?;
         stats.fft_count += t.fft_count;
         self.theta.put(key, Arc::new(t.clone()));
@@ -661,7 +703,13 @@ impl Pipeline {
         let filter = filter_in_pixels(params, geom.object_size);
         let mut maps: [Option<Arc<SymmetryMap>>; 2] = [None, None];
         for (i, m) in params.enabled_maps() {
-            let key = key_of(&[&"map", &spec_key, &Json(&filter), &(m.d as usize), &theta.to_bits()]);
+            let key = key_of(&[
+                &"map",
+                &spec_key,
+                &Json(&filter),
+                &(m.d as usize),
+                &theta.to_bits(),
+            ]);
             let map = match self.maps.get(key) {
                 Some(s) => {
                     stats.reused.push(format!("map{}", i + 1));
@@ -700,10 +748,9 @@ impl Pipeline {
         maps: &MapsOutput,
         stats: &mut RunStats,
     ) -> Result<[Option<Arc<PlacedPlane>>; 2]> {
-        let quad = params
-            .projection
-            .quad
-            .ok_or_else(|| Error::param("quad", "none", "place the four corners of the quad first"))?;
+        let quad = params.projection.quad.ok_or_else(|| {
+            Error::param("quad", "none", "place the four corners of the quad first")
+        })?;
         let mut out: [Option<Arc<PlacedPlane>>; 2] = [None, None];
         for (i, m) in maps.maps.iter().enumerate() {
             let Some(m) = m else { continue };
@@ -743,9 +790,18 @@ impl Pipeline {
     }
 
     /// The whole edit at full resolution: the exact export path.
-    pub fn render(&mut self, inputs: &Inputs, params: &EditParams, ctl: &Control) -> Result<RenderOutput> {
+    pub fn render(
+        &mut self,
+        inputs: &Inputs,
+        params: &EditParams,
+        ctl: &Control,
+    ) -> Result<RenderOutput> {
         if params.projection.quad.is_none() {
-            return Err(Error::param("quad", "none", "place the four corners of the quad first"));
+            return Err(Error::param(
+                "quad",
+                "none",
+                "place the four corners of the quad first",
+            ));
         }
         let mut maps = self.maps(inputs, params, 1, ctl)?;
         let mut stats = std::mem::take(&mut maps.stats);
@@ -792,7 +848,11 @@ mod tests {
             let dx = x as f32 - 60.0;
             let dy = y as f32 - 50.0;
             let r = (dx * dx + dy * dy).sqrt() / 25.0;
-            let v = if r < 1.0 { 0.2 + 0.7 * (1.0 - r * r).sqrt() } else { 0.3 };
+            let v = if r < 1.0 {
+                0.2 + 0.7 * (1.0 - r * r).sqrt()
+            } else {
+                0.3
+            };
             [v, v * 0.9, v * 0.8, 1.0]
         });
         let mask = Plane::from_fn(w, h, |x, y| {

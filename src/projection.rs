@@ -38,7 +38,11 @@ impl Default for ProjectionParams {
 impl ProjectionParams {
     pub fn validate(&self) -> Result<()> {
         if !(self.feather.is_finite() && (0.0..=0.5).contains(&self.feather)) {
-            return Err(Error::param("projection.feather", self.feather, "must be in [0, 0.5]"));
+            return Err(Error::param(
+                "projection.feather",
+                self.feather,
+                "must be in [0, 0.5]",
+            ));
         }
         if let Some(q) = &self.quad {
             validate_quad(q)?;
@@ -96,7 +100,10 @@ impl Homography {
         if w.abs() < 1e-15 {
             return None;
         }
-        Some(((m[0] * x + m[1] * y + m[2]) / w, (m[3] * x + m[4] * y + m[5]) / w))
+        Some((
+            (m[0] * x + m[1] * y + m[2]) / w,
+            (m[3] * x + m[4] * y + m[5]) / w,
+        ))
     }
 
     /// The inverse transform (adjugate; the scale is irrelevant for a homography).
@@ -125,7 +132,9 @@ fn cross(o: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
 /// however small, large or far outside the image, is accepted.
 pub fn validate_quad(q: &Quad) -> Result<()> {
     if q.iter().flatten().any(|v| !v.is_finite()) {
-        return Err(Error::DegenerateQuad("a corner is not a finite number".into()));
+        return Err(Error::DegenerateQuad(
+            "a corner is not a finite number".into(),
+        ));
     }
     let scale = q
         .iter()
@@ -321,7 +330,12 @@ mod tests {
     #[test]
     fn quad_outside_image_gives_empty_rect() {
         let map = Plane::filled(4, 4, 1.0);
-        let q = [[-50.0, -50.0], [-10.0, -50.0], [-10.0, -10.0], [-50.0, -10.0]];
+        let q = [
+            [-50.0, -50.0],
+            [-10.0, -50.0],
+            [-10.0, -10.0],
+            [-50.0, -10.0],
+        ];
         let p = project(&map, &q, 0.1, None, 20, 20).unwrap();
         assert_eq!(p.rect.area(), 0);
     }

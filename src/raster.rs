@@ -114,7 +114,10 @@ impl Plane {
         let h = self.height.div_ceil(factor);
         Plane::from_fn(w, h, |x, y| {
             let (x0, y0) = (x * factor, y * factor);
-            let (x1, y1) = ((x0 + factor).min(self.width), (y0 + factor).min(self.height));
+            let (x1, y1) = (
+                (x0 + factor).min(self.width),
+                (y0 + factor).min(self.height),
+            );
             let mut s = 0.0f64;
             for yy in y0..y1 {
                 for xx in x0..x1 {
@@ -138,7 +141,11 @@ pub struct Image {
 
 impl std::fmt::Debug for Image {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "Image({}×{}, alpha: {})", self.width, self.height, self.has_alpha)
+        write!(
+            f,
+            "Image({}×{}, alpha: {})",
+            self.width, self.height, self.has_alpha
+        )
     }
 }
 
@@ -152,7 +159,11 @@ impl Image {
         }
     }
 
-    pub fn from_fn(width: usize, height: usize, mut f: impl FnMut(usize, usize) -> [f32; 4]) -> Self {
+    pub fn from_fn(
+        width: usize,
+        height: usize,
+        mut f: impl FnMut(usize, usize) -> [f32; 4],
+    ) -> Self {
         let mut pixels = Vec::with_capacity(width * height);
         for y in 0..height {
             for x in 0..width {

@@ -110,7 +110,11 @@ impl FilterParams {
             return Err(Error::param("mult", self.mult, "must be in (1, 10]"));
         }
         if !(self.sigma_onf.is_finite() && self.sigma_onf > 0.05 && self.sigma_onf < 1.0) {
-            return Err(Error::param("sigma_onf", self.sigma_onf, "must be in (0.05, 1)"));
+            return Err(Error::param(
+                "sigma_onf",
+                self.sigma_onf,
+                "must be in (0.05, 1)",
+            ));
         }
         if !(self.dtheta_on_sigma.is_finite()
             && self.dtheta_on_sigma >= 0.1
@@ -131,10 +135,18 @@ impl FilterParams {
             }
         }
         if !(self.epsilon.is_finite() && self.epsilon > 0.0) {
-            return Err(Error::param("epsilon", self.epsilon, "must be finite and > 0"));
+            return Err(Error::param(
+                "epsilon",
+                self.epsilon,
+                "must be finite and > 0",
+            ));
         }
         if ![-1, 0, 1].contains(&self.polarity) {
-            return Err(Error::param("polarity", self.polarity, "must be -1, 0 or 1"));
+            return Err(Error::param(
+                "polarity",
+                self.polarity,
+                "must be -1, 0 or 1",
+            ));
         }
         Ok(())
     }
@@ -417,7 +429,9 @@ pub fn phase_symmetry(
         dec_b: Vec::new(),
         dec_x: Vec::new(),
     };
-    let decim: Vec<usize> = (0..p.nscale as usize).map(|s| decimation(w, h, p, s)).collect();
+    let decim: Vec<usize> = (0..p.nscale as usize)
+        .map(|s| decimation(w, h, p, s))
+        .collect();
     let mut total_energy = vec![0.0f32; m];
     let mut total_an = vec![0.0f32; m];
     let mut energy_o = vec![0.0f32; m];
@@ -434,14 +448,14 @@ pub fn phase_symmetry(
         energy_o.fill(0.0);
         an_o.fill(0.0);
         let mut tau = 0.0f64;
-        for s in 0..p.nscale as usize {
+        for (s, &q) in decim.iter().enumerate() {
             ctl.check()?;
             ctl.progress("symmetry", (o * p.nscale + s as u32) as f32 / units);
-            if decim[s] > 1 {
+            if q > 1 {
                 decimated_invert_accumulate(
                     spec,
                     &bank.radial[s],
-                    decim[s],
+                    q,
                     &mut work,
                     p.polarity,
                     &mut energy_o,
@@ -467,8 +481,8 @@ pub fn phase_symmetry(
         let t = match p.noise_threshold {
             Some(t) => t,
             None => {
-                let total_tau = tau * (1.0 - (1.0 / p.mult).powi(p.nscale as i32))
-                    / (1.0 - 1.0 / p.mult);
+                let total_tau =
+                    tau * (1.0 - (1.0 / p.mult).powi(p.nscale as i32)) / (1.0 - 1.0 / p.mult);
                 let mean = total_tau * (PI / 2.0).sqrt();
                 let sigma = total_tau * ((4.0 - PI) / 2.0).sqrt();
                 mean + p.k * sigma
@@ -516,7 +530,14 @@ pub fn phase_symmetry(
 }
 
 /// Fills the orientation's angular spread and returns each frequency row's peak.
-fn fill_spread(spread: &mut [f32], angle: &[f32], h: usize, a: f64, d: u32, p: &FilterParams) -> Vec<f32> {
+fn fill_spread(
+    spread: &mut [f32],
+    angle: &[f32],
+    h: usize,
+    a: f64,
+    d: u32,
+    p: &FilterParams,
+) -> Vec<f32> {
     use rayon::prelude::*;
     use std::f32::consts::PI as PI32;
     let a = a.rem_euclid(2.0 * PI) as f32;
@@ -654,15 +675,18 @@ fn decimated_invert_accumulate(
     work.dec_a.resize(wd * hd, C32::default());
     work.dec_b.resize(wd * hd, C32::default());
     // Pass 1: cropped product, transposed layout (wd rows of hd), inverse along ky.
-    work.dec_a.par_chunks_mut(hd).enumerate().for_each(|(kxd, out)| {
-        let kx = full_bin(kxd, wd, w);
-        let base = kx * h;
-        for (kyd, o) in out.iter_mut().enumerate() {
-            let i = base + full_bin(kyd, hd, h);
-            *o = spec.data[i] * (radial[i] * spread[i]);
-        }
-        fft::process_row(plan.column_inverse(), out);
-    });
+    work.dec_a
+        .par_chunks_mut(hd)
+        .enumerate()
+        .for_each(|(kxd, out)| {
+            let kx = full_bin(kxd, wd, w);
+            let base = kx * h;
+            for (kyd, o) in out.iter_mut().enumerate() {
+                let i = base + full_bin(kyd, hd, h);
+                *o = spec.data[i] * (radial[i] * spread[i]);
+            }
+            fft::process_row(plan.column_inverse(), out);
+        });
     // Pass 2: transpose to (hd rows of wd) and inverse along x.
     fft::transpose(&work.dec_a, &mut work.dec_b, hd, wd);
     work.dec_b
@@ -680,7 +704,10 @@ fn decimated_invert_accumulate(
         .for_each(|(yd, out)| {
             let row = &src[yd * wd..(yd + 1) * wd];
             for (o, (idx, wt)) in out.iter_mut().zip(&xt) {
-                *o = row[idx[0]] * wt[0] + row[idx[1]] * wt[1] + row[idx[2]] * wt[2] + row[idx[3]] * wt[3];
+                *o = row[idx[0]] * wt[0]
+                    + row[idx[1]] * wt[1]
+                    + row[idx[2]] * wt[2]
+                    + row[idx[3]] * wt[3];
             }
         });
     let inv = 1.0 / (w * h) as f32;
@@ -692,7 +719,11 @@ fn decimated_invert_accumulate(
         .for_each(|((erow, arow), (idx, wt))| {
             let rows = idx.map(|i| &xs[i * fw..(i + 1) * fw]);
             for x in 0..fw {
-                let v = (rows[0][x] * wt[0] + rows[1][x] * wt[1] + rows[2][x] * wt[2] + rows[3][x] * wt[3]) * inv;
+                let v = (rows[0][x] * wt[0]
+                    + rows[1][x] * wt[1]
+                    + rows[2][x] * wt[2]
+                    + rows[3][x] * wt[3])
+                    * inv;
                 let (e, o) = (v.re, v.im);
                 arow[x] += (e * e + o * o).sqrt();
                 erow[x] += match polarity {
@@ -965,8 +996,8 @@ mod tests {
     fn flat_depth_gives_empty_map_with_reason() {
         let depth = Plane::filled(32, 32, 0.0);
         let spec = Spectrum::new(&depth, 4);
-        let m = phase_symmetry(&spec, &FilterParams::default(), 4, 0.0, &Control::default())
-            .unwrap();
+        let m =
+            phase_symmetry(&spec, &FilterParams::default(), 4, 0.0, &Control::default()).unwrap();
         assert_eq!(m.empty, Some(EmptyReason::FlatDepth));
     }
 
@@ -993,7 +1024,10 @@ mod tests {
         let spec = Spectrum::new(&depth, (exact.max_wavelength()).ceil() as usize);
         let (w, h) = spec.padded_size();
         let q: Vec<usize> = (0..4).map(|s| decimation(w, h, &fast, s)).collect();
-        assert!(q.iter().any(|&q| q > 1), "the test must exercise decimation: {q:?}");
+        assert!(
+            q.iter().any(|&q| q > 1),
+            "the test must exercise decimation: {q:?}"
+        );
         for d in [1, 6] {
             let a = phase_symmetry(&spec, &exact, d, 20.0, &Control::default()).unwrap();
             let b = phase_symmetry(&spec, &fast, d, 20.0, &Control::default()).unwrap();
@@ -1006,7 +1040,10 @@ mod tests {
                 .fold(0.0f32, f32::max);
             // Interpolating a response sampled ≥ 40× per period errs by ~1e-5 of its
             // amplitude, and the dropped band tail weighs < 1e-5: S (in [0, 1]) moves < 1e-3.
-            assert!(worst < 1e-3, "d = {d}: multirate differs by {worst} (q = {q:?})");
+            assert!(
+                worst < 1e-3,
+                "d = {d}: multirate differs by {worst} (q = {q:?})"
+            );
         }
     }
 
