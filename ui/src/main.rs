@@ -1,3 +1,3 @@
 fn main() {
-    std::process::exit(caustics::cli::main());
+    std::process::exit(caustics_editor::cli::main());
 }

@@ -1,0 +1,705 @@
+//! The GPU composite: eq. 3 evaluated per displayed pixel by a small WGSL shader
+//! (`composite.wgsl`), so α, quad, feather and tint changes — and every pan or zoom — are
+//! drawn at display rate at full resolution without touching the worker.
+//!
+//! The image is uploaded once as a linear `Rgba32Float` texture, the mask (`R32Float`) in
+//! the rectangles that strokes change, the symmetry maps (`R32Float`, at whatever factor the
+//! worker computed them) when a new result arrives; everything else is a uniform. The same
+//! pipeline renders into an offscreen `Rgba32Float` target for [`GpuCompositor::render_linear`],
+//! which the tests compare with the engine's CPU composite.
+
+use caustics::pipeline::EditParams;
+use caustics::projection::{Homography, Quad};
+use caustics::raster::{Image, Plane, Rect};
+use eframe::egui_wgpu::{self, wgpu};
+use std::collections::HashMap;
+
+/// What the canvas shows through the shader.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ShaderMode {
+    Composite = 0,
+    Original = 1,
+    Mask = 2,
+    Projected = 3,
+}
+
+/// The display transform (the data stay linear).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Display {
+    /// Exposure in stops.
+    pub exposure: f32,
+    /// Roll off highlights smoothly instead of clipping (HDR images).
+    pub rolloff: bool,
+}
+
+impl Default for Display {
+    fn default() -> Self {
+        Display {
+            exposure: 0.0,
+            rolloff: false,
+        }
+    }
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct Uniforms {
+    m0: [f32; 4],
+    m1: [f32; 4],
+    m2: [f32; 4],
+    centre: [f32; 4],
+    view: [f32; 4],
+    alpha: [f32; 4],
+    tint: [f32; 4],
+    display: [f32; 4],
+    overlay: [f32; 4],
+    sizes: [f32; 4],
+    map_sizes: [f32; 4],
+    bg: [f32; 4],
+}
+
+/// Where the image lies on the framebuffer.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Placement {
+    /// Framebuffer pixel position of image pixel (0, 0)'s corner.
+    pub origin_px: [f32; 2],
+    /// Framebuffer pixels per image pixel.
+    pub scale: f32,
+}
+
+/// Everything the shader needs besides the textures.
+pub struct UniformInputs<'a> {
+    pub params: &'a EditParams,
+    /// The maps present on the GPU (α of an absent map is treated as 0).
+    pub maps_present: [bool; 2],
+    pub mode: ShaderMode,
+    pub display: Display,
+    /// Mask overlay colour (sRGB) and opacity; `None` hides it.
+    pub overlay: Option<([f32; 3], f32)>,
+    pub background: [f32; 3],
+    /// The target applies sRGB encoding itself.
+    pub target_is_srgb: bool,
+}
+
+/// The inverse homography of `quad`, relative to its centroid (better conditioned in f32),
+/// normalised; `None` for a degenerate quad.
+pub fn inverse_rows(quad: &Quad) -> Option<([[f32; 4]; 3], [f32; 2])> {
+    let h = Homography::unit_square_to(quad).ok()?;
+    let inv = h.inverse().0;
+    let cx = quad.iter().map(|c| c[0]).sum::<f64>() / 4.0;
+    let cy = quad.iter().map(|c| c[1]).sum::<f64>() / 4.0;
+    let mut m = inv;
+    for r in 0..3 {
+        m[r * 3 + 2] = inv[r * 3] * cx + inv[r * 3 + 1] * cy + inv[r * 3 + 2];
+    }
+    let scale = m.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    if !(scale.is_finite() && scale > 0.0) {
+        return None;
+    }
+    let row = |r: usize| {
+        [
+            (m[r * 3] / scale) as f32,
+            (m[r * 3 + 1] / scale) as f32,
+            (m[r * 3 + 2] / scale) as f32,
+            0.0,
+        ]
+    };
+    Some(([row(0), row(1), row(2)], [cx as f32, cy as f32]))
+}
+
+impl Uniforms {
+    pub fn new(
+        inp: &UniformInputs,
+        image_size: (usize, usize),
+        map_sizes: [(usize, usize); 2],
+        at: Placement,
+        supersample: u32,
+    ) -> Self {
+        let p = inp.params;
+        let quad = p.projection.quad.as_ref().and_then(inverse_rows);
+        let (rows, centre) = quad.unwrap_or(([[0.0; 4]; 3], [0.0, 0.0]));
+        let alpha = |i: usize| {
+            if inp.maps_present[i] && p.maps[i].enabled {
+                p.maps[i].alpha as f32
+            } else {
+                0.0
+            }
+        };
+        let (ov, op) = inp.overlay.unwrap_or(([0.0; 3], 0.0));
+        let t = p.composite.tint;
+        Uniforms {
+            m0: rows[0],
+            m1: rows[1],
+            m2: rows[2],
+            centre: [centre[0], centre[1], 0.0, 0.0],
+            view: [
+                at.origin_px[0],
+                at.origin_px[1],
+                at.scale,
+                supersample as f32,
+            ],
+            alpha: [
+                alpha(0),
+                alpha(1),
+                p.projection.feather as f32,
+                p.projection.on_object as u8 as f32,
+            ],
+            tint: [t[0], t[1], t[2], p.composite.black_level],
+            display: [
+                inp.display.exposure.exp2(),
+                inp.display.rolloff as u8 as f32,
+                (!inp.target_is_srgb) as u8 as f32,
+                inp.mode as u8 as f32,
+            ],
+            overlay: [ov[0], ov[1], ov[2], op],
+            sizes: [
+                image_size.0 as f32,
+                image_size.1 as f32,
+                quad.is_some() as u8 as f32,
+                0.0,
+            ],
+            map_sizes: [
+                map_sizes[0].0 as f32,
+                map_sizes[0].1 as f32,
+                map_sizes[1].0 as f32,
+                map_sizes[1].1 as f32,
+            ],
+            bg: [
+                inp.background[0],
+                inp.background[1],
+                inp.background[2],
+                (t == [1.0, 1.0, 1.0]) as u8 as f32,
+            ],
+        }
+    }
+}
+
+struct Tex {
+    texture: wgpu::Texture,
+    view: wgpu::TextureView,
+    w: usize,
+    h: usize,
+}
+
+fn create_tex(
+    device: &wgpu::Device,
+    w: usize,
+    h: usize,
+    format: wgpu::TextureFormat,
+    label: &str,
+) -> Tex {
+    let texture = device.create_texture(&wgpu::TextureDescriptor {
+        label: Some(label),
+        size: wgpu::Extent3d {
+            width: w.max(1) as u32,
+            height: h.max(1) as u32,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format,
+        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+        view_formats: &[],
+    });
+    let view = texture.create_view(&Default::default());
+    Tex {
+        texture,
+        view,
+        w,
+        h,
+    }
+}
+
+/// Writes `bytes` (`bpp` bytes a texel) into the rectangle `(x, y, w, h)` of `t`.
+fn write_tex(
+    queue: &wgpu::Queue,
+    t: &Tex,
+    (x, y, w, h): (usize, usize, usize, usize),
+    bytes: &[u8],
+    bpp: usize,
+) {
+    if w == 0 || h == 0 {
+        return;
+    }
+    queue.write_texture(
+        wgpu::TexelCopyTextureInfo {
+            texture: &t.texture,
+            mip_level: 0,
+            origin: wgpu::Origin3d {
+                x: x as u32,
+                y: y as u32,
+                z: 0,
+            },
+            aspect: wgpu::TextureAspect::All,
+        },
+        bytes,
+        wgpu::TexelCopyBufferLayout {
+            offset: 0,
+            bytes_per_row: Some((w * bpp) as u32),
+            rows_per_image: Some(h as u32),
+        },
+        wgpu::Extent3d {
+            width: w as u32,
+            height: h as u32,
+            depth_or_array_layers: 1,
+        },
+    );
+}
+
+/// Uploads `plane` as an R32Float texture.
+fn plane_tex(device: &wgpu::Device, queue: &wgpu::Queue, p: &Plane, label: &str) -> Tex {
+    let t = create_tex(
+        device,
+        p.width,
+        p.height,
+        wgpu::TextureFormat::R32Float,
+        label,
+    );
+    write_tex(
+        queue,
+        &t,
+        (0, 0, p.width, p.height),
+        bytemuck::cast_slice(&p.data),
+        4,
+    );
+    t
+}
+
+/// The GPU side of the preview; lives in egui-wgpu's callback resources.
+pub struct GpuCompositor {
+    layout: wgpu::BindGroupLayout,
+    pipeline_layout: wgpu::PipelineLayout,
+    shader: wgpu::ShaderModule,
+    pipelines: HashMap<wgpu::TextureFormat, wgpu::RenderPipeline>,
+    uniform: wgpu::Buffer,
+    image: Tex,
+    mask: Tex,
+    maps: [Tex; 2],
+    map_present: [bool; 2],
+    bind_group: wgpu::BindGroup,
+    /// Keys of what is uploaded: image key, mask generation.
+    pub image_key: u64,
+    pub mask_gen: u64,
+    /// Largest texture side the device takes.
+    pub max_side: usize,
+}
+
+impl GpuCompositor {
+    pub fn new(device: &wgpu::Device, queue: &wgpu::Queue) -> Self {
+        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("caustics composite"),
+            source: wgpu::ShaderSource::Wgsl(include_str!("composite.wgsl").into()),
+        });
+        let tex_entry = |binding| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::FRAGMENT,
+            ty: wgpu::BindingType::Texture {
+                sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                view_dimension: wgpu::TextureViewDimension::D2,
+                multisampled: false,
+            },
+            count: None,
+        };
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("caustics composite"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    count: None,
+                },
+                tex_entry(1),
+                tex_entry(2),
+                tex_entry(3),
+                tex_entry(4),
+            ],
+        });
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("caustics composite"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        let uniform = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("caustics uniforms"),
+            size: std::mem::size_of::<Uniforms>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let image = create_tex(device, 1, 1, wgpu::TextureFormat::Rgba32Float, "image");
+        let mask = create_tex(device, 1, 1, wgpu::TextureFormat::R32Float, "mask");
+        let zero = Plane::new(1, 1);
+        let maps = [
+            plane_tex(device, queue, &zero, "map1"),
+            plane_tex(device, queue, &zero, "map2"),
+        ];
+        let bind_group = Self::bind(device, &layout, &uniform, &image, &mask, &maps);
+        GpuCompositor {
+            layout,
+            pipeline_layout,
+            shader,
+            pipelines: HashMap::new(),
+            uniform,
+            image,
+            mask,
+            maps,
+            map_present: [false; 2],
+            bind_group,
+            image_key: 0,
+            mask_gen: 0,
+            max_side: device.limits().max_texture_dimension_2d as usize,
+        }
+    }
+
+    fn bind(
+        device: &wgpu::Device,
+        layout: &wgpu::BindGroupLayout,
+        uniform: &wgpu::Buffer,
+        image: &Tex,
+        mask: &Tex,
+        maps: &[Tex; 2],
+    ) -> wgpu::BindGroup {
+        device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("caustics composite"),
+            layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: uniform.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::TextureView(&image.view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: wgpu::BindingResource::TextureView(&mask.view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: wgpu::BindingResource::TextureView(&maps[0].view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 4,
+                    resource: wgpu::BindingResource::TextureView(&maps[1].view),
+                },
+            ],
+        })
+    }
+
+    fn rebind(&mut self, device: &wgpu::Device) {
+        self.bind_group = Self::bind(
+            device,
+            &self.layout,
+            &self.uniform,
+            &self.image,
+            &self.mask,
+            &self.maps,
+        );
+    }
+
+    fn pipeline(
+        &mut self,
+        device: &wgpu::Device,
+        format: wgpu::TextureFormat,
+    ) -> &wgpu::RenderPipeline {
+        let (layout, shader) = (&self.pipeline_layout, &self.shader);
+        self.pipelines.entry(format).or_insert_with(|| {
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some("caustics composite"),
+                layout: Some(layout),
+                vertex: wgpu::VertexState {
+                    module: shader,
+                    entry_point: Some("vs_main"),
+                    compilation_options: Default::default(),
+                    buffers: &[],
+                },
+                primitive: wgpu::PrimitiveState::default(),
+                depth_stencil: None,
+                multisample: wgpu::MultisampleState::default(),
+                fragment: Some(wgpu::FragmentState {
+                    module: shader,
+                    entry_point: Some("fs_main"),
+                    compilation_options: Default::default(),
+                    targets: &[Some(wgpu::ColorTargetState {
+                        format,
+                        blend: None,
+                        write_mask: wgpu::ColorWrites::ALL,
+                    })],
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        })
+    }
+
+    /// Makes sure a pipeline exists for `format` (call before painting into it).
+    pub fn prepare_format(&mut self, device: &wgpu::Device, format: wgpu::TextureFormat) {
+        self.pipeline(device, format);
+    }
+
+    /// Uploads a new image (and a zero mask of its size). Errs when the device cannot hold it.
+    pub fn set_image(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        image: &Image,
+        key: u64,
+    ) -> Result<(), String> {
+        if image.width > self.max_side || image.height > self.max_side {
+            return Err(format!(
+                "the image ({}×{}) is larger than this GPU's texture limit ({} px a side): \
+                 the live preview is off; export still works",
+                image.width, image.height, self.max_side
+            ));
+        }
+        self.image = create_tex(
+            device,
+            image.width,
+            image.height,
+            wgpu::TextureFormat::Rgba32Float,
+            "image",
+        );
+        // Upload in bands so no single staging copy is huge.
+        let band = (16 << 20) / (image.width * 16).max(1);
+        for y0 in (0..image.height).step_by(band.max(1)) {
+            let y1 = (y0 + band.max(1)).min(image.height);
+            let px = &image.pixels[y0 * image.width..y1 * image.width];
+            write_tex(
+                queue,
+                &self.image,
+                (0, y0, image.width, y1 - y0),
+                bytemuck::cast_slice(px),
+                16,
+            );
+        }
+        self.mask = create_tex(
+            device,
+            image.width,
+            image.height,
+            wgpu::TextureFormat::R32Float,
+            "mask",
+        );
+        self.mask_gen = 0;
+        self.image_key = key;
+        self.rebind(device);
+        Ok(())
+    }
+
+    /// Uploads the part `rect` of the mask (all of it for `None`).
+    pub fn update_mask(&mut self, queue: &wgpu::Queue, mask: &Plane, rect: Option<Rect>, gen: u64) {
+        if (mask.width, mask.height) != (self.mask.w, self.mask.h) {
+            return;
+        }
+        let r = rect
+            .and_then(|r| r.clip(mask.width, mask.height))
+            .unwrap_or(Rect::new(0, 0, mask.width, mask.height));
+        if r.width == mask.width {
+            let rows =
+                &mask.data[r.y as usize * mask.width..(r.y as usize + r.height) * mask.width];
+            write_tex(
+                queue,
+                &self.mask,
+                (0, r.y as usize, r.width, r.height),
+                bytemuck::cast_slice(rows),
+                4,
+            );
+        } else {
+            let mut buf = Vec::with_capacity(r.area());
+            for y in r.y as usize..r.y as usize + r.height {
+                let o = y * mask.width + r.x as usize;
+                buf.extend_from_slice(&mask.data[o..o + r.width]);
+            }
+            write_tex(
+                queue,
+                &self.mask,
+                (r.x as usize, r.y as usize, r.width, r.height),
+                bytemuck::cast_slice(&buf),
+                4,
+            );
+        }
+        self.mask_gen = gen;
+    }
+
+    /// Uploads symmetry map `i` (`None` removes it).
+    pub fn set_map(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        i: usize,
+        map: Option<&Plane>,
+    ) {
+        let zero = Plane::new(1, 1);
+        let p = map.unwrap_or(&zero);
+        self.maps[i] = plane_tex(device, queue, p, ["map1", "map2"][i]);
+        self.map_present[i] = map.is_some();
+        self.rebind(device);
+    }
+
+    pub fn maps_present(&self) -> [bool; 2] {
+        self.map_present
+    }
+
+    pub fn map_sizes(&self) -> [(usize, usize); 2] {
+        [
+            (self.maps[0].w, self.maps[0].h),
+            (self.maps[1].w, self.maps[1].h),
+        ]
+    }
+
+    pub fn image_size(&self) -> (usize, usize) {
+        (self.image.w, self.image.h)
+    }
+
+    pub fn write_uniforms(&self, queue: &wgpu::Queue, u: &Uniforms) {
+        queue.write_buffer(&self.uniform, 0, bytemuck::bytes_of(u));
+    }
+
+    /// Draws into a render pass whose pipeline for `format` was prepared.
+    pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>, format: wgpu::TextureFormat) {
+        let Some(p) = self.pipelines.get(&format) else {
+            return;
+        };
+        pass.set_pipeline(p);
+        pass.set_bind_group(0, &self.bind_group, &[]);
+        pass.draw(0..3, 0..1);
+    }
+
+    /// Renders the linear composite at image resolution offscreen and reads it back
+    /// (the same shader arithmetic as the display path, with no display transform).
+    pub fn render_linear(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        inp: &UniformInputs,
+    ) -> Vec<[f32; 4]> {
+        let (w, h) = (self.image.w, self.image.h);
+        let format = wgpu::TextureFormat::Rgba32Float;
+        self.pipeline(device, format);
+        let mut u = Uniforms::new(
+            inp,
+            (w, h),
+            self.map_sizes(),
+            Placement {
+                origin_px: [0.0, 0.0],
+                scale: 1.0,
+            },
+            1,
+        );
+        u.sizes[3] = 1.0;
+        self.write_uniforms(queue, &u);
+        let target = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("linear composite"),
+            size: wgpu::Extent3d {
+                width: w as u32,
+                height: h as u32,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
+        let view = target.create_view(&Default::default());
+        let mut enc = device.create_command_encoder(&Default::default());
+        {
+            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("linear composite"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &view,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+                        store: wgpu::StoreOp::Store,
+                    },
+                    depth_slice: None,
+                })],
+                ..Default::default()
+            });
+            self.draw(&mut pass, format);
+        }
+        let row = w * 16;
+        let padded = row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT as usize)
+            * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT as usize;
+        let buf = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readback"),
+            size: (padded * h) as u64,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        enc.copy_texture_to_buffer(
+            target.as_image_copy(),
+            wgpu::TexelCopyBufferInfo {
+                buffer: &buf,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(padded as u32),
+                    rows_per_image: None,
+                },
+            },
+            wgpu::Extent3d {
+                width: w as u32,
+                height: h as u32,
+                depth_or_array_layers: 1,
+            },
+        );
+        let idx = queue.submit(Some(enc.finish()));
+        let (tx, rx) = std::sync::mpsc::channel();
+        buf.slice(..)
+            .map_async(wgpu::MapMode::Read, move |r| drop(tx.send(r)));
+        device
+            .poll(wgpu::PollType::Wait {
+                submission_index: Some(idx),
+                timeout: Some(std::time::Duration::from_secs(60)),
+            })
+            .expect("poll");
+        rx.recv().expect("map").expect("map");
+        let data = buf.slice(..).get_mapped_range().expect("mapped");
+        let mut out = Vec::with_capacity(w * h);
+        for y in 0..h {
+            let r: &[f32] = bytemuck::cast_slice(&data[y * padded..y * padded + row]);
+            out.extend(r.chunks_exact(4).map(|c| [c[0], c[1], c[2], c[3]]));
+        }
+        out
+    }
+}
+
+/// The canvas's paint callback: writes this frame's uniforms, then draws.
+pub struct CanvasCallback {
+    pub uniforms: Uniforms,
+    pub format: wgpu::TextureFormat,
+}
+
+impl egui_wgpu::CallbackTrait for CanvasCallback {
+    fn prepare(
+        &self,
+        _device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        _screen: &egui_wgpu::ScreenDescriptor,
+        _encoder: &mut wgpu::CommandEncoder,
+        resources: &mut egui_wgpu::CallbackResources,
+    ) -> Vec<wgpu::CommandBuffer> {
+        if let Some(g) = resources.get::<GpuCompositor>() {
+            g.write_uniforms(queue, &self.uniforms);
+        }
+        Vec::new()
+    }
+
+    fn paint(
+        &self,
+        _info: egui::PaintCallbackInfo,
+        pass: &mut wgpu::RenderPass<'static>,
+        resources: &egui_wgpu::CallbackResources,
+    ) {
+        if let Some(g) = resources.get::<GpuCompositor>() {
+            g.draw(pass, self.format);
+        }
+    }
+}

@@ -1,0 +1,175 @@
+//! Persistent settings (recent files) and the crash-recovery copy of the open project.
+//!
+//! Both live under one state folder: `$CAUSTICS_STATE_DIR`, else `$XDG_STATE_HOME/caustics`,
+//! else `~/.local/state/caustics` (`%LOCALAPPDATA%\caustics` on Windows). Recovery copies are
+//! named by process id, so two editors never overwrite each other's, and a copy whose
+//! process is gone is what a crash left behind.
+
+use caustics::pipeline::EditParams;
+use caustics::project::Project;
+use caustics::raster::Plane;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::SystemTime;
+
+pub const MAX_RECENT: usize = 10;
+
+/// The state folder (see the module docs).
+pub fn default_state_dir() -> PathBuf {
+    if let Some(d) = std::env::var_os("CAUSTICS_STATE_DIR") {
+        return PathBuf::from(d);
+    }
+    if let Some(d) = std::env::var_os("XDG_STATE_HOME") {
+        return PathBuf::from(d).join("caustics");
+    }
+    if let Some(d) = std::env::var_os("LOCALAPPDATA") {
+        return PathBuf::from(d).join("caustics");
+    }
+    if let Some(h) = std::env::var_os("HOME") {
+        return PathBuf::from(h).join(".local/state/caustics");
+    }
+    std::env::temp_dir().join("caustics-state")
+}
+
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Settings {
+    /// Most recent first.
+    pub recent: Vec<PathBuf>,
+}
+
+impl Settings {
+    fn path(dir: &Path) -> PathBuf {
+        dir.join("settings.json")
+    }
+
+    /// Loads the settings; a missing or unreadable file gives the defaults.
+    pub fn load(dir: &Path) -> Settings {
+        std::fs::read_to_string(Self::path(dir))
+            .ok()
+            .and_then(|s| serde_json::from_str(&s).ok())
+            .unwrap_or_default()
+    }
+
+    pub fn save(&self, dir: &Path) -> std::io::Result<()> {
+        std::fs::create_dir_all(dir)?;
+        let tmp = dir.join(format!("settings.json.tmp-{}", std::process::id()));
+        std::fs::write(
+            &tmp,
+            serde_json::to_string_pretty(self).expect("settings serialise"),
+        )?;
+        std::fs::rename(tmp, Self::path(dir))
+    }
+
+    pub fn add_recent(&mut self, p: &Path) {
+        let p = std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
+        self.recent.retain(|q| q != &p);
+        self.recent.insert(0, p);
+        self.recent.truncate(MAX_RECENT);
+    }
+}
+
+/// What a recovery copy remembers besides the project itself.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct RecoveryInfo {
+    /// The project file the work belonged to, if it had been saved.
+    pub project_path: Option<PathBuf>,
+    pub image_path: PathBuf,
+    /// Seconds since the Unix epoch.
+    pub saved_at: u64,
+    pub pid: u32,
+}
+
+/// A recovery copy found on disk.
+#[derive(Clone, Debug)]
+pub struct FoundRecovery {
+    pub project: PathBuf,
+    pub info: RecoveryInfo,
+}
+
+pub fn recovery_dir(state: &Path) -> PathBuf {
+    state.join("recovery")
+}
+
+fn stem_for(pid: u32) -> String {
+    format!("recovery-{pid}")
+}
+
+/// Writes this process's recovery copy (mask PNG, project, info). Run off the UI thread.
+pub fn write_recovery(
+    state: &Path,
+    image_path: &Path,
+    depth_source: Option<&Path>,
+    mask: &Arc<Plane>,
+    params: &EditParams,
+    project_path: Option<&Path>,
+) -> caustics::Result<PathBuf> {
+    let dir = recovery_dir(state);
+    std::fs::create_dir_all(&dir).map_err(|e| caustics::Error::io(&dir, e))?;
+    let stem = stem_for(std::process::id());
+    let mask_path = dir.join(format!("{stem}.mask.png"));
+    caustics::io::save_mask_png(&mask_path, mask)?;
+    let project = Project {
+        image: image_path.to_path_buf(),
+        depth_source: depth_source.map(Path::to_path_buf),
+        mask: mask_path,
+        params: params.clone(),
+    };
+    let proj_path = dir.join(format!("{stem}.caustics"));
+    project.save(&proj_path)?;
+    let info = RecoveryInfo {
+        project_path: project_path.map(Path::to_path_buf),
+        image_path: image_path.to_path_buf(),
+        saved_at: SystemTime::now()
+            .duration_since(SystemTime::UNIX_EPOCH)
+            .map_or(0, |d| d.as_secs()),
+        pid: std::process::id(),
+    };
+    let info_path = dir.join(format!("{stem}.json"));
+    std::fs::write(
+        &info_path,
+        serde_json::to_string_pretty(&info).expect("serialise"),
+    )
+    .map_err(|e| caustics::Error::io(&info_path, e))?;
+    Ok(proj_path)
+}
+
+fn process_alive(pid: u32) -> bool {
+    if pid == std::process::id() {
+        return true;
+    }
+    if cfg!(target_os = "linux") {
+        Path::new(&format!("/proc/{pid}")).exists()
+    } else {
+        false
+    }
+}
+
+/// The newest recovery copy left by a process that is no longer running.
+pub fn find_recovery(state: &Path) -> Option<FoundRecovery> {
+    let dir = recovery_dir(state);
+    let mut found: Vec<FoundRecovery> = std::fs::read_dir(&dir)
+        .ok()?
+        .filter_map(|e| e.ok())
+        .filter(|e| e.path().extension().is_some_and(|x| x == "json"))
+        .filter_map(|e| {
+            let info: RecoveryInfo =
+                serde_json::from_str(&std::fs::read_to_string(e.path()).ok()?).ok()?;
+            let project = e.path().with_extension("caustics");
+            (project.exists() && !process_alive(info.pid))
+                .then_some(FoundRecovery { project, info })
+        })
+        .collect();
+    found.sort_by_key(|f| std::cmp::Reverse(f.info.saved_at));
+    found.into_iter().next()
+}
+
+/// Removes the recovery copy of process `pid`.
+pub fn clear_recovery(state: &Path, pid: u32) {
+    let dir = recovery_dir(state);
+    let stem = stem_for(pid);
+    for ext in ["caustics", "json", "mask.png"] {
+        let _ = std::fs::remove_file(dir.join(format!("{stem}.{ext}")));
+    }
+}

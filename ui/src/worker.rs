@@ -1,0 +1,533 @@
+//! The background worker: owns the engine's cached pipeline and runs every FFT and filter
+//! off the UI thread.
+//!
+//! - **Mailbox**: one slot for the latest preview request (a newer one replaces it: requests
+//!   coalesce, the queue never grows) and one for an export.
+//! - **Cancellation**: submitting a request cancels the running preview job (its inputs
+//!   changed); the engine checks the flag between units of work.
+//! - **Generations**: every result carries the generation of the request it was computed
+//!   for; the app shows a result only if it is for the newest generation it sent.
+//! - **Preview, then refine**: a request is computed at a reduced resolution first; when no
+//!   newer request came for [`REFINE_DELAY`], the same request is computed at full resolution.
+//! - **Panics**: each job runs under `catch_unwind`; a panic becomes an error result, the
+//!   engine's caches are dropped, and the worker goes on.
+
+use caustics::control::Control;
+use caustics::io::ExportOptions;
+use caustics::pipeline::{EditParams, Inputs, MapsOutput, Pipeline, RenderOutput};
+use caustics::raster::{Image, Plane};
+use std::panic::AssertUnwindSafe;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::mpsc::{Receiver, Sender};
+use std::sync::{Arc, Condvar, Mutex};
+use std::time::{Duration, Instant};
+
+/// How long the artist must pause before the full-resolution refine starts.
+pub const REFINE_DELAY: Duration = Duration::from_millis(300);
+
+/// What the worker runs the edit with; the real one is the engine's [`Pipeline`], tests
+/// inject slow, failing or panicking ones.
+pub trait Engine: Send + 'static {
+    fn maps(
+        &mut self,
+        inputs: &Inputs,
+        params: &EditParams,
+        factor: usize,
+        ctl: &Control,
+    ) -> caustics::Result<MapsOutput>;
+    fn render(
+        &mut self,
+        inputs: &Inputs,
+        params: &EditParams,
+        ctl: &Control,
+    ) -> caustics::Result<RenderOutput>;
+    /// Drops every cache (after a panic left them in an unknown state).
+    fn reset(&mut self);
+}
+
+impl Engine for Pipeline {
+    fn maps(
+        &mut self,
+        inputs: &Inputs,
+        params: &EditParams,
+        factor: usize,
+        ctl: &Control,
+    ) -> caustics::Result<MapsOutput> {
+        Pipeline::maps(self, inputs, params, factor, ctl)
+    }
+
+    fn render(
+        &mut self,
+        inputs: &Inputs,
+        params: &EditParams,
+        ctl: &Control,
+    ) -> caustics::Result<RenderOutput> {
+        Pipeline::render(self, inputs, params, ctl)
+    }
+
+    fn reset(&mut self) {
+        *self = Pipeline::new();
+    }
+}
+
+/// The document state a job is computed for.
+#[derive(Clone)]
+pub struct JobInputs {
+    pub image: Arc<Image>,
+    pub image_key: u64,
+    pub depth_source: Option<Arc<Image>>,
+    pub depth_source_key: u64,
+    pub mask: Arc<Plane>,
+    /// Changes whenever the mask's content does (the document's mask generation).
+    pub mask_gen: u64,
+    pub params: EditParams,
+}
+
+/// A preview request.
+#[derive(Clone)]
+pub struct Request {
+    pub generation: u64,
+    pub inputs: JobInputs,
+    /// The reduced resolution the preview starts at (the engine may lower it); `None`:
+    /// chosen by the worker from the object's size ([`preview_factor_for`]).
+    pub preview_factor: Option<usize>,
+}
+
+/// An export: the full-resolution edit through the engine's exact path, then written out.
+#[derive(Clone)]
+pub struct ExportJob {
+    pub inputs: JobInputs,
+    pub path: PathBuf,
+    pub options: ExportOptions,
+}
+
+/// Which kind of job.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum JobKind {
+    Preview,
+    Refine,
+    Export,
+}
+
+/// A job's result.
+pub enum Response {
+    Maps {
+        generation: u64,
+        kind: JobKind,
+        result: Result<Arc<MapsOutput>, JobError>,
+        elapsed: Duration,
+    },
+    Export {
+        path: PathBuf,
+        result: Result<(), JobError>,
+        elapsed: Duration,
+    },
+}
+
+/// Why a job gave no result.
+#[derive(Clone, Debug, PartialEq)]
+pub enum JobError {
+    Cancelled,
+    /// Nothing to compute yet (an empty mask): a hint, not a failure.
+    Hint(String),
+    /// The engine's error, as the message the user reads.
+    Failed(String),
+    /// The job panicked; the worker survived.
+    Panicked(String),
+}
+
+impl std::fmt::Display for JobError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            JobError::Cancelled => write!(f, "cancelled"),
+            JobError::Hint(m) | JobError::Failed(m) => write!(f, "{m}"),
+            JobError::Panicked(m) => write!(
+                f,
+                "internal error (the computation panicked: {m}); the editor goes on"
+            ),
+        }
+    }
+}
+
+/// What the worker is doing, for the status bar.
+#[derive(Clone, Debug, Default)]
+pub struct Status {
+    pub running: Option<JobKind>,
+    pub stage: String,
+    pub fraction: f32,
+    pub started: Option<Instant>,
+    /// The last stage computed and its time.
+    pub last_stage: Option<(String, Duration)>,
+    /// The factor of the job running or last run.
+    pub factor: usize,
+}
+
+#[derive(Default)]
+struct Slots {
+    latest: Option<Request>,
+    export: Option<ExportJob>,
+    /// A preview that finished, waiting for the pause before its refine.
+    refine: Option<(Request, Instant)>,
+    shutdown: bool,
+}
+
+struct Shared {
+    slots: Mutex<Slots>,
+    cv: Condvar,
+    /// Cancel flag of the running preview/refine job.
+    running: Mutex<Option<Arc<AtomicBool>>>,
+    export_cancel: Mutex<Option<Arc<AtomicBool>>>,
+    status: Mutex<Status>,
+    /// Requests submitted, jobs started (for tests and diagnostics).
+    submitted: AtomicUsize,
+    started: AtomicUsize,
+    repaint: Box<dyn Fn() + Send + Sync>,
+}
+
+/// The handle the app holds. Dropping it stops the thread.
+pub struct Worker {
+    shared: Arc<Shared>,
+    rx: Receiver<Response>,
+    thread: Option<std::thread::JoinHandle<()>>,
+}
+
+impl Worker {
+    /// Starts the worker thread over the engine's pipeline.
+    pub fn spawn(repaint: impl Fn() + Send + Sync + 'static) -> Worker {
+        Self::with_engine(Box::new(Pipeline::new()), repaint)
+    }
+
+    pub fn with_engine(
+        engine: Box<dyn Engine>,
+        repaint: impl Fn() + Send + Sync + 'static,
+    ) -> Worker {
+        let shared = Arc::new(Shared {
+            slots: Mutex::new(Slots::default()),
+            cv: Condvar::new(),
+            running: Mutex::new(None),
+            export_cancel: Mutex::new(None),
+            status: Mutex::new(Status::default()),
+            submitted: AtomicUsize::new(0),
+            started: AtomicUsize::new(0),
+            repaint: Box::new(repaint),
+        });
+        let (tx, rx) = std::sync::mpsc::channel();
+        let s = shared.clone();
+        let thread = std::thread::Builder::new()
+            .name("caustics-worker".into())
+            .spawn(move || run(s, engine, tx))
+            .expect("spawn worker thread");
+        Worker {
+            shared,
+            rx,
+            thread: Some(thread),
+        }
+    }
+
+    /// Replaces any pending request with `req` and cancels the running preview job.
+    pub fn submit(&self, req: Request) {
+        {
+            let mut s = self.shared.slots.lock().unwrap();
+            s.latest = Some(req);
+            s.refine = None;
+        }
+        if let Some(c) = self.shared.running.lock().unwrap().as_ref() {
+            c.store(true, Ordering::Relaxed);
+        }
+        self.shared.submitted.fetch_add(1, Ordering::Relaxed);
+        self.shared.cv.notify_all();
+    }
+
+    /// Queues an export (replacing one not yet started).
+    pub fn export(&self, job: ExportJob) {
+        self.shared.slots.lock().unwrap().export = Some(job);
+        self.shared.cv.notify_all();
+    }
+
+    /// Cancels the running or pending export.
+    pub fn cancel_export(&self) {
+        self.shared.slots.lock().unwrap().export = None;
+        if let Some(c) = self.shared.export_cancel.lock().unwrap().as_ref() {
+            c.store(true, Ordering::Relaxed);
+        }
+    }
+
+    /// Results that arrived since the last call.
+    pub fn poll(&self) -> Vec<Response> {
+        self.rx.try_iter().collect()
+    }
+
+    /// Blocks for the next result (tests).
+    pub fn recv_timeout(&self, t: Duration) -> Option<Response> {
+        self.rx.recv_timeout(t).ok()
+    }
+
+    pub fn status(&self) -> Status {
+        self.shared.status.lock().unwrap().clone()
+    }
+
+    /// Requests waiting in the mailbox: never more than one.
+    pub fn pending(&self) -> usize {
+        let s = self.shared.slots.lock().unwrap();
+        s.latest.is_some() as usize
+    }
+
+    /// (requests submitted, jobs started).
+    pub fn counters(&self) -> (usize, usize) {
+        (
+            self.shared.submitted.load(Ordering::Relaxed),
+            self.shared.started.load(Ordering::Relaxed),
+        )
+    }
+
+    pub fn is_busy(&self) -> bool {
+        self.shared.status.lock().unwrap().running.is_some() || {
+            let s = self.shared.slots.lock().unwrap();
+            s.latest.is_some() || s.export.is_some() || s.refine.is_some()
+        }
+    }
+}
+
+impl Drop for Worker {
+    fn drop(&mut self) {
+        self.shared.slots.lock().unwrap().shutdown = true;
+        for c in [&self.shared.running, &self.shared.export_cancel] {
+            if let Some(c) = c.lock().unwrap().as_ref() {
+                c.store(true, Ordering::Relaxed);
+            }
+        }
+        self.shared.cv.notify_all();
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+    }
+}
+
+enum Job {
+    Maps(Request, JobKind),
+    Export(ExportJob),
+}
+
+/// The preview factor: the one `caustics bench` chose from its speed/accuracy table (the
+/// engine lowers it where the finest filter would not be resolved on a small object).
+pub fn preview_factor_for(_mask: &Plane, _params: &EditParams) -> usize {
+    caustics::pipeline::DEFAULT_PREVIEW_FACTOR
+}
+
+fn next_job(shared: &Shared) -> Option<Job> {
+    let mut s = shared.slots.lock().unwrap();
+    loop {
+        if s.shutdown {
+            return None;
+        }
+        if let Some(e) = s.export.take() {
+            return Some(Job::Export(e));
+        }
+        if let Some(r) = s.latest.take() {
+            return Some(Job::Maps(r, JobKind::Preview));
+        }
+        match &s.refine {
+            Some((_, at)) => {
+                let wait = REFINE_DELAY.saturating_sub(at.elapsed());
+                if wait.is_zero() {
+                    let (r, _) = s.refine.take().unwrap();
+                    return Some(Job::Maps(r, JobKind::Refine));
+                }
+                s = shared.cv.wait_timeout(s, wait).unwrap().0;
+            }
+            None => s = shared.cv.wait(s).unwrap(),
+        }
+    }
+}
+
+fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
+    if let Some(s) = p.downcast_ref::<&str>() {
+        s.to_string()
+    } else if let Some(s) = p.downcast_ref::<String>() {
+        s.clone()
+    } else {
+        "unknown panic".into()
+    }
+}
+
+fn to_job_error(e: caustics::Error) -> JobError {
+    if e.is_cancelled() {
+        JobError::Cancelled
+    } else if matches!(e, caustics::Error::EmptyMask) {
+        JobError::Hint(e.to_string())
+    } else {
+        JobError::Failed(e.to_string())
+    }
+}
+
+/// The mask's content key, hashed here rather than on the UI thread (so an undo back to an
+/// earlier mask finds its cached stages); hashed once per mask generation.
+struct MaskKeys {
+    last: Option<(u64, u64)>,
+}
+
+impl MaskKeys {
+    fn key(&mut self, i: &JobInputs) -> u64 {
+        match self.last {
+            Some((g, k)) if g == i.mask_gen => k,
+            _ => {
+                let k = caustics::pipeline::plane_key(&i.mask);
+                self.last = Some((i.mask_gen, k));
+                k
+            }
+        }
+    }
+}
+
+fn control(shared: &Arc<Shared>, cancel: Arc<AtomicBool>) -> Control {
+    let s = shared.clone();
+    let last_emit = Mutex::new(Instant::now());
+    let progress = Arc::new(move |stage: &str, f: f32| {
+        {
+            let mut st = s.status.lock().unwrap();
+            if st.stage != stage {
+                st.stage = stage.to_string();
+            }
+            st.fraction = f;
+        }
+        let mut l = last_emit.lock().unwrap();
+        if l.elapsed() > Duration::from_millis(30) {
+            *l = Instant::now();
+            (s.repaint)();
+        }
+    });
+    Control::new(Some(cancel), Some(progress))
+}
+
+fn run(shared: Arc<Shared>, mut engine: Box<dyn Engine>, tx: Sender<Response>) {
+    let mut keys = MaskKeys { last: None };
+    while let Some(job) = next_job(&shared) {
+        shared.started.fetch_add(1, Ordering::Relaxed);
+        let cancel = Arc::new(AtomicBool::new(false));
+        let t0 = Instant::now();
+        let kind = match &job {
+            Job::Maps(_, k) => *k,
+            Job::Export(_) => JobKind::Export,
+        };
+        match kind {
+            JobKind::Export => *shared.export_cancel.lock().unwrap() = Some(cancel.clone()),
+            _ => *shared.running.lock().unwrap() = Some(cancel.clone()),
+        }
+        // A request that arrived between taking this job and publishing its flag.
+        if kind != JobKind::Export && shared.slots.lock().unwrap().latest.is_some() {
+            cancel.store(true, Ordering::Relaxed);
+        }
+        {
+            let mut st = shared.status.lock().unwrap();
+            st.running = Some(kind);
+            st.stage = match kind {
+                JobKind::Export => "export".into(),
+                _ => "preparing".into(),
+            };
+            st.fraction = 0.0;
+            st.started = Some(t0);
+        }
+        (shared.repaint)();
+        let ctl = control(&shared, cancel.clone());
+        let response = match job {
+            Job::Maps(req, kind) => {
+                let factor = match kind {
+                    JobKind::Refine => 1,
+                    _ => req.preview_factor.unwrap_or_else(|| {
+                        preview_factor_for(&req.inputs.mask, &req.inputs.params)
+                    }),
+                };
+                shared.status.lock().unwrap().factor = factor;
+                let r = std::panic::catch_unwind(AssertUnwindSafe(|| {
+                    let i = &req.inputs;
+                    let inputs = Inputs {
+                        image: i.image.clone(),
+                        image_key: i.image_key,
+                        depth_source: i.depth_source.clone(),
+                        depth_source_key: i.depth_source_key,
+                        mask_key: keys.key(i),
+                        mask: i.mask.clone(),
+                    };
+                    engine.maps(&inputs, &i.params, factor, &ctl)
+                }));
+                let result = match r {
+                    Ok(Ok(m)) => {
+                        let st = &mut shared.status.lock().unwrap();
+                        if let Some((name, d)) = m.stats.computed.last() {
+                            st.last_stage = Some((name.clone(), *d));
+                        }
+                        st.factor = m.geometry.factor;
+                        Ok(Arc::new(m))
+                    }
+                    Ok(Err(e)) => Err(to_job_error(e)),
+                    Err(p) => {
+                        engine.reset();
+                        keys.last = None;
+                        Err(JobError::Panicked(panic_message(&*p)))
+                    }
+                };
+                // Schedule the refine of a successful preview unless it already was full size.
+                if kind == JobKind::Preview {
+                    if let Ok(m) = &result {
+                        if m.geometry.factor > 1 {
+                            let mut s = shared.slots.lock().unwrap();
+                            if s.latest.is_none() {
+                                s.refine = Some((req.clone(), Instant::now()));
+                            }
+                        }
+                    }
+                }
+                Response::Maps {
+                    generation: req.generation,
+                    kind,
+                    result,
+                    elapsed: t0.elapsed(),
+                }
+            }
+            Job::Export(job) => {
+                let r = std::panic::catch_unwind(AssertUnwindSafe(|| -> caustics::Result<()> {
+                    let i = &job.inputs;
+                    let inputs = Inputs {
+                        image: i.image.clone(),
+                        image_key: i.image_key,
+                        depth_source: i.depth_source.clone(),
+                        depth_source_key: i.depth_source_key,
+                        mask_key: keys.key(i),
+                        mask: i.mask.clone(),
+                    };
+                    let out = engine.render(&inputs, &i.params, &ctl)?;
+                    ctl.check()?;
+                    ctl.progress("writing file", 0.0);
+                    caustics::io::save_image(&job.path, &out.image, &job.options)
+                }));
+                let result = match r {
+                    Ok(r) => r.map_err(to_job_error),
+                    Err(p) => {
+                        engine.reset();
+                        keys.last = None;
+                        Err(JobError::Panicked(panic_message(&*p)))
+                    }
+                };
+                Response::Export {
+                    path: job.path,
+                    result,
+                    elapsed: t0.elapsed(),
+                }
+            }
+        };
+        match kind {
+            JobKind::Export => *shared.export_cancel.lock().unwrap() = None,
+            _ => *shared.running.lock().unwrap() = None,
+        }
+        {
+            let mut st = shared.status.lock().unwrap();
+            st.running = None;
+            st.stage.clear();
+        }
+        if tx.send(response).is_err() {
+            return;
+        }
+        (shared.repaint)();
+    }
+}

@@ -1,0 +1,155 @@
+//! Shared helpers: a small synthetic scene on disk and a harness over the real app.
+#![allow(dead_code)]
+
+use caustics::raster::{Image, Plane};
+use caustics_editor::app::{AppOptions, EditorApp};
+use caustics_editor::dialogs::ScriptedDialogs;
+use egui_kittest::Harness;
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+pub const W: usize = 480;
+pub const H: usize = 360;
+/// The sphere: centre and radius (object size 2r = 260 px: a preview factor of 4 resolves it).
+pub const C: (f32, f32) = (170.0, 170.0);
+pub const R: f32 = 130.0;
+
+pub fn sphere_image() -> Image {
+    Image::from_fn(W, H, |x, y| {
+        let dx = (x as f32 + 0.5 - C.0) / R;
+        let dy = (y as f32 + 0.5 - C.1) / R;
+        let r2 = dx * dx + dy * dy;
+        if r2 < 1.0 {
+            let z = (1.0 - r2).sqrt();
+            let v = 0.1 + 0.8 * z;
+            [v * 0.9, v, v * 0.95, 1.0]
+        } else {
+            let t = 0.25 + 0.1 * (y as f32 / H as f32);
+            [t, t * 0.85, t * 0.7, 1.0]
+        }
+    })
+}
+
+pub fn sphere_mask() -> Plane {
+    Plane::from_fn(W, H, |x, y| {
+        let dx = x as f32 + 0.5 - C.0;
+        let dy = y as f32 + 0.5 - C.1;
+        ((dx * dx + dy * dy).sqrt() < R) as u8 as f32
+    })
+}
+
+pub const QUAD: [[f64; 2]; 4] = [
+    [250.0, 200.0],
+    [470.0, 210.0],
+    [460.0, 350.0],
+    [230.0, 340.0],
+];
+
+/// scene.png and mask.png in `dir`.
+pub fn write_scene(dir: &Path) -> (PathBuf, PathBuf) {
+    let img = dir.join("scene.png");
+    let mask = dir.join("mask.png");
+    caustics::io::save_image(&img, &sphere_image(), &Default::default()).unwrap();
+    caustics::io::save_mask_png(&mask, &sphere_mask()).unwrap();
+    (img, mask)
+}
+
+pub struct Setup {
+    pub dir: tempfile::TempDir,
+    pub dialogs: Arc<Mutex<ScriptedDialogs>>,
+}
+
+impl Setup {
+    pub fn new() -> Setup {
+        Setup {
+            dir: tempfile::tempdir().unwrap(),
+            dialogs: Arc::new(Mutex::new(ScriptedDialogs::default())),
+        }
+    }
+
+    pub fn options(&self) -> AppOptions {
+        AppOptions {
+            open: None,
+            open_demo: false,
+            dialogs: Box::new(self.dialogs.clone()),
+            engine: None,
+            state_dir: self.dir.path().join("state"),
+            autosave_interval: Duration::from_secs(3600),
+            check_recovery: false,
+        }
+    }
+
+    pub fn answer(&self, p: Option<PathBuf>) {
+        self.dialogs.lock().unwrap().answers.push_back(p);
+    }
+}
+
+pub fn harness(opts: AppOptions) -> Harness<'static, EditorApp> {
+    Harness::builder()
+        .with_size(egui::vec2(1200.0, 800.0))
+        .build_eframe(move |cc| EditorApp::new(cc, opts))
+}
+
+pub fn wgpu_harness(opts: AppOptions, size: egui::Vec2) -> Harness<'static, EditorApp> {
+    Harness::builder()
+        .with_size(size)
+        .wgpu()
+        .build_eframe(move |cc| EditorApp::new(cc, opts))
+}
+
+/// Steps until the newest request's result is shown and the worker is idle.
+pub fn settle(h: &mut Harness<'_, EditorApp>, timeout: Duration) {
+    let t0 = Instant::now();
+    loop {
+        h.step();
+        if h.state().is_settled() && h.state().preview.kind.is_some() {
+            h.step();
+            return;
+        }
+        assert!(
+            t0.elapsed() < timeout,
+            "the worker did not settle in {timeout:?}"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// Screen position of image point `p`.
+pub fn screen(h: &Harness<'_, EditorApp>, p: [f32; 2]) -> egui::Pos2 {
+    let app = h.state();
+    app.canvas.view.to_screen(app.canvas.rect, p)
+}
+
+pub fn press(h: &Harness<'_, EditorApp>, pos: egui::Pos2, pressed: bool) {
+    h.event(egui::Event::PointerButton {
+        pos,
+        button: egui::PointerButton::Primary,
+        pressed,
+        modifiers: egui::Modifiers::default(),
+    });
+}
+
+pub fn move_to(h: &Harness<'_, EditorApp>, pos: egui::Pos2) {
+    h.event(egui::Event::PointerMoved(pos));
+}
+
+/// A click (press and release at one place) over two frames.
+pub fn click(h: &mut Harness<'_, EditorApp>, pos: egui::Pos2) {
+    move_to(h, pos);
+    h.step();
+    press(h, pos, true);
+    h.step();
+    press(h, pos, false);
+    h.step();
+}
+
+/// `harness.step()` on a fresh app, with the scene opened through the menu's code.
+pub fn open_scene(setup: &Setup) -> Harness<'static, EditorApp> {
+    let (img, _) = write_scene(setup.dir.path());
+    let mut h = harness(setup.options());
+    h.state_mut().open_path(&img).unwrap();
+    h.step();
+    h.step();
+    h
+}

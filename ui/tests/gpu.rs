@@ -1,0 +1,227 @@
+//! Tests that render through wgpu (Mesa's lavapipe on a machine without a GPU; CI installs
+//! `mesa-vulkan-drivers`): the GPU composite against the engine's CPU composite, and a
+//! snapshot of the editor on the demo scene.
+//!
+//! Without any wgpu adapter these tests print why and pass, except under `CI`, where a
+//! missing adapter is a failure.
+
+mod common;
+
+use caustics::pipeline::{composite_projected, EditParams};
+use caustics::projection;
+use caustics::raster::{Image, Plane};
+use caustics_editor::app::{AppOptions, ViewMode};
+use caustics_editor::gpu::{Display, GpuCompositor, ShaderMode, UniformInputs};
+use common::*;
+use std::sync::Arc;
+use std::time::Duration;
+
+/// The largest difference allowed between the GPU and CPU composites, in linear units: the
+/// shader computes the homography in f32 (the CPU in f64), which moves the bilinear sample
+/// point by a tiny fraction of a pixel; measured: about 1e-5 on these inputs.
+const TOLERANCE: f32 = 1e-4;
+
+/// Size of the editor snapshot, points (one pixel per point).
+const SNAP: (f32, f32) = (1024.0, 640.0);
+
+fn render_state() -> Option<eframe::egui_wgpu::RenderState> {
+    let r = std::panic::catch_unwind(|| {
+        egui_kittest::wgpu::create_render_state(
+            egui_kittest::wgpu::default_wgpu_setup(),
+            eframe::egui_wgpu::RendererOptions::PREDICTABLE,
+        )
+    });
+    match r {
+        Ok(rs) => Some(rs),
+        Err(_) if std::env::var_os("CI").is_some() => {
+            panic!("no wgpu adapter under CI (install mesa-vulkan-drivers)")
+        }
+        Err(_) => {
+            eprintln!("skipping: no wgpu adapter (install mesa-vulkan-drivers for lavapipe)");
+            None
+        }
+    }
+}
+
+fn params_with_quad() -> EditParams {
+    let mut p = EditParams::default();
+    p.projection.quad = Some([[40.5, 30.2], [230.0, 55.0], [215.0, 170.5], [20.0, 150.0]]);
+    p.maps[0].alpha = 0.8;
+    p.maps[1].enabled = true;
+    p.maps[1].alpha = 0.45;
+    p
+}
+
+#[test]
+fn gpu_composite_matches_the_engine_cpu_composite() {
+    let Some(rs) = render_state() else { return };
+    let (w, h) = (256usize, 192usize);
+    // A colourful image with dark and HDR pixels, a soft mask, two maps of different sizes.
+    let image = Image::from_fn(w, h, |x, y| {
+        let fx = x as f32 / w as f32;
+        let fy = y as f32 / h as f32;
+        let dark = if (x / 16 + y / 16) % 5 == 0 {
+            0.001
+        } else {
+            1.0
+        };
+        [
+            dark * (0.2 + fx),
+            dark * (0.1 + 0.6 * fy),
+            dark * 0.3 * (1.0 - fx),
+            1.0,
+        ]
+    });
+    let mask = Plane::from_fn(w, h, |x, y| {
+        let d = ((x as f32 - 100.0).powi(2) + (y as f32 - 90.0).powi(2)).sqrt();
+        (1.0 - (d - 30.0) / 6.0).clamp(0.0, 1.0)
+    });
+    let map1 = Plane::from_fn(64, 48, |x, y| {
+        (((x as f32) * 0.31).sin() * ((y as f32) * 0.23).cos()).abs()
+    });
+    let map2 = Plane::from_fn(120, 90, |x, y| ((x * 7 + y * 13) % 17) as f32 / 16.0);
+    for (name, params) in [
+        ("default", params_with_quad()),
+        ("tint, no feather, on object", {
+            let mut p = params_with_quad();
+            p.composite.tint = [1.0, 0.6, 0.3];
+            p.projection.feather = 0.0;
+            p.projection.on_object = true;
+            p
+        }),
+    ] {
+        params.validate().unwrap();
+        let quad = params.projection.quad.unwrap();
+        let object = (!params.projection.on_object).then_some(&mask);
+        let projected = [
+            Some(Arc::new(
+                projection::project(&map1, &quad, params.projection.feather, object, w, h).unwrap(),
+            )),
+            Some(Arc::new(
+                projection::project(&map2, &quad, params.projection.feather, object, w, h).unwrap(),
+            )),
+        ];
+        let cpu = composite_projected(&image, &projected, &params);
+
+        let mut gpu = GpuCompositor::new(&rs.device, &rs.queue);
+        gpu.set_image(&rs.device, &rs.queue, &image, 1).unwrap();
+        gpu.update_mask(&rs.queue, &mask, None, 1);
+        gpu.set_map(&rs.device, &rs.queue, 0, Some(&map1));
+        gpu.set_map(&rs.device, &rs.queue, 1, Some(&map2));
+        let out = gpu.render_linear(
+            &rs.device,
+            &rs.queue,
+            &UniformInputs {
+                params: &params,
+                maps_present: [true, true],
+                mode: ShaderMode::Composite,
+                display: Display::default(),
+                overlay: None,
+                background: [0.0; 3],
+                target_is_srgb: false,
+            },
+        );
+        let mut worst = 0.0f32;
+        let mut over = 0usize;
+        for (i, (g, c)) in out.iter().zip(&cpu.pixels).enumerate() {
+            for k in 0..4 {
+                let d = (g[k] - c[k]).abs();
+                if d > worst {
+                    worst = d;
+                }
+                if d > TOLERANCE {
+                    over += 1;
+                    if over < 5 {
+                        eprintln!(
+                            "{name}: pixel ({}, {}) channel {k}: gpu {} cpu {}",
+                            i % w,
+                            i / w,
+                            g[k],
+                            c[k]
+                        );
+                    }
+                }
+            }
+        }
+        eprintln!("{name}: largest |GPU − CPU| = {worst:.2e}");
+        // With no feather the quad's edge is a hard step: a pixel centre that lies on it
+        // within f32 rounding may fall on either side. Allow a handful such pixels there.
+        let allowed = if params.projection.feather == 0.0 {
+            8
+        } else {
+            0
+        };
+        assert!(
+            over <= allowed,
+            "{name}: {over} samples differ by more than {TOLERANCE}"
+        );
+        // And the composite did something.
+        assert!(cpu.pixels.iter().zip(&image.pixels).any(|(a, b)| a != b));
+    }
+}
+
+#[test]
+fn snapshot_of_the_editor_on_the_demo_scene() {
+    if render_state().is_none() {
+        return;
+    }
+    let setup = Setup::new();
+    let mut h = wgpu_harness(
+        AppOptions {
+            open_demo: true,
+            ..setup.options()
+        },
+        egui::vec2(SNAP.0, SNAP.1),
+    );
+    assert!(h.state().doc.is_some(), "the demo scene opened");
+    // Wait for the full-resolution maps.
+    let t0 = std::time::Instant::now();
+    loop {
+        h.step();
+        if h.state().is_settled()
+            && h.state().preview.kind == Some(caustics_editor::worker::JobKind::Refine)
+        {
+            break;
+        }
+        if h.state().is_settled()
+            && h.state()
+                .preview
+                .maps
+                .as_ref()
+                .is_some_and(|m| m.geometry.factor == 1)
+        {
+            break;
+        }
+        assert!(
+            t0.elapsed() < Duration::from_secs(300),
+            "the demo did not settle"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    h.state_mut().notices.clear();
+    h.step();
+    h.step();
+    assert!(
+        h.state().preview.error.is_none(),
+        "{:?}",
+        h.state().preview.error
+    );
+    // Timings in the status bar change from run to run.
+    let status =
+        egui::Rect::from_min_max(egui::pos2(0.0, SNAP.1 - 28.0), egui::pos2(SNAP.0, SNAP.1));
+    h.mask(status);
+    h.snapshot_options(
+        "editor_demo",
+        &egui_kittest::SnapshotOptions::new()
+            .threshold(1.0)
+            .max_failed_pixels(2000),
+    );
+    // The projected caustic view renders too.
+    h.state_mut().ui_state.view = ViewMode::Projected;
+    h.step();
+    let img = h.render().expect("render");
+    assert!(
+        img.pixels().any(|p| p[0] > 40),
+        "the projected caustic is visible"
+    );
+}
