@@ -43,6 +43,18 @@ pub fn load_quad_json(path: &Path) -> Result<Quad> {
     Ok(q.quad)
 }
 
+/// The benchmark's edit: the two maps, d = 4 and d = 20.
+fn two_map_edit(quad: Quad) -> EditParams {
+    let mut params = EditParams::default();
+    params.projection.quad = Some(quad);
+    params.maps[0].d = 4;
+    params.maps[0].alpha = 0.6;
+    params.maps[1].enabled = true;
+    params.maps[1].d = 20;
+    params.maps[1].alpha = 0.4;
+    params
+}
+
 struct Scene {
     name: String,
     inputs: Inputs,
@@ -57,13 +69,7 @@ fn demo_scene(dir: &Path) -> Result<Scene> {
     let (image, _) = io::load_image(&target)?;
     let (source, _) = io::load_image(&dir.join("scene.png"))?;
     let mask = io::load_mask(&dir.join("mask.png"), Some(image.size()))?;
-    let mut params = EditParams::default();
-    params.projection.quad = Some(load_quad_json(&dir.join("quad.json"))?);
-    params.maps[0].d = 4;
-    params.maps[0].alpha = 0.6;
-    params.maps[1].enabled = true;
-    params.maps[1].d = 20;
-    params.maps[1].alpha = 0.4;
+    let params = two_map_edit(load_quad_json(&dir.join("quad.json"))?);
     Ok(Scene {
         name: format!("demo {}×{}", image.width, image.height),
         inputs: Inputs::new(Arc::new(image), Some(Arc::new(source)), Arc::new(mask))?,
@@ -117,13 +123,7 @@ pub fn synthetic_scene(width: usize, height: usize) -> (Image, Plane, Quad) {
 
 fn synthetic(width: usize, height: usize) -> Result<Scene> {
     let (image, mask, quad) = synthetic_scene(width, height);
-    let mut params = EditParams::default();
-    params.projection.quad = Some(quad);
-    params.maps[0].d = 4;
-    params.maps[0].alpha = 0.6;
-    params.maps[1].enabled = true;
-    params.maps[1].d = 20;
-    params.maps[1].alpha = 0.4;
+    let params = two_map_edit(quad);
     Ok(Scene {
         name: format!(
             "synthetic {}×{} ({:.0} MP)",

@@ -583,6 +583,19 @@ fn fill_spread(
         .collect()
 }
 
+/// Adds one filter's response `e + i·o` at a pixel: amplitude A to `an`, and the
+/// polarity's symmetry energy (`|e| − |o|`, `e − |o|` or `−e − |o|`) to `energy`.
+#[inline]
+fn add_response(v: C32, polarity: i32, energy: &mut f32, an: &mut f32) {
+    let (e, o) = (v.re, v.im);
+    *an += (e * e + o * o).sqrt();
+    *energy += match polarity {
+        0 => e.abs() - o.abs(),
+        1 => e - o.abs(),
+        _ => -e - o.abs(),
+    };
+}
+
 /// The coarsest decimation of a scale's grid.
 pub const MAX_DECIMATION: usize = 8;
 
@@ -724,13 +737,7 @@ fn decimated_invert_accumulate(
                     + rows[2][x] * wt[2]
                     + rows[3][x] * wt[3])
                     * inv;
-                let (e, o) = (v.re, v.im);
-                arow[x] += (e * e + o * o).sqrt();
-                erow[x] += match polarity {
-                    0 => e.abs() - o.abs(),
-                    1 => e - o.abs(),
-                    _ => -e - o.abs(),
-                };
+                add_response(v, polarity, &mut erow[x], &mut arow[x]);
             }
         });
 }
@@ -786,14 +793,7 @@ fn filter_invert_accumulate(
             fft::process_row(row, line);
             let src = &line[x0..x0 + fw];
             for x in 0..fw {
-                let e = src[x].re * inv;
-                let o = src[x].im * inv;
-                arow[x] += (e * e + o * o).sqrt();
-                erow[x] += match polarity {
-                    0 => e.abs() - o.abs(),
-                    1 => e - o.abs(),
-                    _ => -e - o.abs(),
-                };
+                add_response(src[x] * inv, polarity, &mut erow[x], &mut arow[x]);
             }
         });
 }
