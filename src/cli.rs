@@ -385,11 +385,11 @@ fn run_symmetry(c: &SymmetryCmd) -> Result<()> {
     symmetry::validate_d(c.directions)?;
     let pad = c
         .pad
-        .unwrap_or_else(|| (1.35 * f.max_wavelength()).ceil() as usize);
+        .unwrap_or_else(|| (1.35 * f.max_wavelength()).ceil().min(1e9) as usize);
     let (ctl, bar) = progress_control();
-    let spec = Spectrum::new(&depth, pad);
+    let spec = Spectrum::try_new(&depth, pad)?;
     let theta = match c.filter.theta {
-        Some(t) => t,
+        Some(t) => t.rem_euclid(180.0),
         None => {
             symmetry::search_theta(
                 &spec,
@@ -440,11 +440,14 @@ fn run_depth(c: &DepthCmd) -> Result<()> {
     }
 }
 
-fn render_params(c: &RenderCmd) -> Result<EditParams> {
-    let mut p = EditParams::default();
+/// Applies the flags given on the command line on top of `p` (defaults, or a project's
+/// parameters): a flag that is absent leaves its parameter as it is.
+fn apply_render_flags(c: &RenderCmd, p: &mut EditParams) -> Result<()> {
     c.depth.apply(&mut p.depth);
     c.filter.apply(&mut p.filter);
-    p.theta = c.filter.theta;
+    if c.filter.theta.is_some() {
+        p.theta = c.filter.theta;
+    }
     if let Some(s) = c.filter.search() {
         p.theta_search = s;
     }
@@ -456,6 +459,9 @@ fn render_params(c: &RenderCmd) -> Result<EditParams> {
     }
     if let Some(a) = c.alpha1 {
         p.maps[0].alpha = a;
+    }
+    if c.d1.is_some() || c.alpha1.is_some() {
+        p.maps[0].enabled = true;
     }
     if c.d2.is_some() || c.alpha2.is_some() {
         p.maps[1] = MapParams {
@@ -470,24 +476,26 @@ fn render_params(c: &RenderCmd) -> Result<EditParams> {
     if let Some(f) = c.quad_feather {
         p.projection.feather = f;
     }
-    p.projection.on_object = c.on_object;
+    if c.on_object {
+        p.projection.on_object = true;
+    }
     if let Some(t) = &c.tint {
         p.composite.tint = parse_tint(t)?;
     }
-    p.validate()?;
-    Ok(p)
+    p.validate()
 }
 
 fn run_render(c: &RenderCmd) -> Result<()> {
-    let project = match &c.project {
+    let mut project = match &c.project {
         Some(path) => Project::load(path)?,
         None => Project {
             image: absolute(c.image.as_ref().expect("clap requires it")),
             depth_source: c.depth_source.as_ref().map(|p| absolute(p)),
             mask: absolute(c.mask.as_ref().expect("clap requires it")),
-            params: render_params(c)?,
+            params: EditParams::default(),
         },
     };
+    apply_render_flags(c, &mut project.params)?;
     if c.output.is_none() && c.save_project.is_none() {
         return Err(Error::param(
             "output",
@@ -511,7 +519,7 @@ fn run_render(c: &RenderCmd) -> Result<()> {
     };
     let mask = io::load_mask(&project.mask, Some(image.size()))?;
     let inputs = Inputs::new(Arc::new(image), depth_source, Arc::new(mask))?;
-    if let Some(p) = &c.save_project {
+    if let (Some(p), None) = (&c.save_project, &c.output) {
         project.save(p)?;
     }
     if let Some(out) = &c.output {
@@ -533,6 +541,10 @@ fn run_render(c: &RenderCmd) -> Result<()> {
             ..io::ExportOptions::default()
         };
         io::save_image(out, &r.image, &opts)?;
+        // Only an edit that rendered is worth a project file.
+        if let Some(p) = &c.save_project {
+            project.save(p)?;
+        }
         println!("theta: {}", r.maps.theta);
     }
     Ok(())

@@ -4,7 +4,8 @@
 //! keep, so the surface looks lit rather than painted over: `rgb' = rgb + ΔL · c` with
 //! `c = rgb / L` when `L ≥ black_level`. Below `black_level` the chromaticity is noise, so
 //! `c` blends towards white: `c = (rgb + (black_level − L)·1) / black_level`, continuous at
-//! the threshold and pure white at L = 0. Either way `luminance(c) = 1`, so the output's
+//! the threshold and pure white at L = 0 (negative components, possible in EXR, count as 0
+//! here). Either way `luminance(c) = 1`, so the output's
 //! luminance is exactly `L + ΔL`. A tint (coloured glass) multiplies `c` and is renormalised
 //! to unit luminance, so it changes hue, never the amount of light. Pixels with `ΔL = 0`
 //! (α = 0, outside every quad) are left untouched, bit for bit.
@@ -75,6 +76,9 @@ pub struct Layer<'a> {
 /// The colour one unit of added luminance takes at a pixel of colour `rgb`.
 #[inline]
 pub fn added_colour(rgb: [f32; 3], p: &CompositeParams) -> [f32; 3] {
+    // Negative components (EXR) carry no chromaticity light can take: blend from the
+    // non-negative part, so the added colour is never negative and still of unit luminance.
+    let rgb = [rgb[0].max(0.0), rgb[1].max(0.0), rgb[2].max(0.0)];
     let l = luminance(rgb);
     let b = p.black_level;
     let mut c = if l >= b {

@@ -53,6 +53,34 @@ use crate::raster::{Image, Plane, LUMA};
 /// edit with the pipeline's working copies; an 8000 × 6000 photo (48 Mpx) is far below it.
 pub const MAX_PIXELS: u64 = 16384 * 16384;
 
+/// The most pixels one byte of a file can stand for: DEFLATE (PNG, TIFF, EXR zip) tops out
+/// near 1032:1 on 8-bit samples, LZW and PIZ below that.
+pub const MAX_PIXELS_PER_BYTE: u64 = 1100;
+
+/// Images up to this many pixels are accepted whatever the file's length (small, very
+/// compressible images), so the plausibility check below only bounds large announcements.
+pub const PLAUSIBILITY_SLACK_PIXELS: u64 = 1 << 24;
+
+/// Refuses a header announcing more pixels than a file of `file_len` bytes can hold at the
+/// best compression any supported format achieves: a tiny file must not make the decoder
+/// allocate gigabytes before it finds out that the data is missing.
+pub fn check_plausible(path: &Path, width: u64, height: u64, file_len: u64) -> Result<()> {
+    let pixels = width.saturating_mul(height);
+    let limit = file_len
+        .saturating_mul(MAX_PIXELS_PER_BYTE)
+        .saturating_add(PLAUSIBILITY_SLACK_PIXELS);
+    if pixels > limit {
+        return Err(Error::Decode {
+            path: path.to_path_buf(),
+            format: "image",
+            reason: format!(
+                "the header announces {width}×{height} pixels but the file holds only {file_len} bytes: truncated or corrupt"
+            ),
+        });
+    }
+    Ok(())
+}
+
 /// Refuses an image of `width × height` before it is decoded: [`Error::TooLarge`] above
 /// [`MAX_PIXELS`], [`Error::Decode`] for an image with no pixels.
 pub fn check_dimensions(path: &Path, width: u64, height: u64) -> Result<()> {
@@ -450,11 +478,13 @@ fn map_image_error(
 }
 
 fn decode_ldr(path: &Path, file: File, head: &[u8], format: FileFormat) -> Result<Raw> {
+    let file_len = file.metadata().map_err(|e| Error::io(path, e))?.len();
     // PNG: the IHDR chunk sits at a fixed offset; refuse a bomb before the decoder sets up.
     if format == FileFormat::Png && head.len() >= 24 && &head[12..16] == b"IHDR" {
         let w = u32::from_be_bytes([head[16], head[17], head[18], head[19]]);
         let h = u32::from_be_bytes([head[20], head[21], head[22], head[23]]);
         check_dimensions(path, w as u64, h as u64)?;
+        check_plausible(path, w as u64, h as u64, file_len)?;
     }
     let mut reader = image::ImageReader::with_format(
         BufReader::with_capacity(1 << 16, file),
@@ -471,6 +501,7 @@ fn decode_ldr(path: &Path, file: File, head: &[u8], format: FileFormat) -> Resul
         .map_err(|e| map_image_error(path, format, None, e))?;
     let (w, h) = decoder.dimensions();
     check_dimensions(path, w as u64, h as u64)?;
+    check_plausible(path, w as u64, h as u64, file_len)?;
     // A broken EXIF block must not prevent loading the pixels: ignore it.
     let orientation = decoder
         .orientation()
@@ -549,14 +580,16 @@ fn decode_exr(path: &Path, file: File) -> Result<Raw> {
     use crate::error::Error;
     use exr::prelude::*;
 
+    let file_len = file.metadata().map_err(|e| Error::io(path, e))?.len();
     let meta = exr::meta::MetaData::read_from_buffered(BufReader::new(file), false)
         .map_err(|e| map_exr_error(path, e))?;
     for header in meta.headers.iter() {
-        check_dimensions(
-            path,
+        let (w, h) = (
             header.layer_size.width() as u64,
             header.layer_size.height() as u64,
-        )?;
+        );
+        check_dimensions(path, w, h)?;
+        check_plausible(path, w, h, file_len)?;
     }
     let header = meta
         .headers

@@ -376,6 +376,9 @@ pub struct MapsOutput {
     /// The search's result when θ* was searched.
     pub theta_search: Option<ThetaResult>,
     pub maps: [Option<Arc<SymmetryMap>>; 2],
+    /// The maps' cache keys (content keys: the same key means the same map), for the stages
+    /// downstream.
+    pub map_keys: [Option<u64>; 2],
     pub stats: RunStats,
     /// Human-readable notes (an emptied map, a reduced preview factor...).
     pub warnings: Vec<String>,
@@ -602,8 +605,8 @@ impl Pipeline {
                 s
             }
             None => {
-                let s =
-                    Timer { stats }.run("spectrum", || Ok(Arc::new(Spectrum::new(&depth, pad))))?;
+                let s = Timer { stats }
+                    .run("spectrum", || Ok(Arc::new(Spectrum::try_new(&depth, pad)?)))?;
                 stats.fft_count += 1;
                 self.spectrum.put(spec_key, s.clone());
                 s
@@ -702,6 +705,7 @@ impl Pipeline {
             self.depth_and_spectrum(inputs, params, &geom, &mut stats, ctl)?;
         let filter = filter_in_pixels(params, geom.object_size);
         let mut maps: [Option<Arc<SymmetryMap>>; 2] = [None, None];
+        let mut map_keys = [None, None];
         for (i, m) in params.enabled_maps() {
             let key = key_of(&[
                 &"map",
@@ -728,6 +732,7 @@ impl Pipeline {
                 warnings.push(format!("map {} (d = {}) is empty: {reason}", i + 1, m.d));
             }
             maps[i] = Some(map);
+            map_keys[i] = Some(key);
         }
         Ok(MapsOutput {
             geometry: geom,
@@ -735,6 +740,7 @@ impl Pipeline {
             theta,
             theta_search,
             maps,
+            map_keys,
             stats,
             warnings,
         })
@@ -753,10 +759,14 @@ impl Pipeline {
         })?;
         let mut out: [Option<Arc<PlacedPlane>>; 2] = [None, None];
         for (i, m) in maps.maps.iter().enumerate() {
-            let Some(m) = m else { continue };
+            let (Some(m), Some(map_key)) = (m, maps.map_keys[i]) else {
+                continue;
+            };
+            // Keyed by the map's content key, never its address: a freed map's address can
+            // be reused by a different one.
             let key = key_of(&[
                 &"proj",
-                &(Arc::as_ptr(m) as usize),
+                &map_key,
                 &Json(&params.projection),
                 &inputs.mask_key,
                 &inputs.image.width,

@@ -213,12 +213,14 @@ impl Image {
         (self.width, self.height)
     }
 
-    /// Replaces NaN by 0 and ±Inf by 0 / the largest finite value seen; returns how many
-    /// samples were changed so the caller can warn.
+    /// Replaces non-finite values (see below); returns how many pixels were changed so the
+    /// caller can warn.
     pub fn sanitize(&mut self) -> usize {
+        // +Inf becomes the brightest finite colour value (alpha does not count: it is
+        // coverage, not light); NaN and −Inf become 0; a non-finite alpha becomes opaque.
         let mut max_finite = 0.0f32;
         for p in &self.pixels {
-            for &c in p {
+            for &c in &p[..3] {
                 if c.is_finite() {
                     max_finite = max_finite.max(c);
                 }
@@ -227,11 +229,15 @@ impl Image {
         let mut bad = 0;
         for p in &mut self.pixels {
             let mut pixel_bad = false;
-            for c in p.iter_mut() {
+            for c in p[..3].iter_mut() {
                 if !c.is_finite() {
                     pixel_bad = true;
                     *c = if *c == f32::INFINITY { max_finite } else { 0.0 };
                 }
+            }
+            if !p[3].is_finite() {
+                pixel_bad = true;
+                p[3] = 1.0;
             }
             bad += pixel_bad as usize;
         }

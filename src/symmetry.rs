@@ -165,6 +165,9 @@ pub fn validate_d(d: u32) -> Result<()> {
     }
 }
 
+/// The largest padded frame analysed (8192² complex samples: 512 MiB per buffer).
+pub const MAX_FFT_PIXELS: u64 = 1 << 26;
+
 /// The forward transform of a zero-padded depth frame, shared by every map and by the θ*
 /// search.
 pub struct Spectrum {
@@ -182,6 +185,33 @@ impl Spectrum {
     /// Pads `depth` by `pad` zero pixels on every side (zero = background depth, so the
     /// FFT's periodic copies of the object stay `2·pad` apart), rounds up to a fast FFT size
     /// and transforms it.
+    /// [`Spectrum::new`], refusing a padded frame above [`MAX_FFT_PIXELS`] (a wavelength or
+    /// padding too large for the machine) with an error instead of an allocation failure.
+    pub fn try_new(depth: &Plane, pad: usize) -> Result<Spectrum> {
+        let side = |n: usize| n.checked_add(pad.checked_mul(2)?);
+        let too_big = || {
+            Error::param(
+                "pad",
+                pad,
+                format!(
+                    "the padded {}×{} frame plus padding exceeds {MAX_FFT_PIXELS} FFT samples; \
+                     lower the wavelengths or the padding",
+                    depth.width, depth.height
+                ),
+            )
+        };
+        let (w, h) = (
+            side(depth.width).ok_or_else(too_big)?,
+            side(depth.height).ok_or_else(too_big)?,
+        );
+        match w.checked_mul(h) {
+            Some(n) if n as u64 <= MAX_FFT_PIXELS => Ok(Spectrum::new(depth, pad)),
+            _ => Err(too_big()),
+        }
+    }
+
+    /// Transforms `depth` padded by `pad` (see below). Panics on frames past
+    /// [`MAX_FFT_PIXELS`]; use [`Spectrum::try_new`] for sizes from users.
     pub fn new(depth: &Plane, pad: usize) -> Spectrum {
         // A padded frame is also made divisible by 8 so large scales can run decimated;
         // an unpadded one keeps its size (it is analysed periodically, as Kovesi's code does).

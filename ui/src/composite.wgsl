@@ -115,7 +115,8 @@ fn delta_l(ix: i32, iy: i32, mask: f32) -> f32 {
 }
 
 // composite::added_colour.
-fn added_colour(rgb: vec3<f32>) -> vec3<f32> {
+fn added_colour(rgb_in: vec3<f32>) -> vec3<f32> {
+    let rgb = max(rgb_in, vec3<f32>(0.0));
     let l = dot(rgb, LUMA);
     let b = u.tint.w;
     var c: vec3<f32>;
