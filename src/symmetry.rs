@@ -648,8 +648,8 @@ pub fn decimation(w: usize, h: usize, p: &FilterParams, s: usize) -> usize {
     let mut q = 1;
     for cand in [2usize, 4, 8] {
         let edge = 0.5 / cand as f64;
-        if w % cand == 0
-            && h % cand == 0
+        if w.is_multiple_of(cand)
+            && h.is_multiple_of(cand)
             && f0 * cand as f64 <= DECIMATED_MAX_F0
             && log_gabor(edge, f0, p.sigma_onf) * lowpass(edge) <= DECIMATION_DROP
         {
