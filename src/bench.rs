@@ -7,7 +7,7 @@ use crate::fft::{self, C32};
 use crate::io;
 use crate::pipeline::{self, EditParams, Inputs, MapsOutput, Pipeline};
 use crate::projection::{PlacedPlane, Quad};
-use crate::raster::{luminance, Image, Plane, Rect};
+use crate::raster::{Image, Plane, Rect};
 use crate::symmetry::{self, FilterParams, Spectrum, ThetaSearch};
 use crate::{Error, Result};
 use std::path::{Path, PathBuf};
@@ -356,22 +356,15 @@ fn theta_table(scene: &Scene, reference: bool) -> Result<()> {
         );
     }
     let mut factors = vec![1usize];
-    let side = full.frame.width.max(full.frame.height);
-    let mut f = 1;
-    while side / f > pipeline::THETA_SEARCH_SIZE && f < 8 {
-        f *= 2;
-    }
-    let f = pipeline::effective_factor(f, full.object_size, params);
+    let f = pipeline::theta_search_factor(&full, params);
     if f > 1 {
         factors.push(f);
     }
     for &factor in &factors {
-        let (spec, mask, filter) = if factor == 1 { prep(1)? } else { prep(factor)? };
+        let (spec, mask, filter) = prep(factor)?;
         let (w, h) = spec.padded_size();
         for method in [ThetaSearch::CoarseToFine, ThetaSearch::Exhaustive] {
-            if factor == 1 && method == ThetaSearch::Exhaustive && reference {
-                continue;
-            }
+            // The exhaustive full-frame search is the reference row (slow), printed above.
             if factor == 1 && method == ThetaSearch::Exhaustive {
                 continue;
             }
@@ -592,7 +585,6 @@ pub fn run(c: &BenchCmd) -> Result<()> {
             before.unwrap_or(f64::NAN)
         );
     }
-    let _ = luminance;
     println!("\nbench finished in {:.1} s", t0.elapsed().as_secs_f64());
     Ok(())
 }

@@ -331,6 +331,17 @@ pub fn effective_factor(requested: usize, object_size_full: f64, params: &EditPa
     f
 }
 
+/// The factor of the θ* search's pipe: the frame's larger side at most
+/// [`THETA_SEARCH_SIZE`], as far as the finest filter allows.
+pub fn theta_search_factor(full: &FrameGeometry, params: &EditParams) -> usize {
+    let side = full.frame.width.max(full.frame.height);
+    let mut want = 1;
+    while side / want > THETA_SEARCH_SIZE && want < 8 {
+        want *= 2;
+    }
+    effective_factor(want, full.object_size, params)
+}
+
 /// The filter in a pipe's pixels.
 pub fn filter_in_pixels(params: &EditParams, object_size: f64) -> FilterParams {
     FilterParams {
@@ -628,12 +639,7 @@ impl Pipeline {
         if let Some(t) = params.theta {
             return Ok((t.rem_euclid(180.0), None));
         }
-        let side = full.frame.width.max(full.frame.height);
-        let mut want = 1;
-        while side / want > THETA_SEARCH_SIZE && want < 8 {
-            want *= 2;
-        }
-        let factor = effective_factor(want, full.object_size, params);
+        let factor = theta_search_factor(full, params);
         let geom = FrameGeometry {
             factor,
             object_size: full.object_size / factor as f64,
