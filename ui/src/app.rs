@@ -203,6 +203,8 @@ pub struct EditorApp {
     title: String,
     pub(crate) fallback_tex: Option<(u64, egui::TextureHandle)>,
     pub(crate) ctx: egui::Context,
+    /// A file being decoded by [`EditorApp::open_in_background`].
+    pub opening: Option<(PathBuf, std::sync::mpsc::Receiver<Result<Decoded, String>>)>,
 }
 
 impl EditorApp {
@@ -254,6 +256,7 @@ impl EditorApp {
             title: String::new(),
             fallback_tex: None,
             ctx,
+            opening: None,
         };
         if let Some(p) = opts.open {
             if let Err(e) = app.open_path(&p) {
@@ -305,16 +308,10 @@ impl EditorApp {
 
     pub(crate) fn run_action(&mut self, action: Action) {
         match action {
-            Action::Open(p) => {
-                if let Err(e) = self.open_path(&p) {
-                    self.notify(Level::Error, e);
-                }
-            }
+            Action::Open(p) => self.open_in_background(&p),
             Action::OpenDialog => {
                 if let Some(p) = self.dialogs.open() {
-                    if let Err(e) = self.open_path(&p) {
-                        self.notify(Level::Error, e);
-                    }
+                    self.open_in_background(&p);
                 } else {
                     self.dialog_fallback(PathPurpose::Open, String::new());
                 }
@@ -327,45 +324,96 @@ impl EditorApp {
         }
     }
 
-    /// Opens an image or a `.caustics` project (the menu, drag and drop and the command
-    /// line all come here). Replaces the document without asking.
+    /// Opens an image or a `.caustics` project, decoding on this thread (start-up, tests).
+    /// Replaces the document without asking.
     pub fn open_path(&mut self, path: &Path) -> Result<(), String> {
-        let is_project = path
-            .extension()
-            .is_some_and(|e| e.eq_ignore_ascii_case(PROJECT_EXTENSION))
-            || FileFormat::from_path(path).is_err();
-        if is_project {
-            let project = Project::load(path).map_err(|e| e.to_string())?;
-            if !project.image.exists() {
+        let decoded = decode_for_open(path)?;
+        self.finish_open(decoded)
+    }
+
+    /// Opens `path` with its files decoded on a background thread, so a large photo never
+    /// freezes the window (the menu, drag and drop and recent files come here). The result
+    /// is picked up by [`EditorApp::poll_opening`]; a newer open replaces a pending one.
+    pub fn open_in_background(&mut self, path: &Path) {
+        let (tx, rx) = std::sync::mpsc::channel();
+        let p = path.to_path_buf();
+        let ctx = self.ctx.clone();
+        let spawned = std::thread::Builder::new()
+            .name("caustics-open".into())
+            .spawn(move || {
+                let r = std::panic::catch_unwind(|| decode_for_open(&p))
+                    .unwrap_or_else(|_| Err(format!("{}: the decoder failed", p.display())));
+                let _ = tx.send(r);
+                ctx.request_repaint();
+            });
+        match spawned {
+            Ok(_) => self.opening = Some((path.to_path_buf(), rx)),
+            Err(e) => self.notify(Level::Error, format!("cannot start loading: {e}")),
+        }
+    }
+
+    /// Finishes a background open whose files are decoded; returns whether one is pending.
+    pub fn poll_opening(&mut self) -> bool {
+        let Some((_, rx)) = &self.opening else {
+            return false;
+        };
+        match rx.try_recv() {
+            Ok(r) => {
+                self.opening = None;
+                if let Err(e) = r.and_then(|d| self.finish_open(d)) {
+                    self.notify(Level::Error, e);
+                }
+                false
+            }
+            Err(std::sync::mpsc::TryRecvError::Empty) => true,
+            Err(std::sync::mpsc::TryRecvError::Disconnected) => {
+                self.opening = None;
+                false
+            }
+        }
+    }
+
+    /// Installs what [`decode_for_open`] read: the UI-thread half of opening.
+    fn finish_open(&mut self, decoded: Decoded) -> Result<(), String> {
+        let path = match decoded {
+            Decoded::MissingImage { path, project } => {
                 self.modal = Some(Modal::Locate {
-                    project_path: path.to_path_buf(),
+                    project_path: path,
                     typed: project.image.display().to_string(),
-                    project: Box::new(project),
+                    project,
                 });
                 return Ok(());
             }
-            let doc = self.load_project(path, &project)?;
-            self.set_document(doc);
-        } else {
-            let (image, info) = caustics::io::load_image(path).map_err(|e| e.to_string())?;
-            if info.non_finite > 0 {
-                self.notify(
-                    Level::Warning,
-                    format!(
-                        "{} pixels held NaN or infinite values and were replaced",
-                        info.non_finite
-                    ),
-                );
+            Decoded::Project {
+                path,
+                project,
+                files,
+            } => {
+                let doc = self.install_project(&path, &project, files);
+                self.set_document(doc);
+                path
             }
-            let mut doc = Document::new(image, Some(path.to_path_buf()));
-            doc.image_info = Some(info);
-            self.set_document(doc);
-            self.notify(
-                Level::Info,
-                "Paint the object with the brush (B), then place the quad (Q).",
-            );
-        }
-        self.settings.add_recent(path);
+            Decoded::Image { path, image, info } => {
+                if info.non_finite > 0 {
+                    self.notify(
+                        Level::Warning,
+                        format!(
+                            "{} pixels held NaN or infinite values and were replaced",
+                            info.non_finite
+                        ),
+                    );
+                }
+                let mut doc = Document::new(image, Some(path.clone()));
+                doc.image_info = Some(info);
+                self.set_document(doc);
+                self.notify(
+                    Level::Info,
+                    "Paint the object with the brush (B), then place the quad (Q).",
+                );
+                path
+            }
+        };
+        self.settings.add_recent(&path);
         let _ = self.settings.save(&self.state_dir);
         Ok(())
     }
@@ -396,11 +444,21 @@ impl EditorApp {
     }
 
     fn load_project(&mut self, path: &Path, project: &Project) -> Result<Document, String> {
-        let (image, info) = caustics::io::load_image(&project.image).map_err(|e| e.to_string())?;
+        let files = decode_project_files(project)?;
+        Ok(self.install_project(path, project, files))
+    }
+
+    fn install_project(&mut self, path: &Path, project: &Project, files: ProjectFiles) -> Document {
+        let ProjectFiles {
+            image,
+            info,
+            mask,
+            depth,
+        } = files;
         let size = image.size();
         let mut doc = Document::new(image, Some(project.image.clone()));
         doc.image_info = Some(info);
-        match caustics::io::load_mask(&project.mask, Some(size)) {
+        match mask {
             Ok(m) => doc.set_mask(m),
             Err(caustics::Error::SizeMismatch {
                 got_w,
@@ -421,8 +479,8 @@ impl EditorApp {
                 format!("the mask was not loaded ({e}); the mask is empty"),
             ),
         }
-        if let Some(ds) = &project.depth_source {
-            match caustics::io::load_image(ds) {
+        if let (Some(ds), Some(result)) = (&project.depth_source, depth) {
+            match result {
                 Ok((img, _)) if img.size() == size => {
                     doc.set_depth_source(Some(ds.clone()), Some(img))
                 }
@@ -452,7 +510,7 @@ impl EditorApp {
         }
         doc.project_path = Some(path.to_path_buf());
         doc.mark_saved();
-        Ok(doc)
+        doc
     }
 
     /// Replaces the document and resets everything derived from the old one.
@@ -1056,6 +1114,9 @@ impl eframe::App for EditorApp {
             }
         }
         self.process_worker_results();
+        if self.poll_opening() {
+            ctx.request_repaint_after(std::time::Duration::from_millis(30));
+        }
         self.handle_drops(&ctx);
         self.shortcuts(&ctx);
         self.menu_bar(ui);
@@ -1075,6 +1136,79 @@ impl eframe::App for EditorApp {
             self.discard_recovery();
         }
     }
+}
+
+/// The decoded files of a project.
+pub struct ProjectFiles {
+    image: caustics::Image,
+    info: caustics::io::ImageInfo,
+    mask: caustics::Result<caustics::Plane>,
+    depth: Option<caustics::Result<(caustics::Image, caustics::io::ImageInfo)>>,
+}
+
+/// What opening a path found, decoded and ready for the UI thread to install.
+pub enum Decoded {
+    Image {
+        path: PathBuf,
+        image: caustics::Image,
+        info: caustics::io::ImageInfo,
+    },
+    Project {
+        path: PathBuf,
+        project: Project,
+        files: ProjectFiles,
+    },
+    /// A project whose image has moved: the UI offers to locate it.
+    MissingImage {
+        path: PathBuf,
+        project: Box<Project>,
+    },
+}
+
+/// The slow half of opening, safe off the UI thread: reads the project and decodes its image,
+/// mask and depth source, or the image.
+pub fn decode_for_open(path: &Path) -> Result<Decoded, String> {
+    let is_project = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case(PROJECT_EXTENSION))
+        || FileFormat::from_path(path).is_err();
+    if is_project {
+        let project = Project::load(path).map_err(|e| e.to_string())?;
+        if !project.image.exists() {
+            return Ok(Decoded::MissingImage {
+                path: path.to_path_buf(),
+                project: Box::new(project),
+            });
+        }
+        let files = decode_project_files(&project)?;
+        Ok(Decoded::Project {
+            path: path.to_path_buf(),
+            project,
+            files,
+        })
+    } else {
+        let (image, info) = caustics::io::load_image(path).map_err(|e| e.to_string())?;
+        Ok(Decoded::Image {
+            path: path.to_path_buf(),
+            image,
+            info,
+        })
+    }
+}
+
+fn decode_project_files(project: &Project) -> Result<ProjectFiles, String> {
+    let (image, info) = caustics::io::load_image(&project.image).map_err(|e| e.to_string())?;
+    let mask = caustics::io::load_mask(&project.mask, Some(image.size()));
+    let depth = project
+        .depth_source
+        .as_deref()
+        .map(caustics::io::load_image);
+    Ok(ProjectFiles {
+        image,
+        info,
+        mask,
+        depth,
+    })
 }
 
 /// Where to suggest writing next to `file`: its folder, unless that is the shipped demo's

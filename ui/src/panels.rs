@@ -675,6 +675,11 @@ impl EditorApp {
                     self.canvas.view.zoom * ui.ctx().pixels_per_point() * 100.0
                 ));
                 ui.separator();
+                if let Some((path, _)) = &self.opening {
+                    ui.add(egui::Spinner::new());
+                    ui.label(format!("opening {}…", path.display()));
+                    ui.separator();
+                }
                 let st = self.worker.status();
                 if let Some(kind) = st.running {
                     ui.add(egui::Spinner::new());
