@@ -389,7 +389,7 @@ impl EditorApp {
                 project,
                 files,
             } => {
-                let doc = self.install_project(&path, &project, files);
+                let doc = self.install_project(&path, &project, *files);
                 self.set_document(doc);
                 path
             }
@@ -1156,7 +1156,7 @@ pub enum Decoded {
     Project {
         path: PathBuf,
         project: Project,
-        files: ProjectFiles,
+        files: Box<ProjectFiles>,
     },
     /// A project whose image has moved: the UI offers to locate it.
     MissingImage {
@@ -1180,7 +1180,7 @@ pub fn decode_for_open(path: &Path) -> Result<Decoded, String> {
                 project: Box::new(project),
             });
         }
-        let files = decode_project_files(&project)?;
+        let files = Box::new(decode_project_files(&project)?);
         Ok(Decoded::Project {
             path: path.to_path_buf(),
             project,
