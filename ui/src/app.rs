@@ -1147,6 +1147,8 @@ pub struct ProjectFiles {
 }
 
 /// What opening a path found, decoded and ready for the UI thread to install.
+// One value per open, moved once: the variants' sizes do not matter.
+#[allow(clippy::large_enum_variant)]
 pub enum Decoded {
     Image {
         path: PathBuf,
