@@ -368,6 +368,18 @@ struct MaskKeys {
 }
 
 impl MaskKeys {
+    /// The engine's inputs for a job, with the mask's content key.
+    fn engine_inputs(&mut self, i: &JobInputs) -> Inputs {
+        Inputs {
+            image: i.image.clone(),
+            image_key: i.image_key,
+            depth_source: i.depth_source.clone(),
+            depth_source_key: i.depth_source_key,
+            mask_key: self.key(i),
+            mask: i.mask.clone(),
+        }
+    }
+
     fn key(&mut self, i: &JobInputs) -> u64 {
         match self.last {
             Some((g, k)) if g == i.mask_gen => k,
@@ -440,16 +452,8 @@ fn run(shared: Arc<Shared>, mut engine: Box<dyn Engine>, tx: Sender<Response>) {
                 };
                 shared.status.lock().unwrap().factor = factor;
                 let r = std::panic::catch_unwind(AssertUnwindSafe(|| {
-                    let i = &req.inputs;
-                    let inputs = Inputs {
-                        image: i.image.clone(),
-                        image_key: i.image_key,
-                        depth_source: i.depth_source.clone(),
-                        depth_source_key: i.depth_source_key,
-                        mask_key: keys.key(i),
-                        mask: i.mask.clone(),
-                    };
-                    engine.maps(&inputs, &i.params, factor, &ctl)
+                    let inputs = keys.engine_inputs(&req.inputs);
+                    engine.maps(&inputs, &req.inputs.params, factor, &ctl)
                 }));
                 let result = match r {
                     Ok(Ok(m)) => {
@@ -488,14 +492,7 @@ fn run(shared: Arc<Shared>, mut engine: Box<dyn Engine>, tx: Sender<Response>) {
             Job::Export(job) => {
                 let r = std::panic::catch_unwind(AssertUnwindSafe(|| -> caustics::Result<()> {
                     let i = &job.inputs;
-                    let inputs = Inputs {
-                        image: i.image.clone(),
-                        image_key: i.image_key,
-                        depth_source: i.depth_source.clone(),
-                        depth_source_key: i.depth_source_key,
-                        mask_key: keys.key(i),
-                        mask: i.mask.clone(),
-                    };
+                    let inputs = keys.engine_inputs(i);
                     let out = engine.render(&inputs, &i.params, &ctl)?;
                     ctl.check()?;
                     ctl.progress("writing file", 0.0);
