@@ -552,7 +552,8 @@ impl Pipeline {
         self.bbox = None;
     }
 
-    /// Depth and spectrum of a pipe, cached; returns (depth key, depth, spectrum).
+    /// The prepared frame, depth and spectrum of a pipe, cached; the spectrum's cache key
+    /// comes with it for the stages downstream.
     #[allow(clippy::type_complexity)]
     fn depth_and_spectrum(
         &mut self,
@@ -561,7 +562,7 @@ impl Pipeline {
         geom: &FrameGeometry,
         stats: &mut RunStats,
         ctl: &Control,
-    ) -> Result<(u64, Arc<Plane>, u64, Arc<Spectrum>)> {
+    ) -> Result<(Arc<Prepared>, Arc<Plane>, u64, Arc<Spectrum>)> {
         let (src, src_key) = inputs.depth_image();
         let f = geom.factor;
         let prep_key = key_of(&[&"prep", &src_key, &inputs.mask_key, &geom.frame, &f]);
@@ -623,7 +624,7 @@ impl Pipeline {
                 s
             }
         };
-        Ok((depth_key, depth, spec_key, spectrum))
+        Ok((prepared, depth, spec_key, spectrum))
     }
 
     /// θ*: given, or searched on a small pipe of its own (shared by preview and full pipes,
@@ -645,7 +646,7 @@ impl Pipeline {
             object_size: full.object_size / factor as f64,
             ..*full
         };
-        let (_, _, spec_key, spectrum) =
+        let (prepared, _, spec_key, spectrum) =
             self.depth_and_spectrum(inputs, params, &geom, stats, ctl)?;
         let filter = filter_in_pixels(params, geom.object_size);
         let key = key_of(&[
@@ -658,21 +659,11 @@ impl Pipeline {
             stats.reused.push("theta".into());
             return Ok((t.theta_deg, Some((*t).clone())));
         }
-        let prep_mask = {
-            let k = key_of(&[
-                &"prep",
-                &inputs.depth_image().1,
-                &inputs.mask_key,
-                &geom.frame,
-                &factor,
-            ]);
-            self.prepared.get(k).map(|p| p.mask.clone())
-        };
         let t = Timer { stats }.run("theta", || {
             symmetry::search_theta(
                 &spectrum,
                 &filter,
-                prep_mask.as_ref(),
+                Some(&prepared.mask),
                 params.theta_search,
                 ctl,
             )
