@@ -170,10 +170,10 @@ fn stage_table(scene: &Scene) -> Result<(crate::pipeline::RenderOutput, f64)> {
     let total = ms(t.elapsed());
     let g = r.maps.geometry;
     let filter = pipeline::filter_in_pixels(&scene.params, g.object_size);
-    let pad = (scene.params.frame.pad * filter.max_wavelength()).ceil() as usize;
+    let pad = pipeline::pad_pixels(&scene.params, &filter);
     let (fw, fh) = (
-        fft::next_fast_size(g.frame.width + 2 * pad),
-        fft::next_fast_size(g.frame.height + 2 * pad),
+        symmetry::padded_side(g.frame.width, pad),
+        symmetry::padded_side(g.frame.height, pad),
     );
     let inv = inverse_fft_ms(fw, fh, 3);
     println!("\n### {}: export stages (full resolution)\n", scene.name);
@@ -312,23 +312,17 @@ fn theta_table(scene: &Scene, reference: bool) -> Result<()> {
             object_size: full.object_size / factor as f64,
             ..full
         };
-        let src = scene
-            .inputs
-            .depth_source
-            .as_deref()
-            .unwrap_or(&scene.inputs.image);
-        let lum = src.luminance_in(geom.frame).downscale(factor);
-        let mask = scene.inputs.mask.crop(geom.frame).downscale(factor);
+        let prepared = pipeline::prepare(&scene.inputs, &geom);
         let depth = crate::depth::recover_depth(
-            &lum,
-            &mask,
+            &prepared.luminance,
+            &prepared.mask,
             geom.object_size,
             1.0 / factor as f64,
             &params.depth,
         )?;
         let filter = pipeline::filter_in_pixels(params, geom.object_size);
-        let pad = (params.frame.pad * filter.max_wavelength()).ceil() as usize;
-        Ok((Spectrum::new(&depth, pad), mask, filter))
+        let pad = pipeline::pad_pixels(params, &filter);
+        Ok((Spectrum::new(&depth, pad), prepared.mask, filter))
     };
     let (spec1, mask1, filter1) = prep(1)?;
     let best_full = if reference {

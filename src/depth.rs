@@ -12,7 +12,7 @@
 //!    darkest point to `lift` (the object stands in front of the background), and fall to 0
 //!    at the silhouette over `edge_falloff` of the object's size, times the mask's coverage.
 
-use crate::raster::{luminance, Image, Plane, Rect};
+use crate::raster::Plane;
 use crate::{Error, Result};
 use serde::{Deserialize, Serialize};
 
@@ -70,11 +70,6 @@ impl DepthParams {
         check("depth.feather", self.feather, 0.0, 1000.0)?;
         Ok(())
     }
-}
-
-/// Luminance of `source` over `frame` (zero outside the image), the depth stage's input.
-pub fn frame_luminance(source: &Image, frame: Rect) -> Plane {
-    source.luminance_in(frame)
 }
 
 /// Recovers depth in [0, 1] over the frame. `lum` and `mask` are the frame's luminance and
@@ -465,11 +460,6 @@ fn box_blur_h(p: &Plane, r: usize) -> Plane {
 
 fn transpose(p: &Plane) -> Plane {
     Plane::from_fn(p.height, p.width, |x, y| p.get(y, x))
-}
-
-/// Luminance of one linear RGBA pixel (re-exported for the tests' slow references).
-pub fn pixel_luminance(p: [f32; 4]) -> f32 {
-    luminance([p[0], p[1], p[2]])
 }
 
 #[cfg(test)]

@@ -342,6 +342,21 @@ pub fn theta_search_factor(full: &FrameGeometry, params: &EditParams) -> usize {
     effective_factor(want, full.object_size, params)
 }
 
+/// The zero padding of a pipe's FFT frame, in its pixels, for `filter` in those pixels.
+pub fn pad_pixels(params: &EditParams, filter: &FilterParams) -> usize {
+    (params.frame.pad * filter.max_wavelength()).ceil() as usize
+}
+
+/// The prepare stage: the frame's luminance (of the depth source when there is one) and
+/// mask, downscaled by the pipe's factor.
+pub fn prepare(inputs: &Inputs, geom: &FrameGeometry) -> Prepared {
+    let (src, _) = inputs.depth_image();
+    Prepared {
+        luminance: src.luminance_in(geom.frame).downscale(geom.factor),
+        mask: inputs.mask.crop(geom.frame).downscale(geom.factor),
+    }
+}
+
 /// The filter in a pipe's pixels.
 pub fn filter_in_pixels(params: &EditParams, object_size: f64) -> FilterParams {
     FilterParams {
@@ -563,7 +578,7 @@ impl Pipeline {
         stats: &mut RunStats,
         ctl: &Control,
     ) -> Result<(Arc<Prepared>, Arc<Plane>, u64, Arc<Spectrum>)> {
-        let (src, src_key) = inputs.depth_image();
+        let (_, src_key) = inputs.depth_image();
         let f = geom.factor;
         let prep_key = key_of(&[&"prep", &src_key, &inputs.mask_key, &geom.frame, &f]);
         let prepared = match self.prepared.get(prep_key) {
@@ -572,14 +587,7 @@ impl Pipeline {
                 p
             }
             None => {
-                let p = Timer { stats }.run("prepare", || {
-                    let lum = src.luminance_in(geom.frame).downscale(f);
-                    let mask = inputs.mask.crop(geom.frame).downscale(f);
-                    Ok(Arc::new(Prepared {
-                        luminance: lum,
-                        mask,
-                    }))
-                })?;
+                let p = Timer { stats }.run("prepare", || Ok(Arc::new(prepare(inputs, geom))))?;
                 self.prepared.put(prep_key, p.clone());
                 p
             }
@@ -609,7 +617,7 @@ impl Pipeline {
         };
         ctl.check()?;
         let filter = filter_in_pixels(params, geom.object_size);
-        let pad = (params.frame.pad * filter.max_wavelength()).ceil() as usize;
+        let pad = pad_pixels(params, &filter);
         let spec_key = key_of(&[&depth_key, &pad]);
         let spectrum = match self.spectrum.get(spec_key) {
             Some(s) => {

@@ -165,6 +165,17 @@ pub fn validate_d(d: u32) -> Result<()> {
     }
 }
 
+/// The side of the FFT frame for a frame side `n` padded by `pad` on each side: a padded
+/// frame is also made divisible by 8 so large scales can run decimated; an unpadded one
+/// keeps its size (it is analysed periodically, as Kovesi's code does).
+pub fn padded_side(n: usize, pad: usize) -> usize {
+    if pad == 0 {
+        n
+    } else {
+        fft::next_fast_multiple(n + 2 * pad, MAX_DECIMATION)
+    }
+}
+
 /// The largest padded frame analysed (8192² complex samples: 512 MiB per buffer).
 pub const MAX_FFT_PIXELS: u64 = 1 << 26;
 
@@ -213,17 +224,8 @@ impl Spectrum {
     /// Transforms `depth` padded by `pad` (see below). Panics on frames past
     /// [`MAX_FFT_PIXELS`]; use [`Spectrum::try_new`] for sizes from users.
     pub fn new(depth: &Plane, pad: usize) -> Spectrum {
-        // A padded frame is also made divisible by 8 so large scales can run decimated;
-        // an unpadded one keeps its size (it is analysed periodically, as Kovesi's code does).
-        let size = |n: usize| {
-            if pad == 0 {
-                n
-            } else {
-                fft::next_fast_multiple(n + 2 * pad, MAX_DECIMATION)
-            }
-        };
-        let fw = size(depth.width);
-        let fh = size(depth.height);
+        let fw = padded_side(depth.width, pad);
+        let fh = padded_side(depth.height, pad);
         let mut frame = vec![0.0f32; fw * fh];
         for y in 0..depth.height {
             let dst = (y + pad) * fw + pad;
