@@ -426,19 +426,33 @@ pub struct SymmetryMap {
     pub fft_count: usize,
 }
 
-/// Reusable per-map buffers (the spectrum product and the inverse output), so a map of
-/// `nscale·d` filters allocates them once.
-struct Work {
-    product: Vec<C32>,
-    out: Vec<C32>,
-    spread: Vec<f32>,
-    /// Buffers of the decimated scales (sized on first use).
-    dec_a: Vec<C32>,
-    dec_b: Vec<C32>,
-    dec_x: Vec<C32>,
+/// Bytes of filtered spectra an orientation holds between its two passes: every full-size
+/// scale at once while they fit (the second pass then reads each product once and keeps the
+/// orientation's sums in cache), fewer per group on very large frames.
+pub const PRODUCT_BUDGET: usize = 256 << 20;
+
+/// Frame rows per task of the second pass: its transposed lines (16 × width complex) stay
+/// in L2 while every scale's rows are transformed and accumulated.
+const BLOCK_ROWS: usize = 16;
+
+/// A decimated scale's response for the current orientation, interpolated along x already:
+/// `hd` rows of `frame_width` samples, with the y taps of every frame row.
+struct Decimated {
+    scale: usize,
+    q: usize,
+    x: Vec<C32>,
+    y_taps: Vec<([usize; 4], [f32; 4])>,
 }
 
 /// Computes the symmetry map of eq. 1 with `d` orientations starting at `theta_deg`.
+///
+/// Per orientation, pass 1 multiplies the spectrum by each scale's filter and transforms the
+/// columns (`kx` rows of the transposed layout) into one product per scale; pass 2 walks the
+/// frame in blocks of [`BLOCK_ROWS`] rows, gathers each scale's block transposed, transforms
+/// it along x and accumulates `|e| − |o|` and A in cache. So each product is written once
+/// and read once, and the totals are touched once per orientation, not once per filter.
+/// The noise threshold is subtracted after the sum (`Σ_o (E_o − T_o) = Σ_o E_o − Σ_o T_o`),
+/// as it is only known once the orientation's smallest scale is done.
 pub fn phase_symmetry(
     spec: &Spectrum,
     p: &FilterParams,
@@ -446,73 +460,108 @@ pub fn phase_symmetry(
     theta_deg: f64,
     ctl: &Control,
 ) -> Result<SymmetryMap> {
+    phase_symmetry_within(spec, p, d, theta_deg, ctl, PRODUCT_BUDGET)
+}
+
+/// [`phase_symmetry`] holding at most `budget` bytes of products (at least one scale's).
+fn phase_symmetry_within(
+    spec: &Spectrum,
+    p: &FilterParams,
+    d: u32,
+    theta_deg: f64,
+    ctl: &Control,
+    budget: usize,
+) -> Result<SymmetryMap> {
     validate_d(d)?;
     p.validate()?;
     let (w, h) = spec.padded_size();
     let bank = radial_bank(w, h, p);
-    let fw = spec.frame_width;
-    let fh = spec.frame_height;
+    let (fw, fh) = (spec.frame_width, spec.frame_height);
     let m = fw * fh;
-    let mut work = Work {
-        product: vec![C32::default(); w * h],
-        out: vec![C32::default(); w * spec.frame_height],
-        spread: vec![0.0; w * h],
-        dec_a: Vec::new(),
-        dec_b: Vec::new(),
-        dec_x: Vec::new(),
-    };
-    let decim: Vec<usize> = (0..p.nscale as usize)
-        .map(|s| decimation(w, h, p, s))
+    let full: Vec<usize> = (0..p.nscale as usize)
+        .filter(|&s| decimation(w, h, p, s) == 1)
         .collect();
+    let mut decimated: Vec<Decimated> = (0..p.nscale as usize)
+        .filter_map(|s| {
+            let q = decimation(w, h, p, s);
+            (q > 1).then(|| Decimated {
+                scale: s,
+                q,
+                x: Vec::new(),
+                y_taps: cubic_taps(spec.offset_y, fh, q, h / q),
+            })
+        })
+        .collect();
+    // One scale's product: the frame's rows only, tiled in blocks of BLOCK_ROWS rows.
+    let plane = fh.div_ceil(BLOCK_ROWS) * BLOCK_ROWS * w;
+    let per_group =
+        (budget / (plane * std::mem::size_of::<C32>()).max(1)).clamp(1, full.len().max(1));
+    let groups: Vec<&[usize]> = if full.is_empty() {
+        vec![&[]]
+    } else {
+        full.chunks(per_group).collect()
+    };
+    let stride = per_group.min(full.len());
+    let mut prod = vec![C32::default(); stride * plane];
+    let mut zero = vec![true; stride * w];
+    let mut scratch = (Vec::new(), Vec::new());
+    // Only needed when an orientation's scales span several groups.
+    let mut energy_o = if groups.len() > 1 {
+        vec![0.0f32; m]
+    } else {
+        Vec::new()
+    };
+    let mut a0 = vec![0.0f32; m];
     let mut total_energy = vec![0.0f32; m];
     let mut total_an = vec![0.0f32; m];
-    let mut energy_o = vec![0.0f32; m];
-    let mut an_o = vec![0.0f32; m];
     let mut thresholds = Vec::with_capacity(d as usize);
     let mut orientations = Vec::with_capacity(d as usize);
-    let mut fft_count = 0;
     let mut max_energy = 0.0f64;
-    let units = (d * p.nscale) as f32;
+    let steps = (decimated.len() + groups.len()) as f32;
+    let units = d as f32 * steps;
     for o in 0..d {
         let angle = theta_deg.to_radians() + o as f64 * PI / d as f64;
         orientations.push((angle.to_degrees()).rem_euclid(360.0));
-        let spread_peak = fill_spread(&mut work.spread, &bank.angle, h, angle, d, p);
-        energy_o.fill(0.0);
-        an_o.fill(0.0);
-        let mut tau = 0.0f64;
-        for (s, &q) in decim.iter().enumerate() {
+        let spread = SpreadFn::new(angle, d, p);
+        let mut step = 0.0;
+        for dec in decimated.iter_mut() {
             ctl.check()?;
-            ctl.progress("symmetry", (o * p.nscale + s as u32) as f32 / units);
-            if q > 1 {
-                decimated_invert_accumulate(
-                    spec,
-                    &bank.radial[s],
-                    q,
-                    &mut work,
-                    p.polarity,
-                    &mut energy_o,
-                    &mut an_o,
-                );
-            } else {
-                filter_invert_accumulate(
-                    spec,
-                    &bank.radial[s],
-                    &bank.row_peak[s],
-                    &spread_peak,
-                    &mut work,
-                    p.polarity,
-                    &mut energy_o,
-                    &mut an_o,
-                );
-            }
-            fft_count += 1;
-            if s == 0 && p.noise_threshold.is_none() {
-                tau = median(&an_o) / (4.0f64).ln().sqrt();
-            }
+            ctl.progress("symmetry", (o as f32 * steps + step) / units);
+            decimated_response(
+                spec,
+                &bank.radial[dec.scale],
+                &bank.angle,
+                &spread,
+                dec,
+                &mut scratch,
+            );
+            step += 1.0;
+        }
+        for (gi, group) in groups.iter().enumerate() {
+            ctl.check()?;
+            ctl.progress("symmetry", (o as f32 * steps + step) / units);
+            step += 1.0;
+            filter_columns(spec, &bank, group, plane, &spread, &mut prod, &mut zero);
+            let last = gi + 1 == groups.len();
+            let pass = RowPass {
+                spec,
+                group,
+                stride,
+                plane,
+                prod: &prod,
+                zero: &zero,
+                decimated: if last { &decimated } else { &[] },
+                polarity: p.polarity,
+                first: gi == 0,
+                last,
+            };
+            let mx = pass.run(&mut total_energy, &mut total_an, &mut a0, &mut energy_o);
+            max_energy = max_energy.max(mx as f64);
         }
         let t = match p.noise_threshold {
             Some(t) => t,
             None => {
+                let tau = median(&a0) / (4.0f64).ln().sqrt();
                 let total_tau =
                     tau * (1.0 - (1.0 / p.mult).powi(p.nscale as i32)) / (1.0 - 1.0 / p.mult);
                 let mean = total_tau * (PI / 2.0).sqrt();
@@ -521,19 +570,19 @@ pub fn phase_symmetry(
             }
         };
         thresholds.push(t);
-        let tf = t as f32;
-        for i in 0..m {
-            max_energy = max_energy.max(energy_o[i] as f64);
-            total_energy[i] += energy_o[i] - tf;
-            total_an[i] += an_o[i];
-        }
     }
-    let eps = p.epsilon as f32;
-    let data: Vec<f32> = total_energy
-        .iter()
-        .zip(&total_an)
-        .map(|(&e, &a)| (e.max(0.0) / (a + eps)).clamp(0.0, 1.0))
-        .collect();
+    let t_sum: f64 = thresholds.iter().sum();
+    let eps = p.epsilon;
+    let data: Vec<f32> = {
+        use rayon::prelude::*;
+        total_energy
+            .par_iter()
+            .zip(&total_an)
+            .map(|(&e, &a)| {
+                (((e as f64 - t_sum).max(0.0) / (a as f64 + eps)) as f32).clamp(0.0, 1.0)
+            })
+            .collect()
+    };
     let map = Plane {
         width: fw,
         height: fh,
@@ -557,75 +606,259 @@ pub fn phase_symmetry(
         thresholds,
         orientations,
         empty,
-        fft_count,
+        fft_count: (d * p.nscale) as usize,
     })
 }
 
-/// Fills the orientation's angular spread and returns each frequency row's peak.
-fn fill_spread(
-    spread: &mut [f32],
-    angle: &[f32],
-    h: usize,
-    a: f64,
-    d: u32,
-    p: &FilterParams,
-) -> Vec<f32> {
-    use rayon::prelude::*;
-    use std::f32::consts::PI as PI32;
-    let a = a.rem_euclid(2.0 * PI) as f32;
-    let sigma = ((PI / d as f64) / p.dtheta_on_sigma) as f32;
-    let inv2s2 = 1.0 / (2.0 * sigma * sigma);
-    let half_d = d as f32 / 2.0;
-    let spread_kind = p.spread;
-    spread
-        .par_chunks_mut(h)
-        .zip(angle.par_chunks(h))
-        .map(|(s, phi)| {
-            let mut peak = 0.0f32;
-            for (s, &phi) in s.iter_mut().zip(phi) {
-                // phi ∈ [-π, π], a ∈ [0, 2π): one or two corrections wrap the difference.
-                let mut x = phi - a;
-                if x < -PI32 {
-                    x += 2.0 * PI32;
-                }
-                if x < -PI32 {
-                    x += 2.0 * PI32;
-                }
-                if x > PI32 {
-                    x -= 2.0 * PI32;
-                }
-                let dt = x.abs();
-                let v = match spread_kind {
-                    // Past 17 (e⁻¹⁷ ≈ 4e-8) the weight is below NEGLIGIBLE_FILTER anyway.
-                    Spread::Gaussian => {
-                        let a = dt * dt * inv2s2;
-                        if a > 17.0 {
-                            0.0
-                        } else {
-                            (-a).exp()
-                        }
-                    }
-                    Spread::Cosine => ((dt * half_d).min(PI32).cos() + 1.0) * 0.5,
-                };
-                *s = v;
-                peak = peak.max(v);
-            }
-            peak
-        })
-        .collect()
+/// One orientation's angular spread, evaluated per frequency from its angle.
+#[derive(Clone, Copy)]
+struct SpreadFn {
+    /// Orientation in [0, 2π).
+    a: f32,
+    inv2s2: f32,
+    half_d: f32,
+    kind: Spread,
 }
 
-/// Adds one filter's response `e + i·o` at a pixel: amplitude A to `an`, and the
-/// polarity's symmetry energy (`|e| − |o|`, `e − |o|` or `−e − |o|`) to `energy`.
+impl SpreadFn {
+    fn new(a: f64, d: u32, p: &FilterParams) -> SpreadFn {
+        let sigma = ((PI / d as f64) / p.dtheta_on_sigma) as f32;
+        SpreadFn {
+            a: a.rem_euclid(2.0 * PI) as f32,
+            inv2s2: 1.0 / (2.0 * sigma * sigma),
+            half_d: d as f32 / 2.0,
+            kind: p.spread,
+        }
+    }
+
+    /// The weight at frequency angle `phi` ∈ [-π, π]. Branch-free for the Gaussian, so
+    /// loops over it vectorise.
+    #[inline(always)]
+    fn at(&self, phi: f32) -> f32 {
+        match self.kind {
+            Spread::Gaussian => self.gaussian(phi),
+            Spread::Cosine => self.cosine(phi),
+        }
+    }
+
+    /// `phi − a` wrapped into [-π, π]: x − 2π·round(x / 2π), rounding by the 1.5·2²³ trick.
+    #[inline(always)]
+    fn difference(&self, phi: f32) -> f32 {
+        use std::f32::consts::TAU;
+        let x = phi - self.a;
+        x - TAU * ((x * (1.0 / TAU) + ROUNDER) - ROUNDER)
+    }
+
+    #[inline(always)]
+    fn gaussian(&self, phi: f32) -> f32 {
+        let x = self.difference(phi);
+        // Past 17 (e⁻¹⁷ ≈ 4e-8) the weight is below NEGLIGIBLE_FILTER anyway.
+        // Selects, not f32::min, whose NaN rules keep the loop scalar.
+        let a = x * x * self.inv2s2;
+        let v = exp_neg(if a < 17.0 { -a } else { -17.0 });
+        if a > 17.0 {
+            0.0
+        } else {
+            v
+        }
+    }
+
+    #[inline(always)]
+    fn cosine(&self, phi: f32) -> f32 {
+        let x = self.difference(phi);
+        ((x.abs() * self.half_d).min(std::f32::consts::PI).cos() + 1.0) * 0.5
+    }
+
+    /// The weights of a run of angles into `out`; returns their largest.
+    fn fill(&self, phi: &[f32], out: &mut [f32]) -> f32 {
+        match self.kind {
+            Spread::Gaussian => {
+                #[cfg(target_arch = "x86_64")]
+                if has_avx2() {
+                    #[target_feature(enable = "avx2")]
+                    unsafe fn avx2(s: &SpreadFn, phi: &[f32], out: &mut [f32]) -> f32 {
+                        fill_with(phi, out, |p| s.gaussian(p))
+                    }
+                    // SAFETY: the CPU has AVX2.
+                    return unsafe { avx2(self, phi, out) };
+                }
+                fill_with(phi, out, |p| self.gaussian(p))
+            }
+            Spread::Cosine => fill_with(phi, out, |p| self.cosine(p)),
+        }
+    }
+}
+
+/// [`SpreadFn::fill`]'s loop; inlined into each build of it.
+#[inline(always)]
+fn fill_with(phi: &[f32], out: &mut [f32], f: impl Fn(f32) -> f32) -> f32 {
+    for (o, &p) in out.iter_mut().zip(phi) {
+        *o = f(p);
+    }
+    peak(out)
+}
+
+/// The largest of non-negative values (0 for none), eight lanes at a time: a plain fold
+/// over f32::max stays scalar for NaN's sake.
+#[inline(always)]
+fn peak(v: &[f32]) -> f32 {
+    let mut m = [0.0f32; 8];
+    let mut c = v.chunks_exact(8);
+    for x in &mut c {
+        let x: &[f32; 8] = x.try_into().expect("chunks of 8");
+        for l in 0..8 {
+            m[l] = if x[l] > m[l] { x[l] } else { m[l] };
+        }
+    }
+    for &x in c.remainder() {
+        m[0] = if x > m[0] { x } else { m[0] };
+    }
+    m.into_iter().fold(0.0, f32::max)
+}
+
+/// Whether the CPU runs AVX2: the few loops that dominate the symmetry stage are also
+/// compiled for it and chosen at run time (no FMA contraction, so both builds give the
+/// same bits).
+#[cfg(target_arch = "x86_64")]
 #[inline]
-fn add_response(v: C32, polarity: i32, energy: &mut f32, an: &mut f32) {
+fn has_avx2() -> bool {
+    #[cfg(test)]
+    if tests::GENERIC_ONLY.with(|g| g.get()) {
+        return false;
+    }
+    std::arch::is_x86_feature_detected!("avx2")
+}
+
+/// `out = f · (r · s)`: one column of the spectrum times the filter's radial and angular
+/// parts.
+fn filter_column(out: &mut [C32], f: &[C32], r: &[f32], s: &[f32]) {
+    #[inline(always)]
+    fn body(out: &mut [C32], f: &[C32], r: &[f32], s: &[f32]) {
+        for (((o, &f), &r), &s) in out.iter_mut().zip(f).zip(r).zip(s) {
+            *o = f * (r * s);
+        }
+    }
+    #[cfg(target_arch = "x86_64")]
+    if has_avx2() {
+        #[target_feature(enable = "avx2")]
+        unsafe fn avx2(out: &mut [C32], f: &[C32], r: &[f32], s: &[f32]) {
+            body(out, f, r, s)
+        }
+        // SAFETY: the CPU has AVX2.
+        return unsafe { avx2(out, f, r, s) };
+    }
+    body(out, f, r, s)
+}
+
+/// 1.5·2²³: adding and subtracting it rounds an f32 of magnitude below 2²² to an integer.
+const ROUNDER: f32 = 12_582_912.0;
+
+/// `e^x` for x in [-87, 0] without branches or calls, so that loops over it vectorise;
+/// relative error below 4e-7 (tested against f64).
+#[inline(always)]
+pub fn exp_neg(x: f32) -> f32 {
+    // x = n·ln 2 + f, |f| ≤ ln 2 / 2, with ln 2 split in two (Cody–Waite) so f is exact.
+    const LN2_HI: f32 = 0.693_359_4;
+    const LN2_LO: f32 = -2.121_944_4e-4;
+    let r = x * std::f32::consts::LOG2_E + ROUNDER;
+    let n = r - ROUNDER;
+    let f = (x - n * LN2_HI) - n * LN2_LO;
+    // e^f: Taylor to degree 6, error f⁷/7! < 1.3e-7.
+    let p = 1.0 / 720.0f32;
+    let p = p * f + 1.0 / 120.0;
+    let p = p * f + 1.0 / 24.0;
+    let p = p * f + 1.0 / 6.0;
+    let p = p * f + 0.5;
+    let p = p * f + 1.0;
+    let p = p * f + 1.0;
+    // 2^n from the bits of r, whose low mantissa bits hold n: integer ops only, where
+    // `n as i32` would saturate with scalar fix-ups.
+    let n_bits = r.to_bits().wrapping_sub(ROUNDER.to_bits());
+    p * f32::from_bits(n_bits.wrapping_add(127) << 23)
+}
+
+/// One filter's response `e + i·o` at a pixel: the polarity's symmetry energy
+/// (`|e| − |o|`, `e − |o|` or `−e − |o|`) and the amplitude A.
+#[inline(always)]
+fn response<const P: i32>(v: C32) -> (f32, f32) {
     let (e, o) = (v.re, v.im);
-    *an += (e * e + o * o).sqrt();
-    *energy += match polarity {
+    let energy = match P {
         0 => e.abs() - o.abs(),
         1 => e - o.abs(),
         _ => -e - o.abs(),
     };
+    (energy, (e * e + o * o).sqrt())
+}
+
+/// Adds a row of responses `src · scale` to its energy and amplitude sums, and records the
+/// amplitudes in `a0` for the smallest scale. One loop per polarity, so each vectorises.
+fn accumulate(
+    src: &[C32],
+    scale: f32,
+    polarity: i32,
+    energy: &mut [f32],
+    an: &mut [f32],
+    a0: Option<&mut [f32]>,
+) {
+    #[inline(always)]
+    fn run<const P: i32>(
+        src: &[C32],
+        scale: f32,
+        energy: &mut [f32],
+        an: &mut [f32],
+        a0: Option<&mut [f32]>,
+    ) {
+        let rows = src.iter().zip(energy.iter_mut()).zip(an.iter_mut());
+        match a0 {
+            Some(a0) => {
+                for (((&v, en), an), a0) in rows.zip(a0.iter_mut()) {
+                    let (e, a) = response::<P>(v * scale);
+                    *en += e;
+                    *an += a;
+                    *a0 = a;
+                }
+            }
+            None => {
+                for ((&v, en), an) in rows {
+                    let (e, a) = response::<P>(v * scale);
+                    *en += e;
+                    *an += a;
+                }
+            }
+        }
+    }
+    #[inline(always)]
+    fn by_polarity(
+        src: &[C32],
+        scale: f32,
+        polarity: i32,
+        energy: &mut [f32],
+        an: &mut [f32],
+        a0: Option<&mut [f32]>,
+    ) {
+        match polarity {
+            0 => run::<0>(src, scale, energy, an, a0),
+            1 => run::<1>(src, scale, energy, an, a0),
+            _ => run::<-1>(src, scale, energy, an, a0),
+        }
+    }
+    #[cfg(target_arch = "x86_64")]
+    if has_avx2() {
+        #[target_feature(enable = "avx2")]
+        unsafe fn avx2(
+            src: &[C32],
+            scale: f32,
+            polarity: i32,
+            energy: &mut [f32],
+            an: &mut [f32],
+            a0: Option<&mut [f32]>,
+        ) {
+            by_polarity(src, scale, polarity, energy, an, a0)
+        }
+        // SAFETY: the CPU has AVX2.
+        return unsafe { avx2(src, scale, polarity, energy, an, a0) };
+    }
+    by_polarity(src, scale, polarity, energy, an, a0)
 }
 
 /// The coarsest decimation of a scale's grid.
@@ -699,133 +932,333 @@ fn full_bin(k: usize, m: usize, n: usize) -> usize {
     }
 }
 
-/// The decimated counterpart of [`filter_invert_accumulate`]: the product is cropped to the
-/// scale's band, inverse-transformed on a grid `q` times coarser, and interpolated back to
-/// the frame's pixels with separable Catmull-Rom cubics before |e|, |o| and A are taken.
-#[allow(clippy::too_many_arguments)]
-fn decimated_invert_accumulate(
-    spec: &Spectrum,
-    radial: &[f32],
-    q: usize,
-    work: &mut Work,
-    polarity: i32,
-    energy: &mut [f32],
-    an: &mut [f32],
-) {
-    use rayon::prelude::*;
-    let (w, h) = spec.padded_size();
-    let (wd, hd) = (w / q, h / q);
-    let plan = fft::plan(wd, hd);
-    let spread = &work.spread;
-    work.dec_a.resize(wd * hd, C32::default());
-    work.dec_b.resize(wd * hd, C32::default());
-    // Pass 1: cropped product, transposed layout (wd rows of hd), inverse along ky.
-    work.dec_a
-        .par_chunks_mut(hd)
-        .enumerate()
-        .for_each(|(kxd, out)| {
-            let kx = full_bin(kxd, wd, w);
-            let base = kx * h;
-            for (kyd, o) in out.iter_mut().enumerate() {
-                let i = base + full_bin(kyd, hd, h);
-                *o = spec.data[i] * (radial[i] * spread[i]);
-            }
-            fft::process_row(plan.column_inverse(), out);
-        });
-    // Pass 2: transpose to (hd rows of wd) and inverse along x.
-    fft::transpose(&work.dec_a, &mut work.dec_b, hd, wd);
-    work.dec_b
-        .par_chunks_mut(wd)
-        .for_each(|line| fft::process_row(plan.row_inverse(), line));
-    // Interpolate along x for every decimated row, then along y per frame row.
-    let (fw, fh) = (spec.frame_width, spec.frame_height);
-    let xt = cubic_taps(spec.offset_x, fw, q, wd);
-    let yt = cubic_taps(spec.offset_y, fh, q, hd);
-    work.dec_x.resize(hd * fw, C32::default());
-    let src = &work.dec_b;
-    work.dec_x
-        .par_chunks_mut(fw)
-        .enumerate()
-        .for_each(|(yd, out)| {
-            let row = &src[yd * wd..(yd + 1) * wd];
-            for (o, (idx, wt)) in out.iter_mut().zip(&xt) {
-                *o = row[idx[0]] * wt[0]
-                    + row[idx[1]] * wt[1]
-                    + row[idx[2]] * wt[2]
-                    + row[idx[3]] * wt[3];
-            }
-        });
-    let inv = 1.0 / (w * h) as f32;
-    let xs = &work.dec_x;
-    energy
-        .par_chunks_mut(fw)
-        .zip(an.par_chunks_mut(fw))
-        .zip(yt.par_iter())
-        .for_each(|((erow, arow), (idx, wt))| {
-            let rows = idx.map(|i| &xs[i * fw..(i + 1) * fw]);
-            for x in 0..fw {
-                let v = (rows[0][x] * wt[0]
-                    + rows[1][x] * wt[1]
-                    + rows[2][x] * wt[2]
-                    + rows[3][x] * wt[3])
-                    * inv;
-                add_response(v, polarity, &mut erow[x], &mut arow[x]);
-            }
-        });
-}
-
 /// A frequency row whose filter weight never exceeds this (relative to the filter's peak
 /// of 1) is left out of the inverse transform: its contribution is below f32 round-off of
 /// the response. Large scales and narrow orientations make most rows negligible.
 pub const NEGLIGIBLE_FILTER: f32 = 1e-7;
 
-/// Multiplies the spectrum by one filter and inverse-transforms it, fused so each row is
-/// touched while it is in cache, skipping negligible frequency rows and computing only the
-/// output rows inside the analysed frame; adds the responses to the orientation's sums.
-#[allow(clippy::too_many_arguments)]
-fn filter_invert_accumulate(
+thread_local! {
+    static COLUMN: std::cell::RefCell<(Vec<f32>, Vec<C32>)> =
+        const { std::cell::RefCell::new((Vec::new(), Vec::new())) };
+    static BLOCK: std::cell::RefCell<(Vec<C32>, Vec<f32>, Vec<f32>)> =
+        const { std::cell::RefCell::new((Vec::new(), Vec::new(), Vec::new())) };
+}
+
+/// Pass 1: for every frequency row `kx`, the spectrum times each scale's filter in `group`,
+/// inverse-transformed along `ky`. Only the frame's rows are kept, tiled so that pass 2 reads
+/// each block of rows contiguously: scale `k`'s product starts at `k · plane`, and frame row
+/// `16b + j` of column `kx` sits at `b·16·w + kx·16 + j` (16 = [`BLOCK_ROWS`]). A task
+/// transforms 16 columns, so it writes 2 KiB runs rather than scattered 128-byte ones.
+/// Columns whose filter is negligible are flagged in `zero` (`kx · stride + k`) and skipped.
+fn filter_columns(
+    spec: &Spectrum,
+    bank: &RadialBank,
+    group: &[usize],
+    plane: usize,
+    spread: &SpreadFn,
+    prod: &mut [C32],
+    zero: &mut [bool],
+) {
+    use rayon::prelude::*;
+    const B: usize = BLOCK_ROWS;
+    /// Lets the tasks write their disjoint, interleaved runs of `prod`.
+    struct Tiles(*mut C32, usize);
+    // SAFETY: the task of columns 16c..16c+16 writes only the slots of those columns
+    // (`k·plane + b·16·w + kx·16 + j`), which no other task touches; `prod` outlives the loop.
+    unsafe impl Sync for Tiles {}
+    let (w, h) = spec.padded_size();
+    let (fh, oy) = (spec.frame_height, spec.offset_y);
+    let stride = zero.len() / w;
+    let tiles = Tiles(prod.as_mut_ptr(), prod.len());
+    let tiles = &tiles;
+    let col = spec.plan.column_inverse();
+    zero.par_chunks_mut(B * stride)
+        .enumerate()
+        .for_each(|(c, z)| {
+            let kx0 = c * B;
+            let ncols = z.len() / stride;
+            z.fill(true);
+            COLUMN.with(|buf| {
+                let mut buf = buf.borrow_mut();
+                let (sb, out) = &mut *buf;
+                sb.resize(B * h, 0.0);
+                out.resize(B * h, C32::default());
+                let mut peak = [0.0f32; B];
+                for i in 0..ncols {
+                    let kx = kx0 + i;
+                    let phi = &bank.angle[kx * h..(kx + 1) * h];
+                    peak[i] = spread.fill(phi, &mut sb[i * h..(i + 1) * h]);
+                }
+                for (k, &s) in group.iter().enumerate() {
+                    let mut any = false;
+                    for i in 0..ncols {
+                        let kx = kx0 + i;
+                        let out = &mut out[i * h..(i + 1) * h];
+                        if bank.row_peak[s][kx] * peak[i] < NEGLIGIBLE_FILTER {
+                            continue;
+                        }
+                        any = true;
+                        z[i * stride + k] = false;
+                        let f = &spec.data[kx * h..(kx + 1) * h];
+                        let r = &bank.radial[s][kx * h..(kx + 1) * h];
+                        let sb = &sb[i * h..(i + 1) * h];
+                        filter_column(out, f, r, sb);
+                        fft::process_row(col, out);
+                    }
+                    if !any {
+                        continue;
+                    }
+                    for (b, y) in (0..fh).step_by(B).enumerate() {
+                        let n = B.min(fh - y);
+                        let at = k * plane + b * B * w + kx0 * B;
+                        assert!(at + ncols * B <= tiles.1);
+                        for i in (0..ncols).filter(|&i| !z[i * stride + k]) {
+                            let src = &out[i * h + oy + y..i * h + oy + y + n];
+                            // SAFETY: in bounds (checked) and owned by this task (see `Tiles`).
+                            let dst = unsafe {
+                                std::slice::from_raw_parts_mut(tiles.0.add(at + i * B), n)
+                            };
+                            if n == B {
+                                // A fixed-size copy: inline moves, not a memcpy call.
+                                let dst: &mut [C32; B] = dst.try_into().expect("n == B");
+                                *dst = src.try_into().expect("n == B");
+                            } else {
+                                dst.copy_from_slice(src);
+                            }
+                        }
+                    }
+                }
+            });
+        });
+}
+
+/// Pass 2 of one group of scales (see [`phase_symmetry`]).
+struct RowPass<'a> {
+    spec: &'a Spectrum,
+    group: &'a [usize],
+    stride: usize,
+    plane: usize,
+    prod: &'a [C32],
+    zero: &'a [bool],
+    /// The decimated scales, added with the orientation's last group.
+    decimated: &'a [Decimated],
+    polarity: i32,
+    /// First group of the orientation: its energy starts at 0, not from `energy_o`.
+    first: bool,
+    /// Last group: the orientation's energy goes to the total (and its maximum is returned)
+    /// instead of back to `energy_o`.
+    last: bool,
+}
+
+impl RowPass<'_> {
+    /// Adds the group's responses; returns the largest orientation energy when `last`.
+    fn run(
+        &self,
+        total_energy: &mut [f32],
+        total_an: &mut [f32],
+        a0: &mut [f32],
+        energy_o: &mut [f32],
+    ) -> f32 {
+        use rayon::prelude::*;
+        let fw = self.spec.frame_width;
+        let chunk = BLOCK_ROWS * fw;
+        let blocks = total_energy.len().div_ceil(chunk);
+        let eo: Vec<&mut [f32]> = if energy_o.is_empty() {
+            (0..blocks).map(|_| &mut [][..]).collect()
+        } else {
+            energy_o.chunks_mut(chunk).collect()
+        };
+        total_energy
+            .par_chunks_mut(chunk)
+            .zip(total_an.par_chunks_mut(chunk))
+            .zip(a0.par_chunks_mut(chunk))
+            .zip(eo.into_par_iter())
+            .enumerate()
+            .map(|(b, (((te, ta), a0), eo))| self.block(b * BLOCK_ROWS, te, ta, a0, eo))
+            .reduce(|| 0.0f32, f32::max)
+    }
+
+    fn block(
+        &self,
+        fy0: usize,
+        total_energy: &mut [f32],
+        total_an: &mut [f32],
+        a0: &mut [f32],
+        energy_o: &mut [f32],
+    ) -> f32 {
+        let spec = self.spec;
+        let (w, h) = spec.padded_size();
+        let fw = spec.frame_width;
+        let rows = total_energy.len() / fw;
+        let ox = spec.offset_x;
+        let inv = 1.0 / (w * h) as f32;
+        let row_fft = spec.plan.row_inverse();
+        let polarity = self.polarity;
+        BLOCK.with(|buf| {
+            let mut buf = buf.borrow_mut();
+            let (lines, en, an) = &mut *buf;
+            // A line stride off the power of two keeps the 16 lines of a column out of
+            // one cache set.
+            let ls = w + 8;
+            lines.resize((rows * ls).max(fw), C32::default());
+            en.resize(rows * fw, 0.0);
+            an.resize(rows * fw, 0.0);
+            if self.first {
+                en.fill(0.0);
+            } else {
+                en.copy_from_slice(energy_o);
+            }
+            an.fill(0.0);
+            for (k, &s) in self.group.iter().enumerate() {
+                let tile = &self.prod[k * self.plane + fy0 * w..][..BLOCK_ROWS * w];
+                untile(
+                    tile,
+                    |kx| self.zero[kx * self.stride + k],
+                    w,
+                    rows,
+                    ls,
+                    lines,
+                );
+                for j in 0..rows {
+                    let line = &mut lines[j * ls..j * ls + w];
+                    fft::process_row(row_fft, line);
+                    let a0 = (s == 0).then(|| &mut a0[j * fw..(j + 1) * fw]);
+                    accumulate(
+                        &line[ox..ox + fw],
+                        inv,
+                        polarity,
+                        &mut en[j * fw..(j + 1) * fw],
+                        &mut an[j * fw..(j + 1) * fw],
+                        a0,
+                    );
+                }
+            }
+            for dec in self.decimated {
+                for j in 0..rows {
+                    let (idx, wt) = &dec.y_taps[fy0 + j];
+                    let [r0, r1, r2, r3] = idx.map(|i| &dec.x[i * fw..(i + 1) * fw]);
+                    let line = &mut lines[..fw];
+                    let taps = line.iter_mut().zip(r0).zip(r1).zip(r2).zip(r3);
+                    for ((((o, &a), &b), &c), &d) in taps {
+                        *o = a * wt[0] + b * wt[1] + c * wt[2] + d * wt[3];
+                    }
+                    let a0 = (dec.scale == 0).then(|| &mut a0[j * fw..(j + 1) * fw]);
+                    accumulate(
+                        line,
+                        inv,
+                        polarity,
+                        &mut en[j * fw..(j + 1) * fw],
+                        &mut an[j * fw..(j + 1) * fw],
+                        a0,
+                    );
+                }
+            }
+            for (t, &a) in total_an.iter_mut().zip(an.iter()) {
+                *t += a;
+            }
+            if self.last {
+                for (t, &e) in total_energy.iter_mut().zip(en.iter()) {
+                    *t += e;
+                }
+                peak(en)
+            } else {
+                energy_o.copy_from_slice(en);
+                0.0
+            }
+        })
+    }
+}
+
+/// Transposes one block's tile (`w` columns of [`BLOCK_ROWS`] samples, see
+/// [`filter_columns`]) into `rows` lines of stride `ls`, 16 columns at a time so both sides
+/// move whole cache lines; columns flagged `zero` (never written by pass 1) read as 0.
+fn untile(
+    tile: &[C32],
+    zero: impl Fn(usize) -> bool,
+    w: usize,
+    rows: usize,
+    ls: usize,
+    lines: &mut [C32],
+) {
+    const B: usize = BLOCK_ROWS;
+    for kc in (0..w).step_by(B) {
+        let n = B.min(w - kc);
+        let flags: [bool; B] = std::array::from_fn(|i| i >= n || zero(kc + i));
+        if flags.iter().all(|&z| z) {
+            for j in 0..rows {
+                lines[j * ls + kc..j * ls + kc + n].fill(C32::default());
+            }
+            continue;
+        }
+        let src = &tile[kc * B..kc * B + n * B];
+        if n == B && !flags.iter().any(|&z| z) {
+            let src: &[C32; B * B] = src.try_into().expect("a full chunk");
+            for j in 0..rows {
+                let out: &mut [C32; B] = (&mut lines[j * ls + kc..j * ls + kc + B])
+                    .try_into()
+                    .expect("a full chunk");
+                for i in 0..B {
+                    out[i] = src[i * B + j];
+                }
+            }
+            continue;
+        }
+        for j in 0..rows {
+            let out = &mut lines[j * ls + kc..j * ls + kc + n];
+            for (i, o) in out.iter_mut().enumerate() {
+                *o = if flags[i] {
+                    C32::default()
+                } else {
+                    src[i * B + j]
+                };
+            }
+        }
+    }
+}
+
+/// A decimated scale's response for one orientation (see [`decimation`]): the product is
+/// cropped to the scale's band, inverse-transformed on a grid `q` times coarser and
+/// interpolated along x with Catmull-Rom cubics; pass 2 interpolates along y.
+fn decimated_response(
     spec: &Spectrum,
     radial: &[f32],
-    radial_peak: &[f32],
-    spread_peak: &[f32],
-    work: &mut Work,
-    polarity: i32,
-    energy: &mut [f32],
-    an: &mut [f32],
+    angle: &[f32],
+    spread: &SpreadFn,
+    dec: &mut Decimated,
+    scratch: &mut (Vec<C32>, Vec<C32>),
 ) {
     use rayon::prelude::*;
     let (w, h) = spec.padded_size();
-    let col = spec.plan.column_inverse();
-    let row = spec.plan.row_inverse();
-    // Pass 1: rows of the transposed spectrum (fixed kx), inverse along ky.
-    work.product
-        .par_chunks_mut(h)
-        .zip(spec.data.par_chunks(h))
-        .zip(radial.par_chunks(h).zip(work.spread.par_chunks(h)))
-        .zip(radial_peak.par_iter().zip(spread_peak.par_iter()))
-        .for_each(|(((out, f), (r, s)), (&rp, &sp))| {
-            if rp * sp < NEGLIGIBLE_FILTER {
-                out.fill(C32::default());
-                return;
-            }
-            for i in 0..h {
-                out[i] = f[i] * (r[i] * s[i]);
-            }
-            fft::process_row(col, out);
-        });
-    // Pass 2: only the frame's rows, inverse along x, accumulated straight away.
-    let (y0, fh, fw) = (spec.offset_y, spec.frame_height, spec.frame_width);
-    let out = &mut work.out[..fh * w];
-    fft::transpose_rows(&work.product, out, w, h, y0, y0 + fh);
-    let inv = 1.0 / (w * h) as f32;
-    let x0 = spec.offset_x;
-    out.par_chunks_mut(w)
-        .zip(energy.par_chunks_mut(fw).zip(an.par_chunks_mut(fw)))
-        .for_each(|(line, (erow, arow))| {
-            fft::process_row(row, line);
-            let src = &line[x0..x0 + fw];
-            for x in 0..fw {
-                add_response(src[x] * inv, polarity, &mut erow[x], &mut arow[x]);
+    let q = dec.q;
+    let (wd, hd) = (w / q, h / q);
+    let plan = fft::plan(wd, hd);
+    let (a, b) = scratch;
+    a.resize(wd * hd, C32::default());
+    b.resize(wd * hd, C32::default());
+    // Cropped product, transposed layout (wd rows of hd), inverse along ky.
+    a.par_chunks_mut(hd).enumerate().for_each(|(kxd, out)| {
+        let base = full_bin(kxd, wd, w) * h;
+        for (kyd, o) in out.iter_mut().enumerate() {
+            let i = base + full_bin(kyd, hd, h);
+            *o = spec.data[i] * (radial[i] * spread.at(angle[i]));
+        }
+        fft::process_row(plan.column_inverse(), out);
+    });
+    // Transpose to (hd rows of wd), inverse along x, interpolate along x.
+    fft::transpose(a, b, hd, wd);
+    let fw = spec.frame_width;
+    let xt = cubic_taps(spec.offset_x, fw, q, wd);
+    dec.x.resize(hd * fw, C32::default());
+    dec.x
+        .par_chunks_mut(fw)
+        .zip(b.par_chunks_mut(wd))
+        .for_each(|(out, row)| {
+            fft::process_row(plan.row_inverse(), row);
+            for (o, (idx, wt)) in out.iter_mut().zip(&xt) {
+                *o = row[idx[0]] * wt[0]
+                    + row[idx[1]] * wt[1]
+                    + row[idx[2]] * wt[2]
+                    + row[idx[3]] * wt[3];
             }
         });
 }
@@ -838,11 +1271,77 @@ pub fn median(v: &[f32]) -> f64 {
     if n == 0 {
         return 0.0;
     }
+    let (k0, k1) = if n % 2 == 1 {
+        (n / 2, n / 2)
+    } else {
+        (n / 2 - 1, n / 2)
+    };
+    if let Some((a, b)) = select_by_sample(v, k0, k1) {
+        return (a as f64 + b as f64) / 2.0;
+    }
     if n % 2 == 1 {
         select_nonneg(v, n / 2) as f64
     } else {
         (select_nonneg(v, n / 2 - 1) as f64 + select_nonneg(v, n / 2) as f64) / 2.0
     }
+}
+
+/// The `k0`-th and `k1`-th smallest (`k1` = `k0` or `k0 + 1`) of `v` (negatives read as 0,
+/// as in [`select_nonneg`]) in one parallel pass: a sorted sample brackets the ranks, the
+/// pass counts the values below the bracket and gathers those inside, and the ranks are
+/// selected among the few gathered. `None` when the input is small or the bracket missed
+/// (the caller then runs the exact radix selection), so the result is always exact.
+fn select_by_sample(v: &[f32], k0: usize, k1: usize) -> Option<(f32, f32)> {
+    use rayon::prelude::*;
+    const SAMPLE: usize = 8192;
+    let n = v.len();
+    if n < 32 * SAMPLE {
+        return None;
+    }
+    let key = |x: f32| x.max(0.0);
+    // Golden-ratio steps spread the sample over the frame without lining up with its rows
+    // (a regular stride samples the same columns of every row: a biased sample).
+    let step = ((n as f64 * 0.618_033_988_749_894_9) as usize) | 1;
+    let mut sample: Vec<f32> = (0..SAMPLE).map(|i| key(v[(i * step) % n])).collect();
+    sample.sort_unstable_by(f32::total_cmp);
+    // A sample rank's spread is √(S·p·(1−p)) ≤ 46 for S = 8192: ±5 of those either side.
+    let centre = (k0 as f64 + 0.5) / n as f64 * SAMPLE as f64;
+    let margin = 5.0 * (SAMPLE as f64 * 0.25).sqrt();
+    let lo = sample[(centre - margin).max(0.0) as usize];
+    let hi = sample[((centre + margin) as usize).min(SAMPLE - 1)];
+    let (below, mut inside) = v
+        .par_chunks(1 << 14)
+        .map(|c| {
+            // Branch-free: on amplitudes the comparisons are unpredictable.
+            let mut below = 0usize;
+            let mut inside = vec![0.0f32; c.len() + 1];
+            let mut m = 0usize;
+            for &x in c {
+                let x = key(x);
+                below += (x < lo) as usize;
+                inside[m] = x;
+                m += (x >= lo && x <= hi) as usize;
+            }
+            inside.truncate(m);
+            (below, inside)
+        })
+        .reduce(
+            || (0, Vec::new()),
+            |(a, mut x), (b, y)| {
+                x.extend(y);
+                (a + b, x)
+            },
+        );
+    if below > k0 || below + inside.len() <= k1 {
+        return None;
+    }
+    let (_, &mut a, rest) = inside.select_nth_unstable_by(k0 - below, f32::total_cmp);
+    let b = if k1 == k0 {
+        a
+    } else {
+        rest.iter().copied().fold(f32::INFINITY, f32::min)
+    };
+    Some((a, b))
 }
 
 /// The `k`-th smallest (0-based) of non-negative floats.
@@ -994,6 +1493,51 @@ pub fn search_theta(
 mod tests {
     use super::*;
 
+    thread_local! {
+        /// Makes this thread's calls take the generic builds (see `has_avx2`).
+        pub static GENERIC_ONLY: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+    }
+
+    #[test]
+    fn vector_builds_give_the_same_bits() {
+        let generic = |on: bool| GENERIC_ONLY.with(|g| g.set(on));
+        let n = 1003;
+        let phi: Vec<f32> = (0..n).map(|i| -3.2 + 6.4 * i as f32 / n as f32).collect();
+        let src: Vec<C32> = (0..n)
+            .map(|i| C32::new((i as f32 * 0.37).sin(), (i as f32 * 0.11).cos() - 0.5))
+            .collect();
+        let run = |on: bool| {
+            generic(on);
+            let mut out = Vec::new();
+            for kind in [Spread::Gaussian, Spread::Cosine] {
+                let p = FilterParams {
+                    spread: kind,
+                    ..FilterParams::default()
+                };
+                let f = SpreadFn::new(1.0, 7, &p);
+                let mut s = vec![0.0f32; n];
+                let peak = f.fill(&phi, &mut s);
+                out.extend(s.iter().map(|v| v.to_bits()));
+                out.push(peak.to_bits());
+            }
+            let r: Vec<f32> = (0..n).map(|i| i as f32 / n as f32).collect();
+            let mut col = vec![C32::default(); n];
+            filter_column(&mut col, &src, &r, &phi);
+            out.extend(col.iter().flat_map(|c| [c.re.to_bits(), c.im.to_bits()]));
+            for polarity in [-1, 0, 1] {
+                let (mut e, mut a, mut a0) = (vec![0.5f32; n], vec![0.25f32; n], vec![0.0; n]);
+                accumulate(&src, 0.75, polarity, &mut e, &mut a, Some(&mut a0));
+                accumulate(&src, 1.5, polarity, &mut e, &mut a, None);
+                for v in [e, a, a0] {
+                    out.extend(v.iter().map(|v| v.to_bits()));
+                }
+            }
+            generic(false);
+            out
+        };
+        assert_eq!(run(true), run(false));
+    }
+
     #[test]
     fn closed_forms() {
         // log-Gabor peaks at f0 with value 1 and is zero at DC.
@@ -1076,6 +1620,127 @@ mod tests {
                 worst < 1e-3,
                 "d = {d}: multirate differs by {worst} (q = {q:?})"
             );
+        }
+    }
+
+    #[test]
+    fn fast_exp_matches_f64() {
+        let mut worst = 0.0f64;
+        for i in 0..=200_000 {
+            let x = -87.0 * i as f64 / 200_000.0;
+            let got = exp_neg(x as f32) as f64;
+            let want = (x as f32 as f64).exp();
+            worst = worst.max((got - want).abs() / want);
+        }
+        assert!(worst < 4e-7, "relative error {worst:e}");
+        assert_eq!(exp_neg(0.0), 1.0);
+    }
+
+    #[test]
+    fn spread_matches_its_closed_form() {
+        // The vectorised spread (wrapping, fast exp, cut-off) against angular_spread in f64.
+        for d in [1, 3, 20] {
+            for kind in [Spread::Gaussian, Spread::Cosine] {
+                let p = FilterParams {
+                    spread: kind,
+                    ..FilterParams::default()
+                };
+                for a_deg in [0.0, 37.0, 179.0, 271.5] {
+                    let a = f64::to_radians(a_deg);
+                    let f = SpreadFn::new(a, d, &p);
+                    let phi: Vec<f32> = (0..997)
+                        .map(|i| (-PI + 2.0 * PI * i as f64 / 996.0) as f32)
+                        .collect();
+                    let mut got = vec![0.0f32; phi.len()];
+                    let peak = f.fill(&phi, &mut got);
+                    let mut want_peak = 0.0f64;
+                    for (&ph, &g) in phi.iter().zip(&got) {
+                        let dt = angle_difference(ph as f64, a);
+                        let want = angular_spread(dt, d, p.dtheta_on_sigma, kind);
+                        want_peak = want_peak.max(g as f64);
+                        // f32 angles: |φ − a| is rounded to ~5e-7 rad, which moves a d = 20
+                        // Gaussian by ~4e-6 relative, a d = 20 raised cosine by ~3e-6.
+                        let tol = 5e-6 + 1e-5 * want;
+                        assert!(
+                            (g as f64 - want).abs() <= tol,
+                            "d {d} {kind:?} a {a_deg}: φ {ph}: {g} vs {want}"
+                        );
+                        assert_eq!(g, f.at(ph), "fill and at disagree");
+                    }
+                    assert_eq!(peak as f64, want_peak);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn scale_groups_match_one_pass() {
+        // A budget of one scale's products runs each orientation in nscale groups through
+        // the orientation energy plane: the same map as all scales in one pass.
+        let depth = Plane::from_fn(90, 70, |x, y| {
+            let (u, v) = ((x as f64 - 45.0) / 30.0, (y as f64 - 35.0) / 25.0);
+            (1.0 - u * u - v * v).max(0.0).sqrt() as f32
+        });
+        let p = FilterParams {
+            min_wavelength: 4.0,
+            ..FilterParams::default()
+        };
+        let spec = Spectrum::new(&depth, 12);
+        let ctl = Control::default();
+        for d in [1, 5] {
+            let one = phase_symmetry(&spec, &p, d, 10.0, &ctl).unwrap();
+            let split = phase_symmetry_within(&spec, &p, d, 10.0, &ctl, 1).unwrap();
+            assert_eq!(one.thresholds, split.thresholds);
+            let worst = one
+                .map
+                .data
+                .iter()
+                .zip(&split.map.data)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0f32, f32::max);
+            assert!(worst < 1e-6, "d = {d}: groups differ by {worst}");
+            assert!(one.map.sum() > 1.0);
+        }
+    }
+
+    #[test]
+    fn sampled_median_is_exact_on_hard_inputs() {
+        // Large enough for the sampled path; sorted, tied, periodic and spiky inputs.
+        let n = 300_001;
+        let cases: Vec<(&str, Vec<f32>)> = vec![
+            ("sorted", (0..n).map(|i| i as f32).collect()),
+            ("reversed", (0..n).map(|i| (n - i) as f32).collect()),
+            ("all equal", vec![0.25; n]),
+            ("two values", (0..n).map(|i| (i % 2) as f32).collect()),
+            (
+                "row-periodic",
+                (0..n).map(|i| ((i % 1024) as f32).sqrt()).collect(),
+            ),
+            (
+                "mostly zero",
+                (0..n)
+                    .map(|i| if i % 3 == 0 { i as f32 } else { 0.0 })
+                    .collect(),
+            ),
+            (
+                "hashed",
+                (0..n)
+                    .map(|i| ((i as u64 * 2654435761) % 1_000_003) as f32 * 1e-6)
+                    .collect(),
+            ),
+        ];
+        for (name, mut v) in cases {
+            for len in [n, n - 1] {
+                v.truncate(len);
+                let mut s = v.clone();
+                s.sort_by(f32::total_cmp);
+                let want = if len % 2 == 1 {
+                    s[len / 2] as f64
+                } else {
+                    (s[len / 2 - 1] as f64 + s[len / 2] as f64) / 2.0
+                };
+                assert_eq!(median(&v), want, "{name}, n = {len}");
+            }
         }
     }
 
