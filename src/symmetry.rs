@@ -522,7 +522,8 @@ fn phase_symmetry_within(
     for o in 0..d {
         let angle = theta_deg.to_radians() + o as f64 * PI / d as f64;
         orientations.push((angle.to_degrees()).rem_euclid(360.0));
-        let spread = SpreadFn::new(angle, d, p);
+        // The inverse transforms' 1/(w·h) rides on the filter, not on every response.
+        let spread = SpreadFn::new(angle, d, p).with_gain(1.0 / (w * h) as f32);
         let mut step = 0.0;
         for dec in decimated.iter_mut() {
             ctl.check()?;
@@ -616,6 +617,8 @@ struct SpreadFn {
     /// Orientation in [0, 2π).
     a: f32,
     inv2s2: f32,
+    /// Multiplies every weight.
+    gain: f32,
     half_d: f32,
     kind: Spread,
 }
@@ -626,9 +629,14 @@ impl SpreadFn {
         SpreadFn {
             a: a.rem_euclid(2.0 * PI) as f32,
             inv2s2: 1.0 / (2.0 * sigma * sigma),
+            gain: 1.0,
             half_d: d as f32 / 2.0,
             kind: p.spread,
         }
+    }
+
+    fn with_gain(self, gain: f32) -> SpreadFn {
+        SpreadFn { gain, ..self }
     }
 
     /// The weight at frequency angle `phi` ∈ [-π, π]. Branch-free for the Gaussian, so
@@ -655,7 +663,7 @@ impl SpreadFn {
         // Past 17 (e⁻¹⁷ ≈ 4e-8) the weight is below NEGLIGIBLE_FILTER anyway.
         // Selects, not f32::min, whose NaN rules keep the loop scalar.
         let a = x * x * self.inv2s2;
-        let v = exp_neg(if a < 17.0 { -a } else { -17.0 });
+        let v = exp_neg(if a < 17.0 { -a } else { -17.0 }) * self.gain;
         if a > 17.0 {
             0.0
         } else {
@@ -666,7 +674,7 @@ impl SpreadFn {
     #[inline(always)]
     fn cosine(&self, phi: f32) -> f32 {
         let x = self.difference(phi);
-        ((x.abs() * self.half_d).min(std::f32::consts::PI).cos() + 1.0) * 0.5
+        ((x.abs() * self.half_d).min(std::f32::consts::PI).cos() + 1.0) * (0.5 * self.gain)
     }
 
     /// The weights of a run of angles into `out`; returns their largest.
@@ -790,29 +798,23 @@ fn response<const P: i32>(v: C32) -> (f32, f32) {
     (energy, (e * e + o * o).sqrt())
 }
 
-/// Adds a row of responses `src · scale` to its energy and amplitude sums, and records the
-/// amplitudes in `a0` for the smallest scale. One loop per polarity, so each vectorises.
+/// Adds a row of responses `src` (already scaled by 1/(w·h) through the filter) to its
+/// energy and amplitude sums, and records the amplitudes in `a0` for the smallest scale.
+/// One loop per polarity, so each vectorises.
 fn accumulate(
     src: &[C32],
-    scale: f32,
     polarity: i32,
     energy: &mut [f32],
     an: &mut [f32],
     a0: Option<&mut [f32]>,
 ) {
     #[inline(always)]
-    fn run<const P: i32>(
-        src: &[C32],
-        scale: f32,
-        energy: &mut [f32],
-        an: &mut [f32],
-        a0: Option<&mut [f32]>,
-    ) {
+    fn run<const P: i32>(src: &[C32], energy: &mut [f32], an: &mut [f32], a0: Option<&mut [f32]>) {
         let rows = src.iter().zip(energy.iter_mut()).zip(an.iter_mut());
         match a0 {
             Some(a0) => {
                 for (((&v, en), an), a0) in rows.zip(a0.iter_mut()) {
-                    let (e, a) = response::<P>(v * scale);
+                    let (e, a) = response::<P>(v);
                     *en += e;
                     *an += a;
                     *a0 = a;
@@ -820,7 +822,7 @@ fn accumulate(
             }
             None => {
                 for ((&v, en), an) in rows {
-                    let (e, a) = response::<P>(v * scale);
+                    let (e, a) = response::<P>(v);
                     *en += e;
                     *an += a;
                 }
@@ -830,16 +832,15 @@ fn accumulate(
     #[inline(always)]
     fn by_polarity(
         src: &[C32],
-        scale: f32,
         polarity: i32,
         energy: &mut [f32],
         an: &mut [f32],
         a0: Option<&mut [f32]>,
     ) {
         match polarity {
-            0 => run::<0>(src, scale, energy, an, a0),
-            1 => run::<1>(src, scale, energy, an, a0),
-            _ => run::<-1>(src, scale, energy, an, a0),
+            0 => run::<0>(src, energy, an, a0),
+            1 => run::<1>(src, energy, an, a0),
+            _ => run::<-1>(src, energy, an, a0),
         }
     }
     #[cfg(target_arch = "x86_64")]
@@ -847,18 +848,17 @@ fn accumulate(
         #[target_feature(enable = "avx2")]
         unsafe fn avx2(
             src: &[C32],
-            scale: f32,
             polarity: i32,
             energy: &mut [f32],
             an: &mut [f32],
             a0: Option<&mut [f32]>,
         ) {
-            by_polarity(src, scale, polarity, energy, an, a0)
+            by_polarity(src, polarity, energy, an, a0)
         }
         // SAFETY: the CPU has AVX2.
-        return unsafe { avx2(src, scale, polarity, energy, an, a0) };
+        return unsafe { avx2(src, polarity, energy, an, a0) };
     }
-    by_polarity(src, scale, polarity, energy, an, a0)
+    by_polarity(src, polarity, energy, an, a0)
 }
 
 /// The coarsest decimation of a scale's grid.
@@ -994,7 +994,7 @@ fn filter_columns(
                     for i in 0..ncols {
                         let kx = kx0 + i;
                         let out = &mut out[i * h..(i + 1) * h];
-                        if bank.row_peak[s][kx] * peak[i] < NEGLIGIBLE_FILTER {
+                        if bank.row_peak[s][kx] * peak[i] < NEGLIGIBLE_FILTER * spread.gain {
                             continue;
                         }
                         any = true;
@@ -1087,11 +1087,10 @@ impl RowPass<'_> {
         energy_o: &mut [f32],
     ) -> f32 {
         let spec = self.spec;
-        let (w, h) = spec.padded_size();
+        let (w, _) = spec.padded_size();
         let fw = spec.frame_width;
         let rows = total_energy.len() / fw;
         let ox = spec.offset_x;
-        let inv = 1.0 / (w * h) as f32;
         let row_fft = spec.plan.row_inverse();
         let polarity = self.polarity;
         BLOCK.with(|buf| {
@@ -1125,7 +1124,6 @@ impl RowPass<'_> {
                     let a0 = (s == 0).then(|| &mut a0[j * fw..(j + 1) * fw]);
                     accumulate(
                         &line[ox..ox + fw],
-                        inv,
                         polarity,
                         &mut en[j * fw..(j + 1) * fw],
                         &mut an[j * fw..(j + 1) * fw],
@@ -1145,7 +1143,6 @@ impl RowPass<'_> {
                     let a0 = (dec.scale == 0).then(|| &mut a0[j * fw..(j + 1) * fw]);
                     accumulate(
                         line,
-                        inv,
                         polarity,
                         &mut en[j * fw..(j + 1) * fw],
                         &mut an[j * fw..(j + 1) * fw],
@@ -1303,26 +1300,35 @@ fn select_by_sample(v: &[f32], k0: usize, k1: usize) -> Option<(f32, f32)> {
     // (a regular stride samples the same columns of every row: a biased sample).
     let step = ((n as f64 * 0.618_033_988_749_894_9) as usize) | 1;
     let mut sample: Vec<f32> = (0..SAMPLE).map(|i| key(v[(i * step) % n])).collect();
-    sample.sort_unstable_by(f32::total_cmp);
     // A sample rank's spread is √(S·p·(1−p)) ≤ 46 for S = 8192: ±5 of those either side.
     let centre = (k0 as f64 + 0.5) / n as f64 * SAMPLE as f64;
     let margin = 5.0 * (SAMPLE as f64 * 0.25).sqrt();
-    let lo = sample[(centre - margin).max(0.0) as usize];
-    let hi = sample[((centre + margin) as usize).min(SAMPLE - 1)];
+    let (r_lo, r_hi) = (
+        (centre - margin).max(0.0) as usize,
+        ((centre + margin) as usize).min(SAMPLE - 1),
+    );
+    let (_, &mut lo, upper) = sample.select_nth_unstable_by(r_lo, f32::total_cmp);
+    let hi = if r_hi > r_lo {
+        *upper
+            .select_nth_unstable_by(r_hi - r_lo - 1, f32::total_cmp)
+            .1
+    } else {
+        lo
+    };
     let (below, mut inside) = v
-        .par_chunks(1 << 14)
+        .par_chunks(1 << 16)
         .map(|c| {
-            // Branch-free: on amplitudes the comparisons are unpredictable.
+            // Counting without a branch (x < lo is unpredictable near the median); the
+            // gather's branch is taken for ~5% of the values.
             let mut below = 0usize;
-            let mut inside = vec![0.0f32; c.len() + 1];
-            let mut m = 0usize;
+            let mut inside = Vec::new();
             for &x in c {
                 let x = key(x);
                 below += (x < lo) as usize;
-                inside[m] = x;
-                m += (x >= lo && x <= hi) as usize;
+                if x >= lo && x <= hi {
+                    inside.push(x);
+                }
             }
-            inside.truncate(m);
             (below, inside)
         })
         .reduce(
@@ -1526,8 +1532,8 @@ mod tests {
             out.extend(col.iter().flat_map(|c| [c.re.to_bits(), c.im.to_bits()]));
             for polarity in [-1, 0, 1] {
                 let (mut e, mut a, mut a0) = (vec![0.5f32; n], vec![0.25f32; n], vec![0.0; n]);
-                accumulate(&src, 0.75, polarity, &mut e, &mut a, Some(&mut a0));
-                accumulate(&src, 1.5, polarity, &mut e, &mut a, None);
+                accumulate(&src, polarity, &mut e, &mut a, Some(&mut a0));
+                accumulate(&src, polarity, &mut e, &mut a, None);
                 for v in [e, a, a0] {
                     out.extend(v.iter().map(|v| v.to_bits()));
                 }
