@@ -639,9 +639,9 @@ impl SpreadFn {
         SpreadFn { gain, ..self }
     }
 
-    /// The weight at frequency angle `phi` ∈ [-π, π]. Branch-free for the Gaussian, so
-    /// loops over it vectorise.
-    #[inline(always)]
+    /// The weight at frequency angle `phi` ∈ [-π, π] (one at a time: the tests' view of
+    /// [`SpreadFn::fill`]).
+    #[cfg(test)]
     fn at(&self, phi: f32) -> f32 {
         match self.kind {
             Spread::Gaussian => self.gaussian(phi),
@@ -1233,13 +1233,31 @@ fn decimated_response(
     a.resize(wd * hd, C32::default());
     b.resize(wd * hd, C32::default());
     // Cropped product, transposed layout (wd rows of hd), inverse along ky.
+    // Bins 0..c of a decimated column are the full column's first c, the rest its last
+    // hd − c (see `full_bin`): two contiguous runs.
+    let c = hd.div_ceil(2);
     a.par_chunks_mut(hd).enumerate().for_each(|(kxd, out)| {
         let base = full_bin(kxd, wd, w) * h;
-        for (kyd, o) in out.iter_mut().enumerate() {
-            let i = base + full_bin(kyd, hd, h);
-            *o = spec.data[i] * (radial[i] * spread.at(angle[i]));
-        }
-        fft::process_row(plan.column_inverse(), out);
+        COLUMN.with(|buf| {
+            let sb = &mut buf.borrow_mut().0;
+            sb.resize(hd, 0.0);
+            let mut peak = 0.0f32;
+            for (run, at) in [(0..c, base), (c..hd, base + h - hd)] {
+                let (o, n) = (run.start, run.len());
+                let (src, r, phi) = (
+                    &spec.data[at + o..at + o + n],
+                    &radial[at + o..at + o + n],
+                    &angle[at + o..at + o + n],
+                );
+                peak = peak.max(spread.fill(phi, &mut sb[run.clone()]));
+                filter_column(&mut out[run.clone()], src, r, &sb[run]);
+            }
+            if peak == 0.0 {
+                // Nothing but zeros to transform.
+                return;
+            }
+            fft::process_row(plan.column_inverse(), out);
+        });
     });
     // Transpose to (hd rows of wd), inverse along x, interpolate along x.
     fft::transpose(a, b, hd, wd);
