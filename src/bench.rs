@@ -392,7 +392,7 @@ fn theta_table(scene: &Scene, reference: bool) -> Result<()> {
 
 /// One map on a 1024² frame (d = 20, 4 scales, θ given) against its FFT floor, and the
 /// θ* search on a 512² frame.
-fn kernel_table() -> Result<()> {
+fn kernel_table(quick: bool) -> Result<()> {
     println!("\n### Kernels\n");
     let n = 1024;
     let depth = Plane::from_fn(n, n, |x, y| {
@@ -408,18 +408,26 @@ fn kernel_table() -> Result<()> {
         min_wavelength: 12.0,
         ..FilterParams::default()
     };
-    let t = Instant::now();
-    let spec = Spectrum::new(&depth, 0);
-    let fwd = ms(t.elapsed());
-    let t = Instant::now();
-    let m = symmetry::phase_symmetry(&spec, &p, 20, 0.0, &Control::default())?;
-    let map = ms(t.elapsed());
-    let inv = inverse_fft_ms(n, n, 3);
-    let floor = fwd + (m.fft_count as f64) * inv;
+    // The first run warms the FFT plans, the radial bank and the thread pool; then each side
+    // is the best of `reps` runs, interleaved so that load on the shared machine hits both.
+    let reps = if quick { 3 } else { 7 };
+    let (mut fwd, mut map, mut inv) = (f64::INFINITY, f64::INFINITY, f64::INFINITY);
+    let mut fft_count = 0;
+    symmetry::phase_symmetry(&Spectrum::new(&depth, 0), &p, 20, 0.0, &Control::default())?;
+    for _ in 0..reps {
+        let t = Instant::now();
+        let spec = Spectrum::new(&depth, 0);
+        fwd = fwd.min(ms(t.elapsed()));
+        let t = Instant::now();
+        let m = symmetry::phase_symmetry(&spec, &p, 20, 0.0, &Control::default())?;
+        map = map.min(ms(t.elapsed()));
+        fft_count = m.fft_count;
+        inv = inv.min(inverse_fft_ms(n, n, 2));
+    }
+    let floor = fwd + (fft_count as f64) * inv;
     println!("| kernel | time (ms) | FFT floor (ms) | ratio |\n|---|---:|---:|---:|");
     println!(
-        "| one map 1024² d = 20, 4 scales (forward + {} inverse) | {:.0} | {floor:.0} | {:.2} |",
-        m.fft_count,
+        "| one map 1024² d = 20, 4 scales (forward + {fft_count} inverse; best of {reps}) | {:.0} | {floor:.0} | {:.2} |",
         fwd + map,
         (fwd + map) / floor
     );
@@ -444,7 +452,7 @@ fn kernel_table() -> Result<()> {
     );
     if let Some(pp) = phasepack_ms(&depth) {
         println!(
-            "| phasepack 1.5 phasesym 1024², 4 scales, 20 orientations (Python, float64) | {pp:.0} | | ours {:.1}× faster |",
+            "| phasepack 1.5 phasesym 1024², 4 scales, 20 orientations (Python, float64; best of 2) | {pp:.0} | | ours {:.1}× faster |",
             pp / (fwd + map)
         );
     } else {
@@ -463,9 +471,12 @@ fn phasepack_ms(depth: &Plane) -> Option<f64> {
     let script = format!(
         "import numpy as np, time, phasepack\n\
          a = np.fromfile(r'{}', dtype='<f4').reshape({}, {}).astype(np.float64)\n\
-         t = time.perf_counter()\n\
-         phasepack.phasesym(a, nscale=4, norient=20, minWaveLength=12, mult=2.1, sigmaOnf=0.55, k=2.0)\n\
-         print((time.perf_counter() - t) * 1e3)\n",
+         best = float('inf')\n\
+         for _ in range(2):\n\
+         \x20   t = time.perf_counter()\n\
+         \x20   phasepack.phasesym(a, nscale=4, norient=20, minWaveLength=12, mult=2.1, sigmaOnf=0.55, k=2.0)\n\
+         \x20   best = min(best, time.perf_counter() - t)\n\
+         print(best * 1e3)\n",
         raw.display(),
         depth.height,
         depth.width
@@ -555,7 +566,7 @@ pub fn run(c: &BenchCmd) -> Result<()> {
     );
     interactive_table(&demo, pipeline::DEFAULT_PREVIEW_FACTOR)?;
     theta_table(&demo, !c.quick)?;
-    kernel_table()?;
+    kernel_table(c.quick)?;
     if !c.quick {
         let big = synthetic(4000, 3000)?;
         let (exact, _) = stage_table(&big)?;

@@ -348,36 +348,70 @@ pub fn radial_bank(w: usize, h: usize, p: &FilterParams) -> Arc<RadialBank> {
 fn build_radial_bank(w: usize, h: usize, p: &FilterParams) -> RadialBank {
     use rayon::prelude::*;
     let n = w * h;
+    // Radius and angle depend on |fx| and |fy| up to signs, and bins k and n − k have the
+    // same |f|: the transcendental functions run once per bin of the quadrant kx ≤ w/2,
+    // ky ≤ h/2, and the rest is mirrored (the radial copies are bit-identical to a direct
+    // evaluation; angles agree to f64 rounding). ln r and the low-pass serve every scale.
+    let (qw, qh) = (w / 2 + 1, h / 2 + 1);
+    let mirror = |k: usize, n: usize, q: usize| if k < q { k } else { n - k };
+    let quadrant: Vec<(f64, f64, f64)> = (0..qw * qh)
+        .into_par_iter()
+        .map(|i| {
+            let (fx, fy) = (
+                bin_frequency(i / qh, w).abs(),
+                bin_frequency(i % qh, h).abs(),
+            );
+            let r = (fx * fx + fy * fy).sqrt();
+            let ln_r = if r > 0.0 { r.ln() } else { f64::NAN };
+            (ln_r, lowpass(r), fy.atan2(fx))
+        })
+        .collect();
     let mut angle = vec![0.0f32; n];
-    let mut radius = vec![0.0f64; n];
-    angle
-        .par_chunks_mut(h)
-        .zip(radius.par_chunks_mut(h))
-        .enumerate()
-        .for_each(|(kx, (a, r))| {
-            let fx = bin_frequency(kx, w);
-            for ky in 0..h {
-                let fy = bin_frequency(ky, h);
-                r[ky] = (fx * fx + fy * fy).sqrt();
-                a[ky] = (-fy).atan2(fx) as f32;
-            }
-        });
+    angle.par_chunks_mut(h).enumerate().for_each(|(kx, a)| {
+        let fx = bin_frequency(kx, w);
+        let q = &quadrant[mirror(kx, w, qw) * qh..][..qh];
+        for (ky, a) in a.iter_mut().enumerate() {
+            // atan2(−fy, fx) from θ = atan2(|fy|, |fx|) ∈ [0, π/2]; −fy = −0 takes the
+            // negative side, as atan2 does.
+            let t = q[mirror(ky, h, qh)].2;
+            let t = if fx < 0.0 { PI - t } else { t };
+            let minus_fy = -bin_frequency(ky, h);
+            *a = (if minus_fy.is_sign_negative() { -t } else { t }) as f32;
+        }
+    });
+    let inv_two_var = 1.0 / (2.0 * p.sigma_onf.ln().powi(2));
     let radial: Vec<Vec<f32>> = (0..p.nscale)
         .map(|s| {
-            let f0 = 1.0 / (p.min_wavelength * p.mult.powi(s as i32));
-            radius
-                .par_iter()
-                .map(|&r| (log_gabor(r, f0, p.sigma_onf) * lowpass(r)) as f32)
-                .collect()
+            let ln_f0 = (1.0 / (p.min_wavelength * p.mult.powi(s as i32))).ln();
+            let mut plane = vec![0.0f32; n];
+            let (left, right) = plane.split_at_mut(qw.min(w) * h);
+            left.par_chunks_mut(h).enumerate().for_each(|(kx, col)| {
+                let q = &quadrant[kx * qh..(kx + 1) * qh];
+                for (v, &(ln_r, lp, _)) in col.iter_mut().zip(q) {
+                    // r = 0 (DC): the log-Gabor is 0 there (NaN ln r marks it).
+                    *v = if ln_r.is_nan() {
+                        0.0
+                    } else {
+                        let l = ln_r - ln_f0;
+                        ((-(l * l) * inv_two_var).exp() * lp) as f32
+                    };
+                }
+                for ky in qh.min(h)..h {
+                    col[ky] = col[h - ky];
+                }
+            });
+            // Columns past w/2 mirror columns w − kx, which lie in `left`.
+            let left = &*left;
+            right.par_chunks_mut(h).enumerate().for_each(|(j, col)| {
+                let kx = qw + j;
+                col.copy_from_slice(&left[(w - kx) * h..(w - kx + 1) * h]);
+            });
+            plane
         })
         .collect();
     let row_peak = radial
         .iter()
-        .map(|r| {
-            r.par_chunks(h)
-                .map(|row| row.iter().copied().fold(0.0f32, f32::max))
-                .collect()
-        })
+        .map(|r| r.par_chunks(h).map(peak).collect())
         .collect();
     RadialBank {
         radial,
