@@ -576,7 +576,9 @@ fn phase_symmetry_within(
             ctl.check()?;
             ctl.progress("symmetry", (o as f32 * steps + step) / units);
             step += 1.0;
-            filter_columns(spec, &bank, group, plane, &spread, &mut prod, &mut zero);
+            if !group.is_empty() {
+                filter_columns(spec, &bank, group, plane, &spread, &mut prod, &mut zero);
+            }
             let last = gi + 1 == groups.len();
             let pass = RowPass {
                 spec,
@@ -1800,6 +1802,41 @@ mod tests {
                 assert_eq!(median(&v), want, "{name}, n = {len}");
             }
         }
+    }
+
+    #[test]
+    fn every_scale_decimated() {
+        // Wavelengths long against the pixel: no scale runs at full size, so pass 2 sees an
+        // empty group and only interpolated responses (a 24 MP export once panicked here).
+        let depth = Plane::from_fn(200, 180, |x, y| {
+            let (u, v) = ((x as f64 - 100.0) / 70.0, (y as f64 - 90.0) / 60.0);
+            (1.0 - u * u - v * v).max(0.0).sqrt() as f32
+        });
+        let exact = FilterParams {
+            min_wavelength: 90.0,
+            nscale: 2,
+            multirate: false,
+            ..FilterParams::default()
+        };
+        let fast = FilterParams {
+            multirate: true,
+            ..exact
+        };
+        let spec = Spectrum::new(&depth, 100);
+        let (w, h) = spec.padded_size();
+        let q: Vec<usize> = (0..2).map(|s| decimation(w, h, &fast, s)).collect();
+        assert!(q.iter().all(|&q| q > 1), "all scales decimated: {q:?}");
+        let a = phase_symmetry(&spec, &exact, 3, 0.0, &Control::default()).unwrap();
+        let b = phase_symmetry(&spec, &fast, 3, 0.0, &Control::default()).unwrap();
+        let worst = a
+            .map
+            .data
+            .iter()
+            .zip(&b.map.data)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0f32, f32::max);
+        assert!(worst < 1e-3, "{worst}");
+        assert!(a.map.sum() > 1.0);
     }
 
     #[test]
