@@ -445,11 +445,40 @@ fn kernel_table(quick: bool) -> Result<()> {
         ThetaSearch::CoarseToFine,
         &Control::default(),
     )?;
+    let search_ms = ms(t.elapsed());
+    // The exhaustive 1° search is the reference for the angle and its score (full bench only).
+    let reference = if quick {
+        None
+    } else {
+        let t = Instant::now();
+        let e = symmetry::search_theta(
+            &spec,
+            &p2,
+            None,
+            ThetaSearch::Exhaustive,
+            &Control::default(),
+        )?;
+        Some((e, ms(t.elapsed())))
+    };
+    let versus = match &reference {
+        Some((e, _)) => format!(
+            "θ* = {}°, exhaustive {}°; score {:.4} of the best",
+            r.theta_deg,
+            e.theta_deg,
+            r.score / e.score
+        ),
+        None => format!("θ* = {}°", r.theta_deg),
+    };
     println!(
-        "| θ* search 512² coarse-to-fine ({} angles) | {:.0} | | |",
-        r.evaluations,
-        ms(t.elapsed())
+        "| θ* search 512² coarse-to-fine ({} angles; {versus}) | {search_ms:.0} | | |",
+        r.evaluations
     );
+    if let Some((e, t)) = &reference {
+        println!(
+            "| θ* search 512² exhaustive 1° ({} angles, reference) | {t:.0} | | |",
+            e.evaluations
+        );
+    }
     if let Some(pp) = phasepack_ms(&depth) {
         println!(
             "| phasepack 1.5 phasesym 1024², 4 scales, 20 orientations (Python, float64; best of 2) | {pp:.0} | | ours {:.1}× faster |",

@@ -193,10 +193,46 @@ impl Fft2d {
     }
 
     /// Forward transform of a real `width × height` frame; returns the transposed spectrum.
+    ///
+    /// Real input: the row pass transforms two rows at once, `a + i·b`, and separates them
+    /// by Hermitian symmetry (`A[k] = (Z[k] + Z̄[−k]) / 2`, `B[k] = (Z[k] − Z̄[−k]) / 2i`),
+    /// so it runs half the row transforms a complex input would.
     pub fn forward_real(&self, data: &[f32]) -> Vec<Complex32> {
         assert_eq!(data.len(), self.len());
-        let mut buf: Vec<Complex32> = data.iter().map(|&v| Complex32::new(v, 0.0)).collect();
-        rows(&self.row_fwd, &mut buf, self.width);
+        let w = self.width;
+        let mut buf = vec![Complex32::default(); self.len()];
+        buf.par_chunks_mut(2 * w)
+            .zip(data.par_chunks(2 * w))
+            .for_each(|(out, rows)| {
+                let (z, rest) = out.split_at_mut(w);
+                match rows.len() / w {
+                    2 => {
+                        for (z, (&a, &b)) in z.iter_mut().zip(rows[..w].iter().zip(&rows[w..])) {
+                            *z = Complex32::new(a, b);
+                        }
+                        process_row(&self.row_fwd, z);
+                        for k in 0..=w / 2 {
+                            let m = (w - k) % w;
+                            let (zk, zm) = (z[k], z[m].conj());
+                            let a = (zk + zm) * 0.5;
+                            // (zk − zm) / 2i
+                            let d = (zk - zm) * 0.5;
+                            let b = Complex32::new(d.im, -d.re);
+                            z[k] = a;
+                            z[m] = a.conj();
+                            rest[k] = b;
+                            rest[m] = b.conj();
+                        }
+                    }
+                    _ => {
+                        // An odd height's last row, alone.
+                        for (z, &a) in z.iter_mut().zip(rows) {
+                            *z = Complex32::new(a, 0.0);
+                        }
+                        process_row(&self.row_fwd, z);
+                    }
+                }
+            });
         let mut t = vec![Complex32::default(); self.len()];
         transpose(&buf, &mut t, self.width, self.height);
         rows(&self.col_fwd, &mut t, self.height);
