@@ -259,6 +259,10 @@ pub struct RadialBank {
     /// Per scale, the largest radial weight in each frequency row (fixed kx): rows whose
     /// peak times the spread's is negligible are skipped without being read.
     pub row_peak: Vec<Vec<f32>>,
+    /// Per frequency row, the arc its angles span, as (centre, half-width) in radians: a
+    /// bound on how close any of them comes to an orientation, so a row whose every filter
+    /// is negligible is skipped before its angular weights are computed.
+    pub row_arc: Vec<(f32, f32)>,
 }
 
 #[derive(Clone, Copy, PartialEq)]
@@ -409,6 +413,23 @@ fn build_radial_bank(w: usize, h: usize, p: &FilterParams) -> RadialBank {
             plane
         })
         .collect();
+    use std::f32::consts::PI as PI32;
+    let row_arc = angle
+        .par_chunks(h)
+        .enumerate()
+        .map(|(kx, a)| {
+            // fx ≥ 0: angles in [−π/2, π/2] around 0; fx < 0: around π (through ±π).
+            let (lo, hi) = a.iter().fold((PI32, 0.0f32), |(lo, hi), &v| {
+                (lo.min(v.abs()), hi.max(v.abs()))
+            });
+            // 1e-5 rad of slack against f32 rounding of the stored angles.
+            if bin_frequency(kx, w) >= 0.0 {
+                (0.0, hi + 1e-5)
+            } else {
+                (PI32, PI32 - lo + 1e-5)
+            }
+        })
+        .collect();
     let row_peak = radial
         .iter()
         .map(|r| r.par_chunks(h).map(peak).collect())
@@ -417,6 +438,7 @@ fn build_radial_bank(w: usize, h: usize, p: &FilterParams) -> RadialBank {
         radial,
         angle,
         row_peak,
+        row_arc,
     }
 }
 
@@ -711,6 +733,25 @@ impl SpreadFn {
     fn cosine(&self, phi: f32) -> f32 {
         let x = self.difference(phi);
         ((x.abs() * self.half_d).min(std::f32::consts::PI).cos() + 1.0) * (0.5 * self.gain)
+    }
+
+    /// An upper bound of the weight over the arc `centre ± half_width`: the weight at the
+    /// arc's nearest point (the spreads fall off monotonically with the angle difference).
+    fn bound(&self, centre: f32, half_width: f32) -> f32 {
+        let x = (self.difference(centre).abs() - half_width).max(0.0);
+        match self.kind {
+            Spread::Gaussian => {
+                let a = x * x * self.inv2s2;
+                if a > 17.0 {
+                    0.0
+                } else {
+                    (-a).exp() * self.gain
+                }
+            }
+            Spread::Cosine => {
+                ((x * self.half_d).min(std::f32::consts::PI).cos() + 1.0) * (0.5 * self.gain)
+            }
+        }
     }
 
     /// The weights of a run of angles into `out`; returns their largest.
@@ -1022,6 +1063,15 @@ fn filter_columns(
                 let mut peak = [0.0f32; B];
                 for i in 0..ncols {
                     let kx = kx0 + i;
+                    // Skip the weights of a row that no filter of the group can reach.
+                    let radial_peak = group
+                        .iter()
+                        .map(|&s| bank.row_peak[s][kx])
+                        .fold(0.0f32, f32::max);
+                    let (c, hw) = bank.row_arc[kx];
+                    if radial_peak * spread.bound(c, hw) < NEGLIGIBLE_FILTER * spread.gain {
+                        continue;
+                    }
                     let phi = &bank.angle[kx * h..(kx + 1) * h];
                     peak[i] = spread.fill(phi, &mut sb[i * h..(i + 1) * h]);
                 }
@@ -1800,6 +1850,37 @@ mod tests {
                     (s[len / 2 - 1] as f64 + s[len / 2] as f64) / 2.0
                 };
                 assert_eq!(median(&v), want, "{name}, n = {len}");
+            }
+        }
+    }
+
+    #[test]
+    fn row_arcs_bound_the_angular_weights() {
+        // The skip test of pass 1 must never drop a row that has a weight: the bound of a
+        // row's arc is at least the largest weight its angles get.
+        for &(w, h) in &[(64usize, 48usize), (33, 31), (16, 16)] {
+            let p = FilterParams::default();
+            let bank = radial_bank(w, h, &p);
+            for kind in [Spread::Gaussian, Spread::Cosine] {
+                for d in [1, 4, 20] {
+                    for a_deg in (0..360).step_by(7) {
+                        let f = SpreadFn::new(
+                            (a_deg as f64).to_radians(),
+                            d,
+                            &FilterParams { spread: kind, ..p },
+                        );
+                        for kx in 0..w {
+                            let mut out = vec![0.0f32; h];
+                            let peak = f.fill(&bank.angle[kx * h..(kx + 1) * h], &mut out);
+                            let (c, hw) = bank.row_arc[kx];
+                            let bound = f.bound(c, hw);
+                            assert!(
+                                peak <= bound * (1.0 + 1e-5) + 1e-30,
+                                "{w}×{h} {kind:?} d {d} a {a_deg}° row {kx}: peak {peak} > bound {bound} (arc {c} ± {hw})"
+                            );
+                        }
+                    }
+                }
             }
         }
     }
