@@ -203,8 +203,27 @@ pub struct EditorApp {
     title: String,
     pub(crate) fallback_tex: Option<(u64, egui::TextureHandle)>,
     pub(crate) ctx: egui::Context,
-    /// A file being decoded by [`EditorApp::open_in_background`].
-    pub opening: Option<(PathBuf, std::sync::mpsc::Receiver<Result<Decoded, String>>)>,
+    /// A file being decoded off the UI thread (see [`EditorApp::open_in_background`]).
+    pub opening: Option<Opening>,
+}
+
+/// A decode running on a background thread, and what to do with its result.
+pub struct Opening {
+    /// Shown in the status bar.
+    pub path: PathBuf,
+    pub purpose: OpenPurpose,
+    rx: std::sync::mpsc::Receiver<Result<Decoded, String>>,
+}
+
+/// Why a file is decoded, so that [`EditorApp::poll_opening`] finishes the right way.
+pub enum OpenPurpose {
+    /// Menu, drag and drop, recent files, the command line, the demo scene.
+    Open,
+    /// A crash-recovery copy: installed, then pointed back at the project it came from.
+    Recover(FoundRecovery),
+    /// The locate prompt's project with its image at a new path; the prompt as it was, to
+    /// show again if the new path does not load.
+    Locate(Modal),
 }
 
 impl EditorApp {
@@ -259,9 +278,7 @@ impl EditorApp {
             opening: None,
         };
         if let Some(p) = opts.open {
-            if let Err(e) = app.open_path(&p) {
-                app.notify(Level::Error, e);
-            }
+            app.open_in_background(&p);
         } else if opts.open_demo {
             if let Err(e) = app.open_demo() {
                 app.notify(
@@ -324,7 +341,8 @@ impl EditorApp {
         }
     }
 
-    /// Opens an image or a `.caustics` project, decoding on this thread (start-up, tests).
+    /// Opens an image or a `.caustics` project, decoding on this thread (tests and scripts;
+    /// the window uses [`EditorApp::open_in_background`]).
     /// Replaces the document without asking.
     pub fn open_path(&mut self, path: &Path) -> Result<(), String> {
         let decoded = decode_for_open(path)?;
@@ -332,45 +350,96 @@ impl EditorApp {
     }
 
     /// Opens `path` with its files decoded on a background thread, so a large photo never
-    /// freezes the window (the menu, drag and drop and recent files come here). The result
-    /// is picked up by [`EditorApp::poll_opening`]; a newer open replaces a pending one.
+    /// freezes the window (the menu, drag and drop, recent files, the command line and the
+    /// demo come here). The result is picked up by [`EditorApp::poll_opening`]; a newer
+    /// open replaces a pending one.
     pub fn open_in_background(&mut self, path: &Path) {
-        let (tx, rx) = std::sync::mpsc::channel();
         let p = path.to_path_buf();
+        self.decode_in_background(path, OpenPurpose::Open, move || decode_for_open(&p));
+    }
+
+    /// Runs `job` on a new thread; its result is finished by [`EditorApp::poll_opening`]
+    /// according to `purpose`. A panic in a decoder becomes an error message.
+    fn decode_in_background(
+        &mut self,
+        path: &Path,
+        purpose: OpenPurpose,
+        job: impl FnOnce() -> Result<Decoded, String> + Send + 'static,
+    ) {
+        let (tx, rx) = std::sync::mpsc::channel();
         let ctx = self.ctx.clone();
+        let shown = path.display().to_string();
         let spawned = std::thread::Builder::new()
             .name("caustics-open".into())
             .spawn(move || {
-                let r = std::panic::catch_unwind(|| decode_for_open(&p))
-                    .unwrap_or_else(|_| Err(format!("{}: the decoder failed", p.display())));
+                let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(job))
+                    .unwrap_or_else(|_| Err(format!("{shown}: the decoder failed")));
                 let _ = tx.send(r);
                 ctx.request_repaint();
             });
         match spawned {
-            Ok(_) => self.opening = Some((path.to_path_buf(), rx)),
+            Ok(_) => {
+                self.opening = Some(Opening {
+                    path: path.to_path_buf(),
+                    purpose,
+                    rx,
+                })
+            }
             Err(e) => self.notify(Level::Error, format!("cannot start loading: {e}")),
         }
     }
 
-    /// Finishes a background open whose files are decoded; returns whether one is pending.
+    /// Finishes a background decode that is done; returns whether one is still pending.
     pub fn poll_opening(&mut self) -> bool {
-        let Some((_, rx)) = &self.opening else {
+        let Some(op) = &self.opening else {
             return false;
         };
-        match rx.try_recv() {
-            Ok(r) => {
-                self.opening = None;
+        let r = match op.rx.try_recv() {
+            Ok(r) => r,
+            Err(std::sync::mpsc::TryRecvError::Empty) => return true,
+            Err(std::sync::mpsc::TryRecvError::Disconnected) => {
+                Err(format!("{}: loading stopped", op.path.display()))
+            }
+        };
+        let purpose = self.opening.take().expect("checked above").purpose;
+        match purpose {
+            OpenPurpose::Open => {
                 if let Err(e) = r.and_then(|d| self.finish_open(d)) {
                     self.notify(Level::Error, e);
                 }
-                false
             }
-            Err(std::sync::mpsc::TryRecvError::Empty) => true,
-            Err(std::sync::mpsc::TryRecvError::Disconnected) => {
-                self.opening = None;
-                false
-            }
+            OpenPurpose::Recover(found) => match r.and_then(|d| self.finish_open(d)) {
+                Ok(()) => self.finish_recovery(&found),
+                Err(e) => self.notify(Level::Error, format!("recovery failed: {e}")),
+            },
+            OpenPurpose::Locate(prompt) => match r.and_then(|d| self.finish_open(d)) {
+                Ok(()) => {
+                    if let Some(d) = self.doc.as_mut() {
+                        // The project now refers to the new image: unsaved until saved.
+                        d.mark_unsaved();
+                    }
+                    let image = self.doc.as_ref().and_then(|d| d.image_path.clone());
+                    self.notify(
+                        Level::Info,
+                        format!(
+                            "image located: {}; save to keep the new path",
+                            image.unwrap_or_default().display()
+                        ),
+                    );
+                }
+                Err(e) => {
+                    // The prompt comes back, so the user can pick another file.
+                    self.notify(Level::Error, e);
+                    self.modal = Some(prompt);
+                }
+            },
         }
+        false
+    }
+
+    /// Whether a file is being decoded.
+    pub fn is_opening(&self) -> bool {
+        self.opening.is_some()
     }
 
     /// Installs what [`decode_for_open`] read: the UI-thread half of opening.
@@ -418,34 +487,32 @@ impl EditorApp {
         Ok(())
     }
 
-    /// The pending project of the locate prompt, with its image at `image`.
+    /// Opens the pending project of the locate prompt with its image at `image`, decoded in
+    /// the background; if that image does not load, the prompt comes back.
     pub fn locate_missing(&mut self, image: &Path) -> Result<(), String> {
-        let Some(Modal::Locate {
-            project_path,
-            mut project,
-            ..
-        }) = self.modal.take()
-        else {
+        let Some(prompt @ Modal::Locate { .. }) = self.modal.take() else {
             return Err("no project is waiting for its image".into());
         };
+        let Modal::Locate {
+            project_path,
+            project,
+            ..
+        } = &prompt
+        else {
+            unreachable!("matched above")
+        };
+        let mut project = (**project).clone();
         project.image = image.to_path_buf();
-        let mut doc = self.load_project(&project_path, &project)?;
-        // The project now refers to the new image: unsaved until saved.
-        doc.mark_unsaved();
-        self.set_document(doc);
-        self.notify(
-            Level::Info,
-            format!(
-                "image located: {}; save to keep the new path",
-                image.display()
-            ),
-        );
+        let path = project_path.clone();
+        self.decode_in_background(image, OpenPurpose::Locate(prompt), move || {
+            let files = Box::new(decode_project_files(&project)?);
+            Ok(Decoded::Project {
+                path,
+                project,
+                files,
+            })
+        });
         Ok(())
-    }
-
-    fn load_project(&mut self, path: &Path, project: &Project) -> Result<Document, String> {
-        let files = decode_project_files(project)?;
-        Ok(self.install_project(path, project, files))
     }
 
     fn install_project(&mut self, path: &Path, project: &Project, files: ProjectFiles) -> Document {
@@ -551,7 +618,7 @@ impl EditorApp {
             demo_dir().ok_or("assets/demo not found next to the executable or the sources")?;
         let project = dir.join("demo.caustics");
         if project.exists() {
-            self.open_path(&project)?;
+            self.open_in_background(&project);
         } else {
             let (image, info) =
                 caustics::io::load_image(&dir.join("scene.png")).map_err(|e| e.to_string())?;
@@ -935,11 +1002,21 @@ impl EditorApp {
         self.autosave.last_revision = self.doc.as_ref().map_or(0, |d| d.revision());
     }
 
-    /// Opens a recovery copy found at start (same code as opening a project).
-    pub fn recover(&mut self, found: &FoundRecovery) -> Result<(), String> {
-        self.open_path(&found.project)?;
+    /// Opens a recovery copy found at start (same code as opening a project, decoded in the
+    /// background).
+    pub fn recover(&mut self, found: &FoundRecovery) {
+        let p = found.project.clone();
+        self.decode_in_background(
+            &found.project,
+            OpenPurpose::Recover(found.clone()),
+            move || decode_for_open(&p),
+        );
+    }
+
+    /// The UI-thread half of [`EditorApp::recover`], once the copy is installed.
+    fn finish_recovery(&mut self, found: &FoundRecovery) {
         if matches!(self.modal, Some(Modal::Locate { .. })) {
-            return Ok(());
+            return;
         }
         if let Some(d) = self.doc.as_mut() {
             d.project_path = found.info.project_path.clone();
@@ -952,7 +1029,6 @@ impl EditorApp {
             Level::Info,
             "recovered the unsaved work of the last session",
         );
-        Ok(())
     }
 
     // ------------------------------------------------------------------------------------

@@ -675,9 +675,9 @@ impl EditorApp {
                     self.canvas.view.zoom * ui.ctx().pixels_per_point() * 100.0
                 ));
                 ui.separator();
-                if let Some((path, _)) = &self.opening {
+                if let Some(op) = &self.opening {
                     ui.add(egui::Spinner::new());
-                    ui.label(format!("opening {}…", path.display()));
+                    ui.label(format!("opening {}…", op.path.display()));
                     ui.separator();
                 }
                 let st = self.worker.status();
@@ -946,11 +946,7 @@ impl EditorApp {
                     });
                 });
                 match choice {
-                    Some(true) => {
-                        if let Err(e) = self.recover(&found) {
-                            self.notify(Level::Error, format!("recovery failed: {e}"));
-                        }
-                    }
+                    Some(true) => self.recover(&found),
                     Some(false) => crate::settings::clear_recovery(&self.state_dir, found.info.pid),
                     None => self.modal = Some(Modal::Recovery(found)),
                 }

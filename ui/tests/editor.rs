@@ -603,7 +603,7 @@ fn a_project_whose_image_moved_offers_to_locate_it() {
     setup.answer(Some(moved.clone()));
     h.get_by_label("Locate…").click();
     h.step();
-    h.step();
+    wait_open(&mut h);
     let doc = h.state().doc.as_ref().unwrap();
     assert_eq!(doc.image_path.as_deref(), Some(moved.as_path()));
     assert!(doc.mask.sum() > 1000.0);
@@ -687,7 +687,7 @@ fn a_recovery_copy_is_offered_after_a_crash() {
     h.step();
     h.get_by_label("Recover").click();
     h.step();
-    h.step();
+    wait_open(&mut h);
     let doc = h.state().doc.as_ref().expect("recovered");
     assert_eq!(doc.params.maps[0].d, 13);
     assert!(doc.mask.sum() > 1000.0);
@@ -882,5 +882,75 @@ fn dropping_a_file_on_the_window_opens_it() {
         h.state().settings.recent.first(),
         Some(&img),
         "and it is a recent file"
+    );
+}
+
+#[test]
+fn a_file_named_at_start_is_decoded_while_the_window_keeps_drawing() {
+    // A project behind a FIFO: reading it blocks until the test writes it, so the frames
+    // below can only run if start-up does not read it on the UI thread.
+    let setup = Setup::new();
+    let (img, mask) = write_scene(setup.dir.path());
+    let fifo = setup.dir.path().join("slow.caustics");
+    let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+    if !made.is_ok_and(|s| s.success()) {
+        eprintln!("SKIPPED: mkfifo is not available");
+        return;
+    }
+    let text = caustics::project::Project {
+        image: img,
+        depth_source: None,
+        mask,
+        params: EditParams::default(),
+    }
+    .to_json(&fifo)
+    .unwrap();
+    // The writer waits for the go, or 10 s: an editor that read the file on the UI thread
+    // would be released by the timeout and then fail the asserts instead of hanging.
+    let (go, wait) = std::sync::mpsc::channel::<()>();
+    let f = fifo.clone();
+    let writer = std::thread::spawn(move || {
+        let _ = wait.recv_timeout(Duration::from_secs(10));
+        std::fs::write(&f, text).unwrap();
+    });
+    let mut h = harness(AppOptions {
+        open: Some(fifo),
+        ..setup.options()
+    });
+    for _ in 0..5 {
+        h.step();
+    }
+    assert!(h.state().is_opening(), "still waiting for the file");
+    assert!(h.state().doc.is_none());
+    go.send(()).unwrap();
+    wait_open(&mut h);
+    writer.join().unwrap();
+    let doc = h.state().doc.as_ref().expect("the project opened");
+    assert!(doc.mask.sum() > 1000.0);
+}
+
+#[test]
+fn a_located_image_that_does_not_load_brings_the_prompt_back() {
+    let setup = Setup::new();
+    let mut h = open_scene(&setup);
+    h.state_mut().doc.as_mut().unwrap().set_mask(sphere_mask());
+    let path = setup.dir.path().join("p.caustics");
+    h.state_mut().save_project_to(&path).unwrap();
+    std::fs::remove_file(setup.dir.path().join("scene.png")).unwrap();
+    h.state_mut().open_path(&path).unwrap();
+    h.step();
+    assert!(matches!(h.state().modal, Some(Modal::Locate { .. })));
+    let junk = setup.dir.path().join("junk.png");
+    std::fs::write(&junk, b"not a png at all").unwrap();
+    h.state_mut().locate_missing(&junk).unwrap();
+    wait_open(&mut h);
+    assert!(
+        matches!(h.state().modal, Some(Modal::Locate { .. })),
+        "the prompt is shown again"
+    );
+    let msg: Vec<String> = h.state().notices.iter().map(|n| n.text.clone()).collect();
+    assert!(
+        msg.iter().any(|m| m.contains("junk.png")),
+        "the error names the file: {msg:?}"
     );
 }

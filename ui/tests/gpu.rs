@@ -173,6 +173,8 @@ fn snapshot_of_the_editor_on_the_demo_scene() {
         },
         egui::vec2(SNAP.0, SNAP.1),
     );
+    // The demo is decoded off the UI thread: the first frames have no document yet.
+    wait_open(&mut h);
     assert!(h.state().doc.is_some(), "the demo scene opened");
     // Wait for the full-resolution maps.
     let t0 = std::time::Instant::now();

@@ -115,6 +115,20 @@ pub fn settle(h: &mut Harness<'_, EditorApp>, timeout: Duration) {
     }
 }
 
+/// Steps until no file is being decoded in the background (opening, locating, recovering).
+pub fn wait_open(h: &mut Harness<'_, EditorApp>) {
+    let t0 = Instant::now();
+    while h.state().is_opening() {
+        h.step();
+        assert!(
+            t0.elapsed() < Duration::from_secs(60),
+            "the file did not finish loading"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    h.step();
+}
+
 /// Screen position of image point `p`.
 pub fn screen(h: &Harness<'_, EditorApp>, p: [f32; 2]) -> egui::Pos2 {
     let app = h.state();
