@@ -205,7 +205,12 @@ pub struct EditorApp {
     pub(crate) ctx: egui::Context,
     /// A file being decoded off the UI thread (see [`EditorApp::open_in_background`]).
     pub opening: Option<Opening>,
+    /// When the mask was last sent during the current stroke.
+    stroke_sent_at: Option<Instant>,
 }
+
+/// The shortest time between two previews sent while a stroke is painted.
+pub const STROKE_PREVIEW_INTERVAL: Duration = Duration::from_millis(40);
 
 /// A decode running on a background thread, and what to do with its result.
 pub struct Opening {
@@ -276,6 +281,7 @@ impl EditorApp {
             fallback_tex: None,
             ctx,
             opening: None,
+            stroke_sent_at: None,
         };
         if let Some(p) = opts.open {
             app.open_in_background(&p);
@@ -860,14 +866,30 @@ impl EditorApp {
     }
 
     /// Sends the document's state when something the maps depend on changed.
+    ///
+    /// While a stroke is painted the caustic follows it: the mask is sent again once the
+    /// preview of the last one is shown, and at most every [`STROKE_PREVIEW_INTERVAL`], so
+    /// the worker always finishes a preview instead of being cancelled at every dab.
     pub fn sync_worker(&mut self) {
         let Some(doc) = &self.doc else { return };
-        if doc.stroke_active() {
-            return;
-        }
         let key = doc.maps_key();
         if self.sent_maps_key == Some(key) {
             return;
+        }
+        if doc.stroke_active() {
+            let shown = self.preview.generation == self.sent_generation;
+            let since = self.stroke_sent_at.map(|t| t.elapsed());
+            if !shown {
+                // The worker's result asks for the next frame.
+                return;
+            }
+            if let Some(wait) = since.and_then(|s| STROKE_PREVIEW_INTERVAL.checked_sub(s)) {
+                self.ctx.request_repaint_after(wait);
+                return;
+            }
+            self.stroke_sent_at = Some(Instant::now());
+        } else {
+            self.stroke_sent_at = None;
         }
         self.sent_maps_key = Some(key);
         self.sent_generation += 1;

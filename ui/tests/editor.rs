@@ -954,3 +954,52 @@ fn a_located_image_that_does_not_load_brings_the_prompt_back() {
         "the error names the file: {msg:?}"
     );
 }
+
+#[test]
+fn the_caustic_follows_a_stroke_while_it_is_painted() {
+    let setup = Setup::new();
+    let mut h = open_scene(&setup);
+    settle(&mut h, LONG);
+    let before = h.state().sent_generation;
+    h.state_mut().canvas.tool = Tool::Brush;
+    h.state_mut().canvas.brush.radius = 60.0;
+    h.state_mut().canvas.brush.hardness = 1.0;
+    let at =
+        |h: &egui_kittest::Harness<'_, caustics_editor::EditorApp>, x: f32| screen(h, [x, C.1]);
+    move_to(&h, at(&h, C.0 - 60.0));
+    h.step();
+    press(&h, at(&h, C.0 - 60.0), true);
+    h.step();
+    // Keep the button down: move a little, then wait for the worker, a few times.
+    let mut shown_during_stroke = 0;
+    for i in 0..4 {
+        move_to(&h, at(&h, C.0 - 40.0 + 30.0 * i as f32));
+        let t0 = std::time::Instant::now();
+        loop {
+            h.step();
+            let app = h.state();
+            assert!(app.doc.as_ref().unwrap().stroke_active());
+            if app.sent_generation > before
+                && app.preview.generation == app.sent_generation
+                && app.preview.maps.is_some()
+            {
+                shown_during_stroke += 1;
+                break;
+            }
+            assert!(
+                t0.elapsed() < Duration::from_secs(30),
+                "no preview while painting"
+            );
+            std::thread::sleep(Duration::from_millis(10));
+        }
+    }
+    let sent_while_painting = h.state().sent_generation - before;
+    press(&h, at(&h, C.0 + 60.0), false);
+    settle(&mut h, LONG);
+    assert!(shown_during_stroke >= 4);
+    assert!(
+        sent_while_painting >= 2,
+        "the mask was sent {sent_while_painting} times during the stroke"
+    );
+    assert!(!h.state().doc.as_ref().unwrap().stroke_active());
+}
