@@ -107,6 +107,8 @@ pub struct Notice {
 pub enum Action {
     Open(PathBuf),
     OpenDialog,
+    /// Close the document, leaving the window empty.
+    Close,
     Quit,
 }
 
@@ -339,6 +341,7 @@ impl EditorApp {
                     self.dialog_fallback(PathPurpose::Open, String::new());
                 }
             }
+            Action::Close => self.close_document(),
             Action::Quit => {
                 self.discard_recovery();
                 self.allow_close = true;
@@ -587,6 +590,20 @@ impl EditorApp {
     }
 
     /// Replaces the document and resets everything derived from the old one.
+    /// Closes the document without asking (see [`EditorApp::request`]): its recovery copy
+    /// goes, a result still computing for it is discarded when it arrives.
+    pub fn close_document(&mut self) {
+        self.discard_recovery();
+        self.doc = None;
+        self.preview = Preview::default();
+        self.sent_generation += 1;
+        self.preview.generation = self.sent_generation;
+        self.sent_maps_key = None;
+        self.canvas.placing.clear();
+        self.canvas.dragging_corner = None;
+        self.fallback_tex = None;
+    }
+
     pub fn set_document(&mut self, doc: Document) {
         self.discard_recovery();
         self.doc = Some(doc);
@@ -1072,7 +1089,7 @@ impl EditorApp {
     fn shortcuts(&mut self, ctx: &egui::Context) {
         let cmd = Modifiers::COMMAND;
         let sc = |m: Modifiers, k: Key| KeyboardShortcut::new(m, k);
-        let (redo, redo_y, undo, save_as, save, export, open) = ctx.input_mut(|i| {
+        let (redo, redo_y, undo, save_as, save, export, open, close) = ctx.input_mut(|i| {
             (
                 i.consume_shortcut(&sc(cmd | Modifiers::SHIFT, Key::Z)),
                 i.consume_shortcut(&sc(cmd, Key::Y)),
@@ -1081,6 +1098,7 @@ impl EditorApp {
                 i.consume_shortcut(&sc(cmd, Key::S)),
                 i.consume_shortcut(&sc(cmd, Key::E)),
                 i.consume_shortcut(&sc(cmd, Key::O)),
+                i.consume_shortcut(&sc(cmd, Key::W)),
             )
         });
         let typing = ctx.egui_wants_keyboard_input();
@@ -1108,6 +1126,9 @@ impl EditorApp {
         }
         if open {
             self.request(Action::OpenDialog);
+        }
+        if close && self.doc.is_some() {
+            self.request(Action::Close);
         }
         if typing || self.modal.is_some() {
             return;

@@ -159,6 +159,10 @@ impl EditorApp {
                         ui.close();
                         self.export_dialog();
                     }
+                    if ui.add_enabled(has_doc, egui::Button::new("Close  (Ctrl+W)")).clicked() {
+                        ui.close();
+                        self.request(Action::Close);
+                    }
                     ui.separator();
                     if ui.button("Quit").clicked() {
                         ui.close();

@@ -1003,3 +1003,40 @@ fn the_caustic_follows_a_stroke_while_it_is_painted() {
     );
     assert!(!h.state().doc.as_ref().unwrap().stroke_active());
 }
+
+#[test]
+fn close_asks_for_unsaved_work_then_leaves_an_empty_window() {
+    let setup = Setup::new();
+    let mut h = open_scene(&setup);
+    h.state_mut().apply(Edit::InvertMask);
+    h.key_press_modifiers(Modifiers::COMMAND, Key::W);
+    h.step();
+    assert!(
+        matches!(h.state().modal, Some(Modal::Unsaved { .. })),
+        "a prompt before closing unsaved work"
+    );
+    h.step();
+    h.get_by_label("Discard").click();
+    h.step();
+    h.step();
+    assert!(h.state().doc.is_none(), "closed");
+    assert!(h.state().modal.is_none());
+    // A result still computing for the closed document is not shown.
+    let t0 = std::time::Instant::now();
+    while !h.state().is_settled() {
+        h.step();
+        assert!(t0.elapsed() < LONG);
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    h.step();
+    assert!(h.state().preview.maps.is_none());
+    assert!(h.state().doc.is_none());
+    // A clean document closes without a prompt.
+    let (img, _) = write_scene(setup.dir.path());
+    h.state_mut().open_path(&img).unwrap();
+    h.step();
+    h.key_press_modifiers(Modifiers::COMMAND, Key::W);
+    h.step();
+    assert!(h.state().modal.is_none());
+    assert!(h.state().doc.is_none());
+}
