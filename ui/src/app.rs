@@ -68,8 +68,6 @@ pub struct UiState {
 
 pub struct GpuState {
     pub render_state: egui_wgpu::RenderState,
-    /// Why the GPU preview is off (image too large), if it is.
-    pub error: Option<String>,
 }
 
 /// The newest accepted result of the worker.
@@ -246,10 +244,7 @@ impl EditorApp {
             let mut comp = GpuCompositor::new(&rs.device, &rs.queue);
             comp.prepare_format(&rs.device, rs.target_format);
             rs.renderer.write().callback_resources.insert(comp);
-            GpuState {
-                render_state: rs,
-                error: None,
-            }
+            GpuState { render_state: rs }
         });
         let mut app = EditorApp {
             doc: None,
@@ -934,19 +929,18 @@ impl EditorApp {
             return;
         };
         if comp.image_key != doc.image_key {
-            match comp.set_image(&rs.device, &rs.queue, &doc.image, doc.image_key) {
-                Ok(()) => g.error = None,
-                Err(e) => {
-                    if g.error.is_none() {
-                        self.notices.push(Notice {
-                            level: Level::Error,
-                            text: e.clone(),
-                            at: Instant::now(),
-                        });
-                    }
-                    comp.image_key = doc.image_key;
-                    g.error = Some(e);
-                }
+            let k = comp.set_image(&rs.device, &rs.queue, &doc.image, doc.image_key);
+            if k > 1 {
+                self.notices.push(Notice {
+                    level: Level::Info,
+                    text: format!(
+                        "the image ({}×{}) is larger than this GPU's textures ({} px a side): \
+                         the live preview shows it at 1/{k} resolution; export is full \
+                         resolution",
+                        doc.image.width, doc.image.height, comp.max_side
+                    ),
+                    at: Instant::now(),
+                });
             }
             comp.mask_gen = 0;
             self.preview.maps_uploaded = false;

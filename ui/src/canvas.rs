@@ -325,7 +325,7 @@ impl EditorApp {
         };
         let doc = self.doc.as_ref().expect("document");
         let bg = ui.visuals().extreme_bg_color;
-        let gpu_ok = self.gpu.as_ref().is_some_and(|g| g.error.is_none());
+        let gpu_ok = self.gpu.is_some();
         if let (true, Some(g)) = (gpu_ok, &self.gpu) {
             let renderer = g.render_state.renderer.read();
             let Some(comp) = renderer.callback_resources.get::<GpuCompositor>() else {
@@ -353,7 +353,14 @@ impl EditorApp {
             } else {
                 1
             };
-            let uniforms = Uniforms::new(&inputs, doc.size(), comp.map_sizes(), pl, ss);
+            let uniforms = Uniforms::new(
+                &inputs,
+                doc.size(),
+                comp.texture_size(),
+                comp.map_sizes(),
+                pl,
+                ss,
+            );
             drop(renderer);
             ui.painter()
                 .add(eframe::egui_wgpu::Callback::new_paint_callback(

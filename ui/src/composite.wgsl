@@ -27,6 +27,9 @@ struct U {
     map_sizes: vec4<f32>,
     // canvas background (display-referred rgb), tint is white (1/0).
     bg: vec4<f32>,
+    // image and mask texels per image pixel, x and y (1 unless the image exceeds the GPU's
+    // texture limit and was uploaded reduced).
+    texels: vec4<f32>,
 };
 
 @group(0) @binding(0) var<uniform> u: U;
@@ -163,10 +166,17 @@ fn srgb_decode(v: vec3<f32>) -> vec3<f32> {
     return select(hi, lo, v <= vec3<f32>(0.04045));
 }
 
+// The texel of the image and mask textures that holds image pixel (ix, iy).
+fn texel(ix: i32, iy: i32) -> vec2<i32> {
+    let t = vec2<f32>(f32(ix) + 0.5, f32(iy) + 0.5) * u.texels.xy;
+    let last = vec2<i32>(textureDimensions(image_tex)) - vec2<i32>(1, 1);
+    return min(vec2<i32>(floor(t)), last);
+}
+
 // The scene-referred value shown for image pixel (ix, iy) in the current mode; .a = alpha.
 fn pixel_value(ix: i32, iy: i32) -> vec4<f32> {
-    let px = textureLoad(image_tex, vec2<i32>(ix, iy), 0);
-    let mask = textureLoad(mask_tex, vec2<i32>(ix, iy), 0).r;
+    let px = textureLoad(image_tex, texel(ix, iy), 0);
+    let mask = textureLoad(mask_tex, texel(ix, iy), 0).r;
     let mode = i32(u.display.w);
     if mode == 1 {
         return px;
@@ -203,7 +213,7 @@ fn display_sample(p: vec2<f32>, screen: vec2<f32>) -> vec3<f32> {
         c = mix(cb, c, clamp(v.a, 0.0, 1.0));
     }
     if u.overlay.a > 0.0 && i32(u.display.w) != 2 {
-        let m = clamp(textureLoad(mask_tex, vec2<i32>(ix, iy), 0).r, 0.0, 1.0);
+        let m = clamp(textureLoad(mask_tex, texel(ix, iy), 0).r, 0.0, 1.0);
         c = mix(c, srgb_decode(u.overlay.rgb), u.overlay.a * m);
     }
     return c;

@@ -56,6 +56,7 @@ pub struct Uniforms {
     sizes: [f32; 4],
     map_sizes: [f32; 4],
     bg: [f32; 4],
+    texels: [f32; 4],
 }
 
 /// Where the image lies on the framebuffer.
@@ -108,9 +109,12 @@ pub fn inverse_rows(quad: &Quad) -> Option<([[f32; 4]; 3], [f32; 2])> {
 }
 
 impl Uniforms {
+    /// `texture_size`: the size of the image and mask textures, smaller than `image_size`
+    /// when the image exceeds the GPU's texture limit (see [`GpuCompositor::set_image`]).
     pub fn new(
         inp: &UniformInputs,
         image_size: (usize, usize),
+        texture_size: (usize, usize),
         map_sizes: [(usize, usize); 2],
         at: Placement,
         supersample: u32,
@@ -170,6 +174,12 @@ impl Uniforms {
                 inp.background[2],
                 (t == [1.0, 1.0, 1.0]) as u8 as f32,
             ],
+            texels: [
+                texture_size.0 as f32 / image_size.0.max(1) as f32,
+                texture_size.1 as f32 / image_size.1.max(1) as f32,
+                0.0,
+                0.0,
+            ],
         }
     }
 }
@@ -179,6 +189,43 @@ struct Tex {
     view: wgpu::TextureView,
     w: usize,
     h: usize,
+}
+
+/// Rows `y0..y1` of `image` reduced by `k`: each pixel the mean of its k × k block (the
+/// blocks of the last row and column are partial).
+fn reduce_rgba(image: &Image, k: usize, y0: usize, y1: usize) -> Vec<[f32; 4]> {
+    let w = image.width.div_ceil(k);
+    let mut out = Vec::with_capacity(w * (y1 - y0));
+    for ty in y0..y1 {
+        for tx in 0..w {
+            let (xa, ya) = (tx * k, ty * k);
+            let (xb, yb) = ((xa + k).min(image.width), (ya + k).min(image.height));
+            let mut s = [0.0f64; 4];
+            for y in ya..yb {
+                for p in &image.pixels[y * image.width + xa..y * image.width + xb] {
+                    for c in 0..4 {
+                        s[c] += p[c] as f64;
+                    }
+                }
+            }
+            let n = ((xb - xa) * (yb - ya)) as f64;
+            out.push(s.map(|v| (v / n) as f32));
+        }
+    }
+    out
+}
+
+/// The mean of `mask` over the k × k block of texel (tx, ty).
+fn block_mean(mask: &Plane, k: usize, tx: usize, ty: usize) -> f32 {
+    let (xa, ya) = (tx * k, ty * k);
+    let (xb, yb) = ((xa + k).min(mask.width), (ya + k).min(mask.height));
+    let mut s = 0.0f64;
+    for y in ya..yb {
+        for &v in &mask.data[y * mask.width + xa..y * mask.width + xb] {
+            s += v as f64;
+        }
+    }
+    (s / ((xb - xa) * (yb - ya)) as f64) as f32
 }
 
 fn create_tex(
@@ -283,6 +330,9 @@ pub struct GpuCompositor {
     pub mask_gen: u64,
     /// Largest texture side the device takes.
     pub max_side: usize,
+    /// The image's own size, and the box-filter reduction of its GPU copy (1 when it fits).
+    full_size: (usize, usize),
+    reduction: usize,
 }
 
 impl GpuCompositor {
@@ -353,6 +403,8 @@ impl GpuCompositor {
             image_key: 0,
             mask_gen: 0,
             max_side: device.limits().max_texture_dimension_2d as usize,
+            full_size: (1, 1),
+            reduction: 1,
         }
     }
 
@@ -443,62 +495,88 @@ impl GpuCompositor {
         self.pipeline(device, format);
     }
 
-    /// Uploads a new image (and a zero mask of its size). Errs when the device cannot hold it.
+    /// Uploads a new image (and a zero mask of its size). An image past the device's
+    /// texture limit is uploaded reduced by the smallest whole factor that fits (box
+    /// filter), and so is its mask: the live preview stays on, coarser, while the maps and
+    /// the quad keep full-resolution coordinates (export is always full resolution). Returns
+    /// the reduction factor.
     pub fn set_image(
         &mut self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         image: &Image,
         key: u64,
-    ) -> Result<(), String> {
-        if image.width > self.max_side || image.height > self.max_side {
-            return Err(format!(
-                "the image ({}×{}) is larger than this GPU's texture limit ({} px a side): \
-                 the live preview is off; export still works",
-                image.width, image.height, self.max_side
-            ));
-        }
-        self.image = create_tex(
-            device,
-            image.width,
-            image.height,
-            wgpu::TextureFormat::Rgba32Float,
-            "image",
-        );
+    ) -> usize {
+        let k = image
+            .width
+            .max(image.height)
+            .div_ceil(self.max_side.max(1))
+            .max(1);
+        let (w, h) = (image.width.div_ceil(k), image.height.div_ceil(k));
+        self.full_size = (image.width, image.height);
+        self.reduction = k;
+        self.image = create_tex(device, w, h, wgpu::TextureFormat::Rgba32Float, "image");
         // Upload in bands so no single staging copy is huge.
-        let band = (16 << 20) / (image.width * 16).max(1);
-        for y0 in (0..image.height).step_by(band.max(1)) {
-            let y1 = (y0 + band.max(1)).min(image.height);
-            let px = &image.pixels[y0 * image.width..y1 * image.width];
-            write_tex(
-                queue,
-                &self.image,
-                (0, y0, image.width, y1 - y0),
-                bytemuck::cast_slice(px),
-                16,
-            );
+        let band = ((16 << 20) / (w * 16).max(1)).max(1);
+        for y0 in (0..h).step_by(band) {
+            let y1 = (y0 + band).min(h);
+            if k == 1 {
+                let px = &image.pixels[y0 * w..y1 * w];
+                write_tex(
+                    queue,
+                    &self.image,
+                    (0, y0, w, y1 - y0),
+                    bytemuck::cast_slice(px),
+                    16,
+                );
+            } else {
+                let px = reduce_rgba(image, k, y0, y1);
+                write_tex(
+                    queue,
+                    &self.image,
+                    (0, y0, w, y1 - y0),
+                    bytemuck::cast_slice(&px),
+                    16,
+                );
+            }
         }
-        self.mask = create_tex(
-            device,
-            image.width,
-            image.height,
-            wgpu::TextureFormat::R32Float,
-            "mask",
-        );
+        self.mask = create_tex(device, w, h, wgpu::TextureFormat::R32Float, "mask");
         self.mask_gen = 0;
         self.image_key = key;
         self.rebind(device);
-        Ok(())
+        k
     }
 
     /// Uploads the part `rect` of the mask (all of it for `None`).
     pub fn update_mask(&mut self, queue: &wgpu::Queue, mask: &Plane, rect: Option<Rect>, gen: u64) {
-        if (mask.width, mask.height) != (self.mask.w, self.mask.h) {
+        if (mask.width, mask.height) != self.full_size {
             return;
         }
         let r = rect
             .and_then(|r| r.clip(mask.width, mask.height))
             .unwrap_or(Rect::new(0, 0, mask.width, mask.height));
+        let k = self.reduction;
+        if k > 1 {
+            // The texels the rectangle touches, each the mean of its k × k block.
+            let (x0, y0) = (r.x as usize / k, r.y as usize / k);
+            let x1 = (r.x as usize + r.width).div_ceil(k).min(self.mask.w);
+            let y1 = (r.y as usize + r.height).div_ceil(k).min(self.mask.h);
+            let mut buf = Vec::with_capacity((x1 - x0) * (y1 - y0));
+            for ty in y0..y1 {
+                for tx in x0..x1 {
+                    buf.push(block_mean(mask, k, tx, ty));
+                }
+            }
+            write_tex(
+                queue,
+                &self.mask,
+                (x0, y0, x1 - x0, y1 - y0),
+                bytemuck::cast_slice(&buf),
+                4,
+            );
+            self.mask_gen = gen;
+            return;
+        }
         if r.width == mask.width {
             let rows =
                 &mask.data[r.y as usize * mask.width..(r.y as usize + r.height) * mask.width];
@@ -552,8 +630,19 @@ impl GpuCompositor {
         ]
     }
 
+    /// The image's size (its GPU copy may be reduced, see [`GpuCompositor::texture_size`]).
     pub fn image_size(&self) -> (usize, usize) {
+        self.full_size
+    }
+
+    /// The size of the image and mask textures.
+    pub fn texture_size(&self) -> (usize, usize) {
         (self.image.w, self.image.h)
+    }
+
+    /// The factor the GPU copy of the image is reduced by (1: full resolution).
+    pub fn reduction(&self) -> usize {
+        self.reduction
     }
 
     pub fn write_uniforms(&self, queue: &wgpu::Queue, u: &Uniforms) {
@@ -578,12 +667,13 @@ impl GpuCompositor {
         queue: &wgpu::Queue,
         inp: &UniformInputs,
     ) -> Vec<[f32; 4]> {
-        let (w, h) = (self.image.w, self.image.h);
+        let (w, h) = self.full_size;
         let format = wgpu::TextureFormat::Rgba32Float;
         self.pipeline(device, format);
         let mut u = Uniforms::new(
             inp,
             (w, h),
+            self.texture_size(),
             self.map_sizes(),
             Placement {
                 origin_px: [0.0, 0.0],

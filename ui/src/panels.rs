@@ -737,11 +737,6 @@ impl EditorApp {
             };
             lines.push((c, e.clone()));
         }
-        if let Some(g) = &self.gpu {
-            if let Some(e) = &g.error {
-                lines.push((Color32::from_rgb(255, 120, 100), e.clone()));
-            }
-        }
         if let Some(m) = &self.preview.maps {
             for w in m.warnings.iter().filter(|w| w.contains("empty")) {
                 lines.push((Color32::from_rgb(240, 200, 90), w.clone()));

@@ -80,19 +80,55 @@ fn gpu_composite_matches_the_engine_cpu_composite() {
         (((x as f32) * 0.31).sin() * ((y as f32) * 0.23).cos()).abs()
     });
     let map2 = Plane::from_fn(120, 90, |x, y| ((x * 7 + y * 13) % 17) as f32 / 16.0);
-    for (name, params) in [
-        ("default", params_with_quad()),
-        ("tint, no feather, on object", {
-            let mut p = params_with_quad();
-            p.composite.tint = [1.0, 0.6, 0.3];
-            p.projection.feather = 0.0;
-            p.projection.on_object = true;
-            p
-        }),
-    ] {
+    // A GPU whose texture limit is below the image's side gets a copy reduced 2×: the
+    // composite must then equal the CPU composite of the block-averaged image and mask.
+    let block = |v: &dyn Fn(usize, usize) -> [f64; 4], x: usize, y: usize| {
+        let (x0, y0) = (x / 2 * 2, y / 2 * 2);
+        let mut s = [0.0f64; 4];
+        for yy in y0..y0 + 2 {
+            for xx in x0..x0 + 2 {
+                let p = v(xx, yy);
+                for c in 0..4 {
+                    s[c] += p[c];
+                }
+            }
+        }
+        s.map(|v| (v / 4.0) as f32)
+    };
+    let (full_image, full_mask) = (image.clone(), mask.clone());
+    let reduced_image = Image::from_fn(w, h, |x, y| {
+        block(&|x, y| image.get(x, y).map(|v| v as f64), x, y)
+    });
+    let reduced_mask = Plane::from_fn(w, h, |x, y| {
+        block(&|x, y| [mask.get(x, y) as f64; 4], x, y)[0]
+    });
+    let cases = [
+        ("default", params_with_quad(), None),
+        (
+            "tint, no feather, on object",
+            {
+                let mut p = params_with_quad();
+                p.composite.tint = [1.0, 0.6, 0.3];
+                p.projection.feather = 0.0;
+                p.projection.on_object = true;
+                p
+            },
+            None,
+        ),
+        (
+            "texture limit 128: reduced 2×",
+            params_with_quad(),
+            Some(128),
+        ),
+    ];
+    for (name, params, limit) in cases {
         params.validate().unwrap();
+        let (image, mask) = match limit {
+            None => (&image, &mask),
+            Some(_) => (&reduced_image, &reduced_mask),
+        };
         let quad = params.projection.quad.unwrap();
-        let object = (!params.projection.on_object).then_some(&mask);
+        let object = (!params.projection.on_object).then_some(mask);
         let projected = [
             Some(Arc::new(
                 projection::project(&map1, &quad, params.projection.feather, object, w, h).unwrap(),
@@ -101,11 +137,19 @@ fn gpu_composite_matches_the_engine_cpu_composite() {
                 projection::project(&map2, &quad, params.projection.feather, object, w, h).unwrap(),
             )),
         ];
-        let cpu = composite_projected(&image, &projected, &params);
+        let cpu = composite_projected(image, &projected, &params);
 
         let mut gpu = GpuCompositor::new(&rs.device, &rs.queue);
-        gpu.set_image(&rs.device, &rs.queue, &image, 1).unwrap();
-        gpu.update_mask(&rs.queue, &mask, None, 1);
+        if let Some(l) = limit {
+            gpu.max_side = l;
+        }
+        // The GPU always gets the original image; its reduction is its own business.
+        let original = if limit.is_some() { &full_image } else { image };
+        let original_mask = if limit.is_some() { &full_mask } else { mask };
+        let k = gpu.set_image(&rs.device, &rs.queue, original, 1);
+        assert_eq!(k, if limit.is_some() { 2 } else { 1 });
+        assert_eq!(gpu.image_size(), (w, h));
+        gpu.update_mask(&rs.queue, original_mask, None, 1);
         gpu.set_map(&rs.device, &rs.queue, 0, Some(&map1));
         gpu.set_map(&rs.device, &rs.queue, 1, Some(&map2));
         let out = gpu.render_linear(
