@@ -706,7 +706,7 @@ impl EditorApp {
                     };
                     ui.label(format!("maps: {res}"));
                 }
-                if let Some((stage, d)) = &st.last_stage {
+                if let Some((stage, d)) = st.last_stage.as_ref().filter(|_| self.doc.is_some()) {
                     ui.separator();
                     ui.label(format!(
                         "last stage: {stage} {:.0} ms",
