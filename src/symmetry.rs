@@ -558,7 +558,7 @@ fn phase_symmetry_within(
         full.chunks(per_group).collect()
     };
     let stride = per_group.min(full.len());
-    let mut prod = vec![C32::default(); stride * plane];
+    let mut prod = take_products(stride * plane);
     let mut zero = vec![true; stride * w];
     let mut scratch = (Vec::new(), Vec::new());
     // Only needed when an orientation's scales span several groups.
@@ -659,6 +659,7 @@ fn phase_symmetry_within(
     } else {
         None
     };
+    give_back_products(prod);
     ctl.progress("symmetry", 1.0);
     Ok(SymmetryMap {
         map,
@@ -667,6 +668,27 @@ fn phase_symmetry_within(
         empty,
         fft_count: (d * p.nscale) as usize,
     })
+}
+
+/// Largest product buffer kept from one map for the next.
+const SPARE_PRODUCTS_MAX: usize = 64 << 20;
+
+/// The product buffer of the previous map, when it was small. Reusing it spares a fresh
+/// allocation's page faults: 8192 for a 1024² frame's 32 MB, about 5 % of its map. Its old
+/// contents need no clearing, as pass 2 reads only slots pass 1 wrote (see
+/// `filter_columns`).
+static SPARE_PRODUCTS: Mutex<Vec<C32>> = Mutex::new(Vec::new());
+
+fn take_products(n: usize) -> Vec<C32> {
+    let mut v = std::mem::take(&mut *SPARE_PRODUCTS.lock().unwrap_or_else(|e| e.into_inner()));
+    v.resize(n, C32::default());
+    v
+}
+
+fn give_back_products(v: Vec<C32>) {
+    if v.capacity() * std::mem::size_of::<C32>() <= SPARE_PRODUCTS_MAX {
+        *SPARE_PRODUCTS.lock().unwrap_or_else(|e| e.into_inner()) = v;
+    }
 }
 
 /// One orientation's angular spread, evaluated per frequency from its angle.
@@ -1883,6 +1905,33 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn a_reused_product_buffer_leaves_no_trace() {
+        // The spare buffer holds the last map's products: a map computed after another
+        // one, of another frame and direction count, equals the same map computed first.
+        let ellipse = |w: usize, h: usize| {
+            Plane::from_fn(w, h, |x, y| {
+                let (u, v) = (
+                    (x as f64 / w as f64 - 0.5) * 2.5,
+                    (y as f64 / h as f64 - 0.5) * 2.2,
+                );
+                (1.0 - u * u - v * v).max(0.0).sqrt() as f32
+            })
+        };
+        let p = FilterParams {
+            min_wavelength: 4.0,
+            ..FilterParams::default()
+        };
+        let ctl = Control::default();
+        let a = Spectrum::new(&ellipse(70, 50), 10);
+        let b = Spectrum::new(&ellipse(96, 90), 0);
+        let first = phase_symmetry(&a, &p, 3, 15.0, &ctl).unwrap();
+        let other = phase_symmetry(&b, &p, 7, 40.0, &ctl).unwrap();
+        let again = phase_symmetry(&a, &p, 3, 15.0, &ctl).unwrap();
+        assert!(other.map.sum() > 1.0);
+        assert_eq!(first.map.data, again.map.data);
     }
 
     #[test]
