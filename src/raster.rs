@@ -112,20 +112,23 @@ impl Plane {
         }
         let w = self.width.div_ceil(factor);
         let h = self.height.div_ceil(factor);
-        Plane::from_fn(w, h, |x, y| {
-            let (x0, y0) = (x * factor, y * factor);
-            let (x1, y1) = (
-                (x0 + factor).min(self.width),
-                (y0 + factor).min(self.height),
-            );
-            let mut s = 0.0f64;
-            for yy in y0..y1 {
-                for xx in x0..x1 {
-                    s += self.get(xx, yy) as f64;
-                }
+        Plane::from_fn(w, h, |x, y| self.block_mean(factor, x, y))
+    }
+
+    /// Pixel (x, y) of [`Plane::downscale`] by `factor`: the mean of its block.
+    pub fn block_mean(&self, factor: usize, x: usize, y: usize) -> f32 {
+        let (x0, y0) = (x * factor, y * factor);
+        let (x1, y1) = (
+            (x0 + factor).min(self.width),
+            (y0 + factor).min(self.height),
+        );
+        let mut s = 0.0f64;
+        for row in self.data[y0 * self.width..y1 * self.width].chunks(self.width) {
+            for &v in &row[x0..x1] {
+                s += v as f64;
             }
-            (s / ((x1 - x0) * (y1 - y0)) as f64) as f32
-        })
+        }
+        (s / ((x1 - x0) * (y1 - y0)) as f64) as f32
     }
 }
 

@@ -739,7 +739,17 @@ impl SpreadFn {
 
     #[inline(always)]
     fn gaussian(&self, phi: f32) -> f32 {
-        let x = self.difference(phi);
+        self.gaussian_of(self.difference(phi))
+    }
+
+    #[inline(always)]
+    fn cosine(&self, phi: f32) -> f32 {
+        self.cosine_of(self.difference(phi))
+    }
+
+    /// The Gaussian weight at angle difference `x` (either sign).
+    #[inline(always)]
+    fn gaussian_of(&self, x: f32) -> f32 {
         // Past 17 (e⁻¹⁷ ≈ 4e-8) the weight is below NEGLIGIBLE_FILTER anyway.
         // Selects, not f32::min, whose NaN rules keep the loop scalar.
         let a = x * x * self.inv2s2;
@@ -751,9 +761,9 @@ impl SpreadFn {
         }
     }
 
+    /// The raised-cosine weight at angle difference `x` (either sign).
     #[inline(always)]
-    fn cosine(&self, phi: f32) -> f32 {
-        let x = self.difference(phi);
+    fn cosine_of(&self, x: f32) -> f32 {
         ((x.abs() * self.half_d).min(std::f32::consts::PI).cos() + 1.0) * (0.5 * self.gain)
     }
 
@@ -762,17 +772,8 @@ impl SpreadFn {
     fn bound(&self, centre: f32, half_width: f32) -> f32 {
         let x = (self.difference(centre).abs() - half_width).max(0.0);
         match self.kind {
-            Spread::Gaussian => {
-                let a = x * x * self.inv2s2;
-                if a > 17.0 {
-                    0.0
-                } else {
-                    (-a).exp() * self.gain
-                }
-            }
-            Spread::Cosine => {
-                ((x * self.half_d).min(std::f32::consts::PI).cos() + 1.0) * (0.5 * self.gain)
-            }
+            Spread::Gaussian => self.gaussian_of(x),
+            Spread::Cosine => self.cosine_of(x),
         }
     }
 
@@ -1630,6 +1631,28 @@ mod tests {
         pub static GENERIC_ONLY: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
     }
 
+    /// The largest |a − b| between two maps of one frame.
+    fn max_abs_diff(a: &SymmetryMap, b: &SymmetryMap) -> f32 {
+        a.map
+            .data
+            .iter()
+            .zip(&b.map.data)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0f32, f32::max)
+    }
+
+    /// The median by sorting (numpy's and MATLAB's for an even count): the reference.
+    fn median_by_sorting(v: &[f32]) -> f64 {
+        let mut s = v.to_vec();
+        s.sort_by(f32::total_cmp);
+        let n = s.len();
+        if n % 2 == 1 {
+            s[n / 2] as f64
+        } else {
+            (s[n / 2 - 1] as f64 + s[n / 2] as f64) / 2.0
+        }
+    }
+
     #[test]
     fn vector_builds_give_the_same_bits() {
         let generic = |on: bool| GENERIC_ONLY.with(|g| g.set(on));
@@ -1739,13 +1762,7 @@ mod tests {
         for d in [1, 6] {
             let a = phase_symmetry(&spec, &exact, d, 20.0, &Control::default()).unwrap();
             let b = phase_symmetry(&spec, &fast, d, 20.0, &Control::default()).unwrap();
-            let worst = a
-                .map
-                .data
-                .iter()
-                .zip(&b.map.data)
-                .map(|(x, y)| (x - y).abs())
-                .fold(0.0f32, f32::max);
+            let worst = max_abs_diff(&a, &b);
             // Interpolating a response sampled ≥ 40× per period errs by ~1e-5 of its
             // amplitude, and the dropped band tail weighs < 1e-5: S (in [0, 1]) moves < 1e-3.
             assert!(
@@ -1823,13 +1840,7 @@ mod tests {
             let one = phase_symmetry(&spec, &p, d, 10.0, &ctl).unwrap();
             let split = phase_symmetry_within(&spec, &p, d, 10.0, &ctl, 1).unwrap();
             assert_eq!(one.thresholds, split.thresholds);
-            let worst = one
-                .map
-                .data
-                .iter()
-                .zip(&split.map.data)
-                .map(|(a, b)| (a - b).abs())
-                .fold(0.0f32, f32::max);
+            let worst = max_abs_diff(&one, &split);
             assert!(worst < 1e-6, "d = {d}: groups differ by {worst}");
             assert!(one.map.sum() > 1.0);
         }
@@ -1864,14 +1875,7 @@ mod tests {
         for (name, mut v) in cases {
             for len in [n, n - 1] {
                 v.truncate(len);
-                let mut s = v.clone();
-                s.sort_by(f32::total_cmp);
-                let want = if len % 2 == 1 {
-                    s[len / 2] as f64
-                } else {
-                    (s[len / 2 - 1] as f64 + s[len / 2] as f64) / 2.0
-                };
-                assert_eq!(median(&v), want, "{name}, n = {len}");
+                assert_eq!(median(&v), median_by_sorting(&v), "{name}, n = {len}");
             }
         }
     }
@@ -1958,13 +1962,7 @@ mod tests {
         assert!(q.iter().all(|&q| q > 1), "all scales decimated: {q:?}");
         let a = phase_symmetry(&spec, &exact, 3, 0.0, &Control::default()).unwrap();
         let b = phase_symmetry(&spec, &fast, 3, 0.0, &Control::default()).unwrap();
-        let worst = a
-            .map
-            .data
-            .iter()
-            .zip(&b.map.data)
-            .map(|(x, y)| (x - y).abs())
-            .fold(0.0f32, f32::max);
+        let worst = max_abs_diff(&a, &b);
         assert!(worst < 1e-3, "{worst}");
         assert!(a.map.sum() > 1.0);
     }
@@ -1975,14 +1973,7 @@ mod tests {
             let v: Vec<f32> = (0..n)
                 .map(|i| ((i * 2654435761usize) % 1000) as f32 * 1e-3 + (i % 7) as f32 * 1e-9)
                 .collect();
-            let mut s = v.clone();
-            s.sort_by(f32::total_cmp);
-            let want = if n % 2 == 1 {
-                s[n / 2] as f64
-            } else {
-                (s[n / 2 - 1] as f64 + s[n / 2] as f64) / 2.0
-            };
-            assert_eq!(median(&v), want, "n = {n}");
+            assert_eq!(median(&v), median_by_sorting(&v), "n = {n}");
         }
     }
 

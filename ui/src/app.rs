@@ -494,20 +494,22 @@ impl EditorApp {
     /// Opens the pending project of the locate prompt with its image at `image`, decoded in
     /// the background; if that image does not load, the prompt comes back.
     pub fn locate_missing(&mut self, image: &Path) -> Result<(), String> {
-        let Some(prompt @ Modal::Locate { .. }) = self.modal.take() else {
+        let Some(Modal::Locate {
+            project_path,
+            project: waiting,
+            typed,
+        }) = self.modal.take()
+        else {
             return Err("no project is waiting for its image".into());
         };
-        let Modal::Locate {
-            project_path,
-            project,
-            ..
-        } = &prompt
-        else {
-            unreachable!("matched above")
-        };
-        let mut project = (**project).clone();
+        let mut project = (*waiting).clone();
         project.image = image.to_path_buf();
         let path = project_path.clone();
+        let prompt = Modal::Locate {
+            project_path,
+            project: waiting,
+            typed,
+        };
         self.decode_in_background(image, OpenPurpose::Locate(prompt), move || {
             let files = Box::new(decode_project_files(&project)?);
             Ok(Decoded::Project {

@@ -215,19 +215,6 @@ fn reduce_rgba(image: &Image, k: usize, y0: usize, y1: usize) -> Vec<[f32; 4]> {
     out
 }
 
-/// The mean of `mask` over the k × k block of texel (tx, ty).
-fn block_mean(mask: &Plane, k: usize, tx: usize, ty: usize) -> f32 {
-    let (xa, ya) = (tx * k, ty * k);
-    let (xb, yb) = ((xa + k).min(mask.width), (ya + k).min(mask.height));
-    let mut s = 0.0f64;
-    for y in ya..yb {
-        for &v in &mask.data[y * mask.width + xa..y * mask.width + xb] {
-            s += v as f64;
-        }
-    }
-    (s / ((xb - xa) * (yb - ya)) as f64) as f32
-}
-
 fn create_tex(
     device: &wgpu::Device,
     w: usize,
@@ -564,7 +551,7 @@ impl GpuCompositor {
             let mut buf = Vec::with_capacity((x1 - x0) * (y1 - y0));
             for ty in y0..y1 {
                 for tx in x0..x1 {
-                    buf.push(block_mean(mask, k, tx, ty));
+                    buf.push(mask.block_mean(k, tx, ty));
                 }
             }
             write_tex(

@@ -559,11 +559,7 @@ fn save_and_reopen_a_project_through_the_menu_code() {
     h.step();
     h.step();
     // The menu's open decodes on a background thread; wait for it to land.
-    let start = std::time::Instant::now();
-    while h.state().opening.is_some() && start.elapsed() < std::time::Duration::from_secs(20) {
-        std::thread::sleep(std::time::Duration::from_millis(5));
-        h.step();
-    }
+    wait_open(&mut h);
     let doc = h.state().doc.as_ref().unwrap();
     assert_eq!(doc.params, p);
     let worst = doc
@@ -868,12 +864,8 @@ fn dropping_a_file_on_the_window_opens_it() {
         .dropped_files
         .push(Arc::new(Dropped(img.clone())));
     // The file is decoded on a background thread: the window keeps drawing meanwhile.
-    let start = std::time::Instant::now();
     h.step();
-    while h.state().opening.is_some() && start.elapsed() < std::time::Duration::from_secs(20) {
-        std::thread::sleep(std::time::Duration::from_millis(5));
-        h.step();
-    }
+    wait_open(&mut h);
     assert_eq!(
         h.state().doc.as_ref().unwrap().image_path.as_deref(),
         Some(img.as_path())
