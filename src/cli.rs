@@ -213,8 +213,8 @@ pub struct SymmetryCmd {
     /// Smallest wavelength, in the input's pixels.
     #[arg(long = "min-wavelength", value_name = "PX", default_value_t = 3.0)]
     pub min_wavelength: f64,
-    /// Zero padding on each side, in pixels (default: 1.35 × the largest wavelength);
-    /// 0 analyses the input periodically, as Kovesi's code does.
+    /// Zero padding on each side, in pixels (default: `frame.pad`, 1 largest wavelength, as
+    /// in the pipeline); 0 analyses the input periodically, as Kovesi's code does.
     #[arg(long, value_name = "PX")]
     pub pad: Option<usize>,
     #[command(flatten)]
@@ -383,9 +383,10 @@ fn run_symmetry(c: &SymmetryCmd) -> Result<()> {
     c.filter.apply(&mut f);
     f.validate()?;
     symmetry::validate_d(c.directions)?;
+    // The pipeline's padding rule, so a map from here matches the editor's and `render`'s.
     let pad = c
         .pad
-        .unwrap_or_else(|| (1.35 * f.max_wavelength()).ceil().min(1e9) as usize);
+        .unwrap_or_else(|| pipeline::pad_pixels(&EditParams::default(), &f));
     let (ctl, bar) = progress_control();
     let spec = Spectrum::try_new(&depth, pad)?;
     let theta = match c.filter.theta {

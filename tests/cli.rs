@@ -15,7 +15,7 @@ mod common;
 use caustics::cli::main_with_args;
 use caustics::control::Control;
 use caustics::io::{self, ExportOptions};
-use caustics::pipeline::EditParams;
+use caustics::pipeline::{self, EditParams};
 use caustics::project::Project;
 use caustics::symmetry::{phase_symmetry, FilterParams, Spectrum};
 use caustics::Plane;
@@ -129,9 +129,10 @@ fn symmetry_prints_theta_and_writes_an_exr_of_the_input_size() {
     let map = io::load_plane(&out).unwrap();
     assert_eq!((map.width, map.height), (w, h));
     assert!(map.data.iter().all(|v| (0.0..=1.0).contains(v)));
-    // The file holds exactly the library's map for that θ* (default pad: 1.35 × λmax).
+    // The file holds exactly the library's map for that θ*, padded as the pipeline pads
+    // (`frame.pad`, 1 largest wavelength by default).
     let p = FilterParams::default();
-    let pad = (1.35 * p.max_wavelength()).ceil() as usize;
+    let pad = pipeline::pad_pixels(&EditParams::default(), &p);
     let lib = phase_symmetry(
         &Spectrum::new(&depth, pad),
         &p,
@@ -516,7 +517,7 @@ fn non_finite_pixels_are_sanitised_with_a_warning_naming_how_many() {
 
 #[test]
 fn symmetry_refuses_an_absurd_padding_instead_of_aborting() {
-    // `--pad` (and the default pad, 1.35 × the largest wavelength, which follows
+    // `--pad` (and the default pad, 1 largest wavelength, which follows
     // `--min-wavelength`) is not range-checked: a 24×20 depth padded by 1e8 pixels asks for a
     // 2e8 × 2e8 frame (1.6e17 bytes, beyond any address space), and the process aborts with
     // "memory allocation … failed" instead of an error naming the parameter. ENGINE BUG
