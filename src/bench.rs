@@ -5,7 +5,8 @@
 use crate::control::Control;
 use crate::fft::{self, C32};
 use crate::io;
-use crate::pipeline::{self, EditParams, Inputs, MapsOutput, Pipeline};
+use crate::edit::EditParams;
+use crate::pipeline::{self, Inputs, MapsOutput, Pipeline};
 use crate::projection::{PlacedPlane, Quad};
 use crate::raster::{Image, Plane, Rect};
 use crate::symmetry::{self, FilterParams, Spectrum, ThetaSearch};
@@ -170,7 +171,7 @@ fn stage_table(scene: &Scene) -> Result<(crate::pipeline::RenderOutput, f64)> {
     let total = ms(t.elapsed());
     let g = r.maps.geometry;
     let filter = pipeline::filter_in_pixels(&scene.params, g.object_size);
-    let pad = pipeline::pad_pixels(&scene.params, &filter);
+    let pad = pipeline::pad_pixels(&scene.params.frame, &filter);
     let (fw, fh) = (
         symmetry::padded_side(g.frame.width, pad),
         symmetry::padded_side(g.frame.height, pad),
@@ -307,11 +308,7 @@ fn theta_table(scene: &Scene, reference: bool) -> Result<()> {
     let full = pipeline::frame_geometry(&scene.inputs.mask, params, 1)?;
     println!("\n### {}: θ* search\n", scene.name);
     let prep = |factor: usize| -> Result<(Spectrum, Plane, FilterParams)> {
-        let geom = pipeline::FrameGeometry {
-            factor,
-            object_size: full.object_size / factor as f64,
-            ..full
-        };
+        let geom = full.at_factor(factor);
         let prepared = pipeline::prepare(&scene.inputs, &geom);
         let depth = crate::depth::recover_depth(
             &prepared.luminance,
@@ -321,7 +318,7 @@ fn theta_table(scene: &Scene, reference: bool) -> Result<()> {
             &params.depth,
         )?;
         let filter = pipeline::filter_in_pixels(params, geom.object_size);
-        let pad = pipeline::pad_pixels(params, &filter);
+        let pad = pipeline::pad_pixels(&params.frame, &filter);
         Ok((Spectrum::new(&depth, pad), prepared.mask, filter))
     };
     let (spec1, mask1, filter1) = prep(1)?;

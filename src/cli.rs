@@ -5,7 +5,8 @@
 
 use crate::control::Control;
 use crate::depth::DepthParams;
-use crate::pipeline::{self, EditParams, Inputs, MapParams, Pipeline};
+use crate::edit::{EditParams, MapParams};
+use crate::pipeline::{self, Inputs, Pipeline};
 use crate::project::Project;
 use crate::projection::Quad;
 use crate::raster::Plane;
@@ -386,7 +387,7 @@ fn run_symmetry(c: &SymmetryCmd) -> Result<()> {
     // The pipeline's padding rule, so a map from here matches the editor's and `render`'s.
     let pad = c
         .pad
-        .unwrap_or_else(|| pipeline::pad_pixels(&EditParams::default(), &f));
+        .unwrap_or_else(|| pipeline::pad_pixels(&EditParams::default().frame, &f));
     let (ctl, bar) = progress_control();
     let spec = Spectrum::try_new(&depth, pad)?;
     let theta = match c.filter.theta {

@@ -75,6 +75,11 @@ fn plans() -> &'static PlanCache {
     PLANS.get_or_init(Default::default)
 }
 
+/// Empties the plan cache (the pipeline's reset; plans in use stay valid).
+pub fn clear_plans() {
+    plans().lock().unwrap_or_else(|e| e.into_inner()).clear();
+}
+
 /// The cached plan for `width × height`.
 pub fn plan(width: usize, height: usize) -> Arc<Fft2d> {
     let mut map = plans().lock().unwrap_or_else(|e| e.into_inner());

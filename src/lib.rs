@@ -2,7 +2,8 @@
 //! (Gutierrez et al., SIGGRAPH Asia 2008) as a library with no UI dependency.
 //!
 //! One module per stage of the paper, each a pure function of its inputs, plus the
-//! cached, cancellable [`pipeline`] that chains them for the editor's worker and the CLI:
+//! cached, cancellable [`pipeline`] that chains them for the editor's worker and the CLI
+//! over the edit model of [`edit`]:
 //!
 //! 1. [`depth`] (paper 3.1): luminance of the object, bilateral filter, reshaping.
 //! 2. [`symmetry`] (paper 3.2, eq. 1, appendix A): log-Gabor phase symmetry map `S`.
@@ -17,6 +18,7 @@ pub mod cli;
 pub mod composite;
 pub mod control;
 pub mod depth;
+pub mod edit;
 pub mod error;
 pub mod fft;
 pub mod io;

@@ -44,7 +44,7 @@ use std::path::{Component, Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
-use crate::pipeline::EditParams;
+use crate::edit::EditParams;
 
 /// The project format version this program writes and the newest it reads.
 pub const PROJECT_VERSION: u32 = 1;

@@ -18,7 +18,7 @@ use crate::{Error, Result};
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 use std::f64::consts::PI;
-use std::sync::{Arc, Mutex, OnceLock};
+use std::sync::{Arc, Mutex};
 
 /// The angular spread of each filter.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
@@ -318,10 +318,17 @@ pub fn angle_difference(phi: f64, a: f64) -> f64 {
     x.abs()
 }
 
+/// The radial banks built last, for [`radial_bank`].
+static BANKS: Mutex<VecDeque<(BankKey, Arc<RadialBank>)>> = Mutex::new(VecDeque::new());
+
+/// Empties the radial bank cache and drops the spare product buffer (the pipeline's reset).
+pub fn clear_caches() {
+    BANKS.lock().unwrap_or_else(|e| e.into_inner()).clear();
+    *SPARE_PRODUCTS.lock().unwrap_or_else(|e| e.into_inner()) = Vec::new();
+}
+
 /// The cached radial bank for a padded size and filter.
 pub fn radial_bank(w: usize, h: usize, p: &FilterParams) -> Arc<RadialBank> {
-    type Entries = Mutex<VecDeque<(BankKey, Arc<RadialBank>)>>;
-    static CACHE: OnceLock<Entries> = OnceLock::new();
     let key = BankKey {
         w,
         h,
@@ -330,8 +337,7 @@ pub fn radial_bank(w: usize, h: usize, p: &FilterParams) -> Arc<RadialBank> {
         mult: p.mult.to_bits(),
         sigma_onf: p.sigma_onf.to_bits(),
     };
-    let cache = CACHE.get_or_init(Default::default);
-    if let Some((_, b)) = cache
+    if let Some((_, b)) = BANKS
         .lock()
         .unwrap_or_else(|e| e.into_inner())
         .iter()
@@ -340,7 +346,7 @@ pub fn radial_bank(w: usize, h: usize, p: &FilterParams) -> Arc<RadialBank> {
         return b.clone();
     }
     let bank = Arc::new(build_radial_bank(w, h, p));
-    let mut c = cache.lock().unwrap_or_else(|e| e.into_inner());
+    let mut c = BANKS.lock().unwrap_or_else(|e| e.into_inner());
     // A handful of frames (preview, full, θ search, two documents) is all a session needs.
     if c.len() >= 6 {
         c.pop_front();

@@ -15,7 +15,8 @@ mod common;
 use caustics::cli::main_with_args;
 use caustics::control::Control;
 use caustics::io::{self, ExportOptions};
-use caustics::pipeline::{self, EditParams};
+use caustics::edit::EditParams;
+use caustics::pipeline;
 use caustics::project::Project;
 use caustics::symmetry::{phase_symmetry, FilterParams, Spectrum};
 use caustics::Plane;
@@ -132,7 +133,7 @@ fn symmetry_prints_theta_and_writes_an_exr_of_the_input_size() {
     // The file holds exactly the library's map for that θ*, padded as the pipeline pads
     // (`frame.pad`, 1 largest wavelength by default).
     let p = FilterParams::default();
-    let pad = pipeline::pad_pixels(&EditParams::default(), &p);
+    let pad = pipeline::pad_pixels(&EditParams::default().frame, &p);
     let lib = phase_symmetry(
         &Spectrum::new(&depth, pad),
         &p,

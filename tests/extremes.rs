@@ -11,7 +11,8 @@ use caustics::composite::{self, validate_alpha, CompositeParams, Layer};
 use caustics::control::Control;
 use caustics::depth::{self, DepthParams};
 use caustics::io::{self, ExportOptions, Highlights};
-use caustics::pipeline::{self, EditParams, Inputs, Pipeline, RenderOutput};
+use caustics::edit::{EditParams, MapParams};
+use caustics::pipeline::{self, Inputs, Pipeline, RenderOutput};
 use caustics::projection::{self, validate_quad, PlacedPlane, Quad};
 use caustics::raster::luminance;
 use caustics::symmetry::{
@@ -1087,7 +1088,7 @@ proptest! {
         let mut p = EditParams::default();
         p.maps[0].d = d1;
         p.maps[0].alpha = a1;
-        p.maps[1] = pipeline::MapParams { enabled: true, d: d2, alpha: a2 };
+        p.maps[1] = MapParams { enabled: true, d: d2, alpha: a2 };
         p.theta = theta;
         p.theta_search = symmetry::ThetaSearch::CoarseToFine;
         p.filter.k = k;

@@ -756,12 +756,14 @@ impl EditorApp {
     fn job_inputs(&self) -> Option<JobInputs> {
         let d = self.doc.as_ref()?;
         Some(JobInputs {
-            image: d.image.clone(),
-            image_key: d.image_key,
-            depth_source: d.depth_source.clone(),
-            depth_source_key: d.depth_source_key,
-            mask: d.mask.clone(),
-            mask_gen: d.mask_gen,
+            inputs: caustics::pipeline::Inputs {
+                image: d.image.clone(),
+                image_key: d.image_key,
+                depth_source: d.depth_source.clone(),
+                depth_source_key: d.depth_source_key,
+                mask: d.mask.clone(),
+                mask_key: d.mask_gen,
+            },
             params: d.params.clone(),
         })
     }

@@ -5,7 +5,7 @@
 //! stroke's bounding rectangle (before and after values), never as full-mask copies.
 
 use caustics::io::ImageInfo;
-use caustics::pipeline::EditParams;
+use caustics::edit::EditParams;
 use caustics::projection::Quad;
 use caustics::raster::{Image, Plane, Rect};
 use std::collections::HashMap;

@@ -8,7 +8,7 @@
 //! pipeline renders into an offscreen `Rgba32Float` target for [`GpuCompositor::render_linear`],
 //! which the tests compare with the engine's CPU composite.
 
-use caustics::pipeline::EditParams;
+use caustics::edit::EditParams;
 use caustics::projection::{Homography, Quad};
 use caustics::raster::{Image, Plane, Rect};
 use eframe::egui_wgpu::{self, wgpu};

@@ -6,7 +6,7 @@ use crate::canvas::Tool;
 use crate::document::Edit;
 use crate::worker::JobKind;
 use caustics::io::Highlights;
-use caustics::pipeline::EditParams;
+use caustics::edit::EditParams;
 use caustics::symmetry::{Spread, ThetaSearch};
 use egui::{Color32, RichText, Slider};
 

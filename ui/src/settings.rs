@@ -5,7 +5,7 @@
 //! named by process id, so two editors never overwrite each other's, and a copy whose
 //! process is gone is what a crash left behind.
 
-use caustics::pipeline::EditParams;
+use caustics::edit::EditParams;
 use caustics::project::Project;
 use caustics::raster::Plane;
 use serde::{Deserialize, Serialize};

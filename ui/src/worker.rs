@@ -14,8 +14,9 @@
 
 use caustics::control::Control;
 use caustics::io::ExportOptions;
-use caustics::pipeline::{EditParams, Inputs, MapsOutput, Pipeline, RenderOutput};
-use caustics::raster::{Image, Plane};
+use caustics::edit::EditParams;
+use caustics::pipeline::{Inputs, MapsOutput, Pipeline, RenderOutput};
+use caustics::raster::Plane;
 use std::panic::AssertUnwindSafe;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -67,20 +68,16 @@ impl Engine for Pipeline {
     }
 
     fn reset(&mut self) {
-        *self = Pipeline::new();
+        self.clear();
     }
 }
 
-/// The document state a job is computed for.
+/// The document state a job is computed for: the engine's inputs and the edit.
 #[derive(Clone)]
 pub struct JobInputs {
-    pub image: Arc<Image>,
-    pub image_key: u64,
-    pub depth_source: Option<Arc<Image>>,
-    pub depth_source_key: u64,
-    pub mask: Arc<Plane>,
-    /// Changes whenever the mask's content does (the document's mask generation).
-    pub mask_gen: u64,
+    /// The document's keys: its image generations, and as `mask_key` its mask generation,
+    /// which the worker replaces by the mask's content key (see `MaskKeys`).
+    pub inputs: Inputs,
     pub params: EditParams,
 }
 
@@ -364,31 +361,24 @@ fn to_job_error(e: caustics::Error) -> JobError {
 /// The mask's content key, hashed here rather than on the UI thread (so an undo back to an
 /// earlier mask finds its cached stages); hashed once per mask generation.
 struct MaskKeys {
+    /// (generation, content key) of the last mask.
     last: Option<(u64, u64)>,
 }
 
 impl MaskKeys {
-    /// The engine's inputs for a job, with the mask's content key.
-    fn engine_inputs(&mut self, i: &JobInputs) -> Inputs {
-        Inputs {
-            image: i.image.clone(),
-            image_key: i.image_key,
-            depth_source: i.depth_source.clone(),
-            depth_source_key: i.depth_source_key,
-            mask_key: self.key(i),
-            mask: i.mask.clone(),
-        }
-    }
-
-    fn key(&mut self, i: &JobInputs) -> u64 {
-        match self.last {
-            Some((g, k)) if g == i.mask_gen => k,
+    /// The engine's inputs for a job: the job's, with the mask's generation replaced by its
+    /// content key.
+    fn engine_inputs(&mut self, i: &Inputs) -> Inputs {
+        let generation = i.mask_key;
+        let mask_key = match self.last {
+            Some((g, k)) if g == generation => k,
             _ => {
                 let k = caustics::pipeline::plane_key(&i.mask);
-                self.last = Some((i.mask_gen, k));
+                self.last = Some((generation, k));
                 k
             }
-        }
+        };
+        Inputs { mask_key, ..i.clone() }
     }
 }
 
@@ -447,12 +437,12 @@ fn run(shared: Arc<Shared>, mut engine: Box<dyn Engine>, tx: Sender<Response>) {
                 let factor = match kind {
                     JobKind::Refine => 1,
                     _ => req.preview_factor.unwrap_or_else(|| {
-                        preview_factor_for(&req.inputs.mask, &req.inputs.params)
+                        preview_factor_for(&req.inputs.inputs.mask, &req.inputs.params)
                     }),
                 };
                 shared.status.lock().unwrap().factor = factor;
                 let r = std::panic::catch_unwind(AssertUnwindSafe(|| {
-                    let inputs = keys.engine_inputs(&req.inputs);
+                    let inputs = keys.engine_inputs(&req.inputs.inputs);
                     engine.maps(&inputs, &req.inputs.params, factor, &ctl)
                 }));
                 let result = match r {
@@ -491,9 +481,8 @@ fn run(shared: Arc<Shared>, mut engine: Box<dyn Engine>, tx: Sender<Response>) {
             }
             Job::Export(job) => {
                 let r = std::panic::catch_unwind(AssertUnwindSafe(|| -> caustics::Result<()> {
-                    let i = &job.inputs;
-                    let inputs = keys.engine_inputs(i);
-                    let out = engine.render(&inputs, &i.params, &ctl)?;
+                    let inputs = keys.engine_inputs(&job.inputs.inputs);
+                    let out = engine.render(&inputs, &job.inputs.params, &ctl)?;
                     ctl.check()?;
                     ctl.progress("writing file", 0.0);
                     caustics::io::save_image(&job.path, &out.image, &job.options)

@@ -4,7 +4,7 @@
 mod common;
 
 use caustics::control::Control;
-use caustics::pipeline::{EditParams, Inputs, MapsOutput, RenderOutput};
+use caustics::{edit::EditParams, pipeline::{Inputs, MapsOutput, RenderOutput}};
 use caustics_editor::app::{AppOptions, Modal};
 use caustics_editor::canvas::Tool;
 use caustics_editor::document::Edit;

@@ -7,7 +7,7 @@
 
 mod common;
 
-use caustics::pipeline::{composite_projected, EditParams};
+use caustics::{edit::EditParams, pipeline::composite_projected};
 use caustics::projection;
 use caustics::raster::{Image, Plane};
 use caustics_editor::app::{AppOptions, ViewMode};

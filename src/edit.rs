@@ -1,0 +1,184 @@
+//! The edit model: every parameter of an edit besides its images and mask, as the project
+//! file stores it, the editor changes it and the [`pipeline`](crate::pipeline) computes it.
+//!
+//! The stages' own parameters live with their stage ([`DepthParams`], [`FilterParams`],
+//! [`ProjectionParams`], [`CompositeParams`]); this module gathers them with what only the
+//! whole edit has: θ*, the two maps of eq. 3 and the map's frame. Lengths are fractions of
+//! the object's size, so one edit computes the same pattern at every preview factor.
+
+use crate::composite::{self, CompositeParams};
+use crate::depth::DepthParams;
+use crate::projection::ProjectionParams;
+use crate::symmetry::{self, FilterParams, ThetaSearch};
+use crate::{Error, Result};
+use serde::{Deserialize, Serialize};
+
+/// The default smallest wavelength, as a fraction of the object's size. With 4 scales and
+/// mult 2.1 the largest is ≈ 0.56 of the object: wavelengths comparable to the object give
+/// the focused spot plus rings one expects of glass, while wavelengths fixed in pixels give
+/// rings at the silhouette of a large object; 0.04 gave mostly rings at the silhouette on the
+/// demo, 0.1 a blur.
+pub const DEFAULT_MIN_WAVELENGTH: f64 = 0.06;
+
+/// One symmetry map of eq. 3: on/off, d directions, strength α.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MapParams {
+    pub enabled: bool,
+    /// Number of directions, 1..=20.
+    pub d: u32,
+    /// Strength α (linear luminance units per unit of S').
+    pub alpha: f64,
+}
+
+/// Where the map's frame lies around the object and how far the FFT frame is padded.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FrameParams {
+    /// The map's frame is the object's bounding box grown by this fraction of the object's
+    /// size on every side (the symmetry response extends beyond the silhouette).
+    pub margin: f64,
+    /// Zero padding around the frame for the FFT, in units of the largest wavelength.
+    pub pad: f64,
+}
+
+impl Default for FrameParams {
+    fn default() -> Self {
+        FrameParams {
+            margin: 0.15,
+            pad: 1.0,
+        }
+    }
+}
+
+/// Everything an edit needs besides the images and the mask.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EditParams {
+    pub depth: DepthParams,
+    /// `filter.min_wavelength` is a fraction of the object's size here.
+    pub filter: FilterParams,
+    /// θ* in degrees; `None` searches it (paper 3.2).
+    pub theta: Option<f64>,
+    pub theta_search: ThetaSearch,
+    pub maps: [MapParams; 2],
+    pub frame: FrameParams,
+    pub projection: ProjectionParams,
+    pub composite: CompositeParams,
+}
+
+impl Default for EditParams {
+    fn default() -> Self {
+        EditParams {
+            depth: DepthParams::default(),
+            filter: FilterParams {
+                min_wavelength: DEFAULT_MIN_WAVELENGTH,
+                ..FilterParams::default()
+            },
+            theta: None,
+            theta_search: ThetaSearch::default(),
+            maps: [
+                MapParams {
+                    enabled: true,
+                    d: 4,
+                    alpha: 0.5,
+                },
+                MapParams {
+                    enabled: false,
+                    d: 20,
+                    alpha: 0.3,
+                },
+            ],
+            frame: FrameParams::default(),
+            projection: ProjectionParams::default(),
+            composite: CompositeParams::default(),
+        }
+    }
+}
+
+impl EditParams {
+    /// Checks every field; the error names it.
+    pub fn validate(&self) -> Result<()> {
+        self.depth.validate()?;
+        self.filter.validate()?;
+        if self.filter.min_wavelength > 1.0 {
+            return Err(Error::param(
+                "filter.min_wavelength",
+                self.filter.min_wavelength,
+                "is a fraction of the object's size and must be in (0, 1]",
+            ));
+        }
+        if let Some(t) = self.theta {
+            if !t.is_finite() {
+                return Err(Error::param(
+                    "theta",
+                    t,
+                    "must be a finite angle in degrees",
+                ));
+            }
+        }
+        for (i, m) in self.maps.iter().enumerate() {
+            symmetry::validate_d(m.d).map_err(|_| {
+                Error::param(
+                    ["maps[0].d", "maps[1].d"][i],
+                    m.d,
+                    "the number of directions must be 1..=20",
+                )
+            })?;
+            composite::validate_alpha(["maps[0].alpha", "maps[1].alpha"][i], m.alpha)?;
+        }
+        if !(self.frame.margin.is_finite() && (0.0..=2.0).contains(&self.frame.margin)) {
+            return Err(Error::param(
+                "frame.margin",
+                self.frame.margin,
+                "must be in [0, 2]",
+            ));
+        }
+        if !(self.frame.pad.is_finite() && (0.0..=10.0).contains(&self.frame.pad)) {
+            return Err(Error::param(
+                "frame.pad",
+                self.frame.pad,
+                "must be in [0, 10]",
+            ));
+        }
+        self.projection.validate()?;
+        self.composite.validate()?;
+        Ok(())
+    }
+
+    /// The maps that are switched on, with their index.
+    pub fn enabled_maps(&self) -> impl Iterator<Item = (usize, &MapParams)> {
+        self.maps.iter().enumerate().filter(|(_, m)| m.enabled)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_valid_and_each_bad_field_is_named() {
+        EditParams::default().validate().unwrap();
+        let named = |change: fn(&mut EditParams), field: &str| {
+            let mut p = EditParams::default();
+            change(&mut p);
+            let msg = p.validate().unwrap_err().to_string();
+            assert!(msg.contains(field), "{msg:?} does not name {field}");
+        };
+        named(|p| p.maps[1].d = 21, "maps[1].d");
+        named(|p| p.maps[0].d = 0, "maps[0].d");
+        named(|p| p.theta = Some(f64::NAN), "theta");
+        named(|p| p.filter.min_wavelength = 1.5, "filter.min_wavelength");
+        named(|p| p.frame.margin = -0.1, "frame.margin");
+        named(|p| p.frame.pad = 11.0, "frame.pad");
+    }
+
+    #[test]
+    fn enabled_maps_skips_the_switched_off_map() {
+        let mut p = EditParams::default();
+        assert_eq!(p.enabled_maps().map(|(i, _)| i).collect::<Vec<_>>(), [0]);
+        p.maps[1].enabled = true;
+        p.maps[0].enabled = false;
+        assert_eq!(p.enabled_maps().map(|(i, _)| i).collect::<Vec<_>>(), [1]);
+    }
+}

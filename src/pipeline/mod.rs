@@ -1,0 +1,461 @@
+//! The edit as a chain of cached stages (darktable's pixelpipe is the model).
+//!
+//! ```text
+//! frame ─► prepare (luminance + mask of the frame, downscaled by the pipe's factor)
+//!       ─► depth ─► spectrum (one forward FFT, shared) ─┬─► θ* search (own small pipe)
+//!                                                        ├─► map 1 (d₁ orientations)
+//!                                                        └─► map 2 (d₂ orientations)
+//!       ─► projection S'ᵢ (full resolution) ─► composite Lc = L + Σ αᵢ S'ᵢ
+//! ```
+//!
+//! Each stage is cached under a hash of everything it depends on, so changing α or a quad
+//! corner recomputes no map, changing d recomputes that map only, and a mask stroke
+//! recomputes from depth on. A preview pipe runs the same stages on a frame downscaled by an
+//! integer factor with every length (filter wavelengths, bilateral σ, margins) expressed
+//! relative to the object, so it computes the same pattern as the full pipe, only coarser.
+//!
+//! - [`inputs`](Inputs): the images and mask with their keys, and the prepare stage;
+//! - [`geometry`](FrameGeometry): the frame, the pipe's factor, the filter and padding in its
+//!   pixels;
+//! - `cache`: the stage caches and the one function every stage runs through.
+//!
+//! The edit's parameters are [`crate::edit`]'s.
+
+mod cache;
+mod geometry;
+mod inputs;
+
+pub use geometry::{
+    effective_factor, filter_in_pixels, frame_geometry, pad_pixels, theta_search_factor,
+    FrameGeometry, FRAME_ALIGN, MIN_WAVELENGTH_PX, THETA_SEARCH_SIZE,
+};
+pub use inputs::{content_key, image_key, plane_key, prepare, Inputs, Prepared};
+
+use crate::composite::{self, Layer};
+use crate::control::Control;
+use crate::depth;
+use crate::edit::EditParams;
+use crate::projection::{self, PlacedPlane};
+use crate::raster::{Image, Plane};
+use crate::symmetry::{self, Spectrum, SymmetryMap, ThetaResult};
+use crate::{Error, Result};
+use cache::{key_of, Cache, Json};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+/// The preview factor the editor starts with, chosen from `caustics bench`'s table (README).
+pub const DEFAULT_PREVIEW_FACTOR: usize = 8;
+
+/// What one run computed and what it reused.
+#[derive(Clone, Debug, Default)]
+pub struct RunStats {
+    /// Stages computed, with their time.
+    pub computed: Vec<(String, Duration)>,
+    /// Stages served from the cache.
+    pub reused: Vec<String>,
+    /// FFTs run (forward and inverse).
+    pub fft_count: usize,
+}
+
+impl RunStats {
+    pub fn total(&self) -> Duration {
+        self.computed.iter().map(|(_, d)| *d).sum()
+    }
+
+    pub fn ran(&self, stage: &str) -> bool {
+        self.computed.iter().any(|(s, _)| s == stage)
+    }
+
+    /// Runs `f` and records it as the computed stage `name` with its time, if it succeeds.
+    fn timed<T>(&mut self, name: &str, f: impl FnOnce() -> Result<T>) -> Result<T> {
+        let t = Instant::now();
+        let v = f()?;
+        self.computed.push((name.to_string(), t.elapsed()));
+        Ok(v)
+    }
+}
+
+/// The maps of one pipe.
+#[derive(Clone, Debug)]
+pub struct MapsOutput {
+    pub geometry: FrameGeometry,
+    pub depth: Arc<Plane>,
+    /// θ* used, degrees.
+    pub theta: f64,
+    /// The search's result when θ* was searched.
+    pub theta_search: Option<ThetaResult>,
+    pub maps: [Option<Arc<SymmetryMap>>; 2],
+    /// The maps' cache keys (content keys: the same key means the same map), for the stages
+    /// downstream.
+    pub map_keys: [Option<u64>; 2],
+    pub stats: RunStats,
+    /// Human-readable notes (an emptied map, a reduced preview factor...).
+    pub warnings: Vec<String>,
+}
+
+/// A whole edit at full resolution.
+pub struct RenderOutput {
+    pub maps: MapsOutput,
+    pub projected: [Option<Arc<PlacedPlane>>; 2],
+    pub image: Image,
+}
+
+/// The cached pipeline. One per document; the editor's worker owns it.
+pub struct Pipeline {
+    cache: Cache,
+}
+
+impl Default for Pipeline {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Pipeline {
+    pub fn new() -> Self {
+        Pipeline {
+            cache: Cache::new(),
+        }
+    }
+
+    /// [`frame_geometry`] at full resolution, with the mask's bounding box cached by key.
+    fn full_geometry(&mut self, inputs: &Inputs, params: &EditParams) -> Result<FrameGeometry> {
+        let bbox = self
+            .cache
+            .bounding_box(inputs.mask_key, &inputs.mask)
+            .ok_or(Error::EmptyMask)?;
+        Ok(geometry::geometry_from_bbox(bbox, params))
+    }
+
+    /// Drops everything cached, this pipeline's stages and the FFT plans and filter banks
+    /// they built on (memory pressure, a new document, or a panic that left them unknown).
+    pub fn clear(&mut self) {
+        self.cache.clear();
+    }
+
+    /// The prepared frame, depth and spectrum of a pipe, cached; the spectrum's cache key
+    /// comes with it for the stages downstream.
+    #[allow(clippy::type_complexity)]
+    fn depth_and_spectrum(
+        &mut self,
+        inputs: &Inputs,
+        params: &EditParams,
+        geom: &FrameGeometry,
+        stats: &mut RunStats,
+        ctl: &Control,
+    ) -> Result<(Arc<Prepared>, Arc<Plane>, u64, Arc<Spectrum>)> {
+        let (_, src_key) = inputs.depth_image();
+        let f = geom.factor;
+        let prep_key = key_of(&[&"prep", &src_key, &inputs.mask_key, &geom.frame, &f]);
+        let prepared = self.cache.prepared.run(prep_key, "prepare", stats, || {
+            Ok(prepare(inputs, geom))
+        })?;
+        ctl.check()?;
+        let depth_key = key_of(&[&prep_key, &Json(&params.depth)]);
+        let depth = self.cache.depth.run(depth_key, "depth", stats, || {
+            ctl.progress("depth", 0.0);
+            depth::recover_depth(
+                &prepared.luminance,
+                &prepared.mask,
+                geom.object_size,
+                1.0 / f as f64,
+                &params.depth,
+            )
+        })?;
+        ctl.check()?;
+        let filter = filter_in_pixels(params, geom.object_size);
+        let pad = pad_pixels(&params.frame, &filter);
+        let spec_key = key_of(&[&depth_key, &pad]);
+        let spectrum = self.cache.spectrum.run(spec_key, "spectrum", stats, || {
+            Spectrum::try_new(&depth, pad)
+        })?;
+        Ok((prepared, depth, spec_key, spectrum))
+    }
+
+    /// θ*: given, or searched on a small pipe of its own (shared by preview and full pipes,
+    /// so both use the same θ*).
+    fn theta(
+        &mut self,
+        inputs: &Inputs,
+        params: &EditParams,
+        full: &FrameGeometry,
+        stats: &mut RunStats,
+        ctl: &Control,
+    ) -> Result<(f64, Option<ThetaResult>)> {
+        if let Some(t) = params.theta {
+            return Ok((t.rem_euclid(180.0), None));
+        }
+        let geom = full.at_factor(theta_search_factor(full, params));
+        let (prepared, _, spec_key, spectrum) =
+            self.depth_and_spectrum(inputs, params, &geom, stats, ctl)?;
+        let filter = filter_in_pixels(params, geom.object_size);
+        let key = key_of(&[
+            &"theta",
+            &spec_key,
+            &Json(&filter),
+            &Json(&params.theta_search),
+        ]);
+        let t = self.cache.theta.run(key, "theta", stats, || {
+            symmetry::search_theta(
+                &spectrum,
+                &filter,
+                Some(&prepared.mask),
+                params.theta_search,
+                ctl,
+            )
+        })?;
+        Ok((t.theta_deg, Some((*t).clone())))
+    }
+
+    /// Depth, θ* and the enabled symmetry maps on a pipe downscaled by `factor` (1 = full
+    /// resolution; reduced where the filter would not be resolved, see [`effective_factor`]).
+    pub fn maps(
+        &mut self,
+        inputs: &Inputs,
+        params: &EditParams,
+        factor: usize,
+        ctl: &Control,
+    ) -> Result<MapsOutput> {
+        params.validate()?;
+        let mut stats = RunStats::default();
+        let mut warnings = Vec::new();
+        let full = self.full_geometry(inputs, params)?;
+        let f = effective_factor(factor, full.object_size, params);
+        if f < factor {
+            warnings.push(format!(
+                "preview at 1/{f} instead of 1/{factor}: the finest filter would not be resolved"
+            ));
+        }
+        let (theta, theta_search) = self.theta(inputs, params, &full, &mut stats, ctl)?;
+        let geom = full.at_factor(f);
+        let (_, depth, spec_key, spectrum) =
+            self.depth_and_spectrum(inputs, params, &geom, &mut stats, ctl)?;
+        let filter = filter_in_pixels(params, geom.object_size);
+        let mut maps: [Option<Arc<SymmetryMap>>; 2] = [None, None];
+        let mut map_keys = [None, None];
+        for (i, m) in params.enabled_maps() {
+            let key = key_of(&[
+                &"map",
+                &spec_key,
+                &Json(&filter),
+                &(m.d as usize),
+                &theta.to_bits(),
+            ]);
+            let map = self
+                .cache
+                .maps
+                .run(key, &format!("map{}", i + 1), &mut stats, || {
+                    symmetry::phase_symmetry(&spectrum, &filter, m.d, theta, ctl)
+                })?;
+            if let Some(reason) = &map.empty {
+                warnings.push(format!("map {} (d = {}) is empty: {reason}", i + 1, m.d));
+            }
+            maps[i] = Some(map);
+            map_keys[i] = Some(key);
+        }
+        Ok(MapsOutput {
+            geometry: geom,
+            depth,
+            theta,
+            theta_search,
+            maps,
+            map_keys,
+            stats,
+            warnings,
+        })
+    }
+
+    /// S'ᵢ for the enabled maps at full resolution, cached on (map, quad, options, mask).
+    pub fn project(
+        &mut self,
+        inputs: &Inputs,
+        params: &EditParams,
+        maps: &MapsOutput,
+        stats: &mut RunStats,
+    ) -> Result<[Option<Arc<PlacedPlane>>; 2]> {
+        let quad = params.projection.quad.ok_or_else(no_quad)?;
+        let mut out: [Option<Arc<PlacedPlane>>; 2] = [None, None];
+        for (i, m) in maps.maps.iter().enumerate() {
+            let (Some(m), Some(map_key)) = (m, maps.map_keys[i]) else {
+                continue;
+            };
+            // Keyed by the map's content key, never its address: a freed map's address can
+            // be reused by a different one.
+            let key = key_of(&[
+                &"proj",
+                &map_key,
+                &Json(&params.projection),
+                &inputs.mask_key,
+                &inputs.image.width,
+                &inputs.image.height,
+            ]);
+            let object = (!params.projection.on_object).then_some(&*inputs.mask);
+            let p = self
+                .cache
+                .projected
+                .run(key, &format!("projection{}", i + 1), stats, || {
+                    projection::project(
+                        &m.map,
+                        &quad,
+                        params.projection.feather,
+                        object,
+                        inputs.image.width,
+                        inputs.image.height,
+                    )
+                })?;
+            out[i] = Some(p);
+        }
+        Ok(out)
+    }
+
+    /// The whole edit at full resolution: the exact export path.
+    pub fn render(
+        &mut self,
+        inputs: &Inputs,
+        params: &EditParams,
+        ctl: &Control,
+    ) -> Result<RenderOutput> {
+        if params.projection.quad.is_none() {
+            return Err(no_quad());
+        }
+        let mut maps = self.maps(inputs, params, 1, ctl)?;
+        let mut stats = std::mem::take(&mut maps.stats);
+        let projected = self.project(inputs, params, &maps, &mut stats)?;
+        ctl.check()?;
+        // The composite is cheap next to its inputs and changes with every α: not cached.
+        let image = stats.timed("composite", || {
+            Ok(composite_projected(&inputs.image, &projected, params))
+        })?;
+        maps.stats = stats;
+        Ok(RenderOutput {
+            maps,
+            projected,
+            image,
+        })
+    }
+}
+
+fn no_quad() -> Error {
+    Error::param("quad", "none", "place the four corners of the quad first")
+}
+
+/// Eq. 3 over the projected maps with the edit's α's.
+pub fn composite_projected(
+    image: &Image,
+    projected: &[Option<Arc<PlacedPlane>>; 2],
+    params: &EditParams,
+) -> Image {
+    let layers: Vec<Layer> = projected
+        .iter()
+        .enumerate()
+        .filter_map(|(i, p)| {
+            p.as_deref().map(|map| Layer {
+                alpha: params.maps[i].alpha as f32,
+                map,
+            })
+        })
+        .collect();
+    composite::composite(image, &layers, &params.composite)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scene() -> Inputs {
+        let (w, h) = (160, 120);
+        let image = Image::from_fn(w, h, |x, y| {
+            let dx = x as f32 - 60.0;
+            let dy = y as f32 - 50.0;
+            let r = (dx * dx + dy * dy).sqrt() / 25.0;
+            let v = if r < 1.0 {
+                0.2 + 0.7 * (1.0 - r * r).sqrt()
+            } else {
+                0.3
+            };
+            [v, v * 0.9, v * 0.8, 1.0]
+        });
+        let mask = Plane::from_fn(w, h, |x, y| {
+            let dx = x as f32 - 60.0;
+            let dy = y as f32 - 50.0;
+            ((dx * dx + dy * dy).sqrt() < 25.0) as u8 as f32
+        });
+        Inputs::new(Arc::new(image), None, Arc::new(mask)).unwrap()
+    }
+
+    fn params() -> EditParams {
+        let mut p = EditParams::default();
+        p.projection.quad = Some([[90.0, 70.0], [150.0, 72.0], [158.0, 115.0], [85.0, 112.0]]);
+        p.maps[1].enabled = true;
+        p.maps[1].d = 8;
+        p.theta = Some(30.0);
+        p
+    }
+
+    #[test]
+    fn alpha_and_quad_changes_run_no_fft_d_change_runs_one_map() {
+        let inputs = scene();
+        let mut pipe = Pipeline::new();
+        let mut p = params();
+        let first = pipe.render(&inputs, &p, &Control::default()).unwrap();
+        assert!(first.maps.stats.fft_count > 0);
+        p.maps[0].alpha = 1.5;
+        let r = pipe.render(&inputs, &p, &Control::default()).unwrap();
+        assert_eq!(r.maps.stats.fft_count, 0, "{:?}", r.maps.stats);
+        p.projection.quad.as_mut().unwrap()[2] = [155.0, 118.0];
+        let r = pipe.render(&inputs, &p, &Control::default()).unwrap();
+        assert_eq!(r.maps.stats.fft_count, 0);
+        assert!(r.maps.stats.ran("projection1"));
+        p.maps[1].d = 12;
+        let r = pipe.render(&inputs, &p, &Control::default()).unwrap();
+        assert!(!r.maps.stats.ran("depth") && !r.maps.stats.ran("spectrum"));
+        assert!(!r.maps.stats.ran("map1") && r.maps.stats.ran("map2"));
+        assert_eq!(r.maps.stats.fft_count, (12 * p.filter.nscale) as usize);
+    }
+
+    #[test]
+    fn clear_drops_every_stage_and_the_shared_plans_and_banks() {
+        let inputs = scene();
+        let p = params();
+        let mut pipe = Pipeline::new();
+        let first = pipe.render(&inputs, &p, &Control::default()).unwrap();
+        let g = first.maps.geometry;
+        let filter = filter_in_pixels(&p, g.object_size);
+        let pad = pad_pixels(&p.frame, &filter);
+        let (w, h) = (
+            symmetry::padded_side(g.frame.width, pad),
+            symmetry::padded_side(g.frame.height, pad),
+        );
+        // Held here, so a rebuilt plan or bank cannot land at the same address.
+        let plan = crate::fft::plan(w, h);
+        let bank = symmetry::radial_bank(w, h, &filter);
+        pipe.clear();
+        let again = pipe.render(&inputs, &p, &Control::default()).unwrap();
+        assert!(again.maps.stats.reused.is_empty(), "{:?}", again.maps.stats);
+        assert_eq!(again.maps.stats.fft_count, first.maps.stats.fft_count);
+        assert!(!Arc::ptr_eq(&plan, &crate::fft::plan(w, h)), "FFT plan kept");
+        assert!(
+            !Arc::ptr_eq(&bank, &symmetry::radial_bank(w, h, &filter)),
+            "filter bank kept"
+        );
+    }
+
+    #[test]
+    fn cancelled_run_reports_cancelled() {
+        let inputs = scene();
+        let flag = Arc::new(std::sync::atomic::AtomicBool::new(true));
+        let err = Pipeline::new()
+            .maps(&inputs, &params(), 1, &Control::with_cancel(flag))
+            .unwrap_err();
+        assert!(err.is_cancelled());
+    }
+
+    #[test]
+    fn preview_factor_is_limited_by_the_finest_wavelength() {
+        let p = EditParams::default();
+        // 0.06 × 60 px = 3.6 px at full resolution: only a factor of 1 keeps ≥ 2.5 px.
+        assert_eq!(effective_factor(8, 60.0, &p), 1);
+        assert_eq!(effective_factor(8, 1000.0, &p), 8);
+        assert_eq!(effective_factor(4, 1000.0, &p), 4);
+    }
+}
