@@ -1,5 +1,6 @@
 //! The caustics engine: *Depicting Procedural Caustics in Single Images*
-//! (Gutierrez et al., SIGGRAPH Asia 2008) as a library with no UI dependency.
+//! (Gutierrez et al., SIGGRAPH Asia 2008) as a library with no UI and no command line: the
+//! `caustics` binary in `ui/` holds both.
 //!
 //! One module per stage of the paper, each a pure function of its inputs, plus the
 //! cached, cancellable [`pipeline`] that chains them for the editor's worker and the CLI
@@ -13,8 +14,6 @@
 //! Images are kept as linear-light `f32` throughout ([`raster`]); [`io`] decodes and encodes
 //! files, [`project`] is the versioned `.caustics` project format.
 
-pub mod bench;
-pub mod cli;
 pub mod composite;
 pub mod control;
 pub mod depth;

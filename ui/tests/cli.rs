@@ -1,48 +1,25 @@
-//! The command line, driven in-process through `caustics::cli::main_with_args` on small
-//! generated images in a temporary folder.
-//!
-//! `main_with_args` prints its results and errors with `println!`/`eprintln!`, which the test
-//! harness captures. Where a test must read them, it re-runs this very test binary as a child
-//! process on the single test `child_entry`, which calls `main_with_args` (still in-process
-//! in the child) with the arguments passed in an environment variable and exits with its
-//! status; the parent reads the child's real stdout and stderr.
+//! The command line on small generated images in a temporary folder: run as the `caustics`
+//! binary where a test reads what it prints (status, stdout, stderr), and in-process through
+//! `caustics_editor::cli::main_with_args` to check that both agree.
 
 // Tests start from the defaults and change what they exercise.
 #![allow(clippy::field_reassign_with_default)]
 
-mod common;
+#[path = "../../tests/common/scenes.rs"]
+mod scenes;
 
-use caustics::cli::main_with_args;
 use caustics::control::Control;
-use caustics::io::{self, ExportOptions};
 use caustics::edit::EditParams;
+use caustics::io::{self, ExportOptions};
 use caustics::pipeline;
 use caustics::project::Project;
 use caustics::symmetry::{phase_symmetry, FilterParams, Spectrum};
 use caustics::Plane;
-use common::*;
+use caustics_editor::cli::main_with_args;
+use scenes::*;
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::process::Command;
-
-const CHILD_ENV: &str = "CAUSTICS_CLI_TEST_ARGS";
-const SEP: char = '\u{1f}';
-
-/// In the child process: run the CLI with the arguments from the environment and exit with
-/// its status. In the normal test run (no variable): does nothing.
-#[test]
-fn child_entry() {
-    if let Ok(args) = std::env::var(CHILD_ENV) {
-        let args: Vec<String> = std::iter::once("caustics".to_string())
-            .chain(args.split(SEP).map(str::to_string))
-            .collect();
-        let code = main_with_args(args);
-        use std::io::Write;
-        let _ = std::io::stdout().flush();
-        let _ = std::io::stderr().flush();
-        std::process::exit(code);
-    }
-}
 
 struct Outcome {
     code: i32,
@@ -50,17 +27,10 @@ struct Outcome {
     stderr: String,
 }
 
-/// Runs `caustics ARGS` in a child process (see the module docs).
+/// Runs the binary, `caustics ARGS`.
 fn run(args: &[&str]) -> Outcome {
-    let out = Command::new(std::env::current_exe().unwrap())
-        .args([
-            "child_entry",
-            "--exact",
-            "--nocapture",
-            "--test-threads=1",
-            "-q",
-        ])
-        .env(CHILD_ENV, args.join(&SEP.to_string()))
+    let out = Command::new(env!("CARGO_BIN_EXE_caustics"))
+        .args(args)
         .output()
         .unwrap();
     Outcome {

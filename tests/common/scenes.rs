@@ -1,0 +1,111 @@
+//! Synthetic inputs for the integration tests (height fields, a photo-like scene, a PRNG)
+//! and comparisons; nothing here computes what a test checks. Shared with `ui/tests/cli.rs`,
+//! so it needs nothing but the engine and std.
+#![allow(dead_code)]
+
+use std::f64::consts::PI;
+
+/// A small deterministic PRNG (xorshift64*), so tests need no extra dependency.
+pub struct Rng(pub u64);
+
+impl Rng {
+    pub fn next_u64(&mut self) -> u64 {
+        let mut x = self.0;
+        x ^= x >> 12;
+        x ^= x << 25;
+        x ^= x >> 27;
+        self.0 = x;
+        x.wrapping_mul(0x2545_f491_4f6c_dd1d)
+    }
+    /// Uniform in [0, 1).
+    pub fn uniform(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+    /// Standard normal (Box–Muller).
+    pub fn normal(&mut self) -> f64 {
+        let u = self.uniform().max(1e-300);
+        let v = self.uniform();
+        (-2.0 * u.ln()).sqrt() * (2.0 * PI * v).cos()
+    }
+}
+
+/// An ellipsoidal height field `sqrt(1 − (u/a)² − (v/b)²)` centred at (cx, cy), its `a` axis
+/// at `angle_deg` anticlockwise from +x *as displayed* (y down in the raster, so up on screen
+/// is −y).
+pub fn ellipsoid(w: usize, h: usize, cx: f64, cy: f64, a: f64, b: f64, angle_deg: f64) -> Vec<f64> {
+    let (s, c) = angle_deg.to_radians().sin_cos();
+    let mut out = vec![0.0; w * h];
+    for y in 0..h {
+        for x in 0..w {
+            let dx = x as f64 + 0.5 - cx;
+            let dy_up = -(y as f64 + 0.5 - cy);
+            let u = dx * c + dy_up * s;
+            let v = -dx * s + dy_up * c;
+            let q = 1.0 - (u / a).powi(2) - (v / b).powi(2);
+            out[y * w + x] = q.max(0.0).sqrt();
+        }
+    }
+    out
+}
+
+/// A photo-like test scene: a shaded ball (radius `r`, centre `(cx, cy)`) with an off-centre
+/// highlight and a slight texture, on a warm grey floor with a soft gradient; and its mask
+/// (1 inside the disc, 0 outside). Linear RGB.
+pub fn ball_scene(
+    w: usize,
+    h: usize,
+    cx: f64,
+    cy: f64,
+    r: f64,
+) -> (caustics::Image, caustics::Plane) {
+    let image = caustics::Image::from_fn(w, h, |x, y| {
+        let dx = (x as f64 + 0.5 - cx) / r;
+        let dy = (y as f64 + 0.5 - cy) / r;
+        let rho2 = dx * dx + dy * dy;
+        if rho2 < 1.0 {
+            let z = (1.0 - rho2).sqrt();
+            let hl = (-((dx + 0.35).powi(2) + (dy + 0.3).powi(2)) / 0.05).exp();
+            // Texture relative to the centre, so moving the scene moves it too.
+            let tex = 0.03 * ((dx * r * 0.9).sin() * (dy * r * 1.3).cos());
+            let v = (0.15 + 0.6 * z + 0.5 * hl + tex) as f32;
+            [v * 0.9, v, v * 0.8, 1.0]
+        } else {
+            let g = (0.25 + 0.1 * y as f64 / h as f64) as f32;
+            [g * 1.1, g, g * 0.85, 1.0]
+        }
+    });
+    let mask = caustics::Plane::from_fn(w, h, |x, y| {
+        let dx = x as f64 + 0.5 - cx;
+        let dy = y as f64 + 0.5 - cy;
+        ((dx * dx + dy * dy) < r * r) as u8 as f32
+    });
+    (image, mask)
+}
+
+/// Bit-level equality of two images' pixels.
+pub fn same_bits(a: &caustics::Image, b: &caustics::Image) -> bool {
+    a.width == b.width
+        && a.height == b.height
+        && a.pixels
+            .iter()
+            .zip(&b.pixels)
+            .all(|(p, q)| p.iter().zip(q).all(|(x, y)| x.to_bits() == y.to_bits()))
+}
+
+/// Whether (x, y) lies inside the convex polygon `q` (either winding), with `margin` ≥ 0
+/// meaning "at least that far inside" and < 0 "no further than that outside".
+pub fn inside_convex(q: &[[f64; 2]; 4], x: f64, y: f64, margin: f64) -> bool {
+    let mut sign = 0.0;
+    for i in 0..4 {
+        let (a, b) = (q[i], q[(i + 1) % 4]);
+        let c = (b[0] - a[0]) * (y - a[1]) - (b[1] - a[1]) * (x - a[0]);
+        sign += c.signum();
+    }
+    let s = if sign >= 0.0 { 1.0 } else { -1.0 };
+    (0..4).all(|i| {
+        let (a, b) = (q[i], q[(i + 1) % 4]);
+        let len = (b[0] - a[0]).hypot(b[1] - a[1]);
+        let c = s * ((b[0] - a[0]) * (y - a[1]) - (b[1] - a[1]) * (x - a[0])) / len;
+        c >= margin
+    })
+}

@@ -1,0 +1,189 @@
+//! `caustics render`: the whole edit (depth, maps, projection, composite) from flags or a
+//! project, written as an image and/or a project.
+
+use super::args::{parse_quad, parse_tint, progress_control, warn_non_finite};
+use super::args::{DepthArgs, FilterArgs, HighlightArg};
+use caustics::edit::{EditParams, MapParams};
+use caustics::pipeline::{Inputs, Pipeline};
+use caustics::project::Project;
+use caustics::{io, Error, Result};
+use clap::Args;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+#[derive(Args, Debug)]
+pub struct RenderCmd {
+    /// The photograph the caustic is added to.
+    #[arg(required_unless_present = "project")]
+    pub image: Option<PathBuf>,
+    /// A project file holding the whole edit.
+    #[arg(long, conflicts_with_all = ["image", "mask", "quad", "depth_source"])]
+    pub project: Option<PathBuf>,
+    #[arg(long, required_unless_present = "project")]
+    pub mask: Option<PathBuf>,
+    /// Corners "x1,y1 x2,y2 x3,y3 x4,y4" in image pixels: top-left, top-right,
+    /// bottom-right, bottom-left of the map.
+    #[arg(long, required_unless_present = "project", allow_hyphen_values = true)]
+    pub quad: Option<String>,
+    /// Directions of map 1.
+    #[arg(long)]
+    pub d1: Option<u32>,
+    /// Strength α of map 1.
+    #[arg(long)]
+    pub alpha1: Option<f64>,
+    /// Directions of map 2 (switches map 2 on).
+    #[arg(long)]
+    pub d2: Option<u32>,
+    /// Strength α of map 2 (switches map 2 on).
+    #[arg(long)]
+    pub alpha2: Option<f64>,
+    /// The opaque original depth is recovered from (same size as IMAGE).
+    #[arg(long = "depth-source")]
+    pub depth_source: Option<PathBuf>,
+    /// Smallest wavelength as a fraction of the object's size.
+    #[arg(long = "min-wavelength-frac", value_name = "F")]
+    pub min_wavelength_frac: Option<f64>,
+    /// Quad edge feather, fraction of the map's frame.
+    #[arg(long = "quad-feather", value_name = "F")]
+    pub quad_feather: Option<f64>,
+    /// Let the caustic fall on the object's own pixels.
+    #[arg(long = "on-object")]
+    pub on_object: bool,
+    /// Light colour "r,g,b" (linear) for coloured glass.
+    #[arg(long)]
+    pub tint: Option<String>,
+    /// Output image; the format follows the extension (png, jpg, tif, exr).
+    #[arg(short, long)]
+    pub output: Option<PathBuf>,
+    /// Also write the edit as a project file.
+    #[arg(long = "save-project")]
+    pub save_project: Option<PathBuf>,
+    /// Bits per sample for PNG/TIFF output (8 or 16).
+    #[arg(long)]
+    pub bits: Option<u8>,
+    /// Write EXR as half floats.
+    #[arg(long = "exr-half")]
+    pub exr_half: bool,
+    /// LDR highlights above 1: clip, or roll off smoothly.
+    #[arg(long, value_enum, default_value_t = HighlightArg::Clip)]
+    pub highlights: HighlightArg,
+    #[command(flatten)]
+    pub filter: FilterArgs,
+    #[command(flatten)]
+    pub depth: DepthArgs,
+}
+
+/// Applies the flags given on the command line on top of `p` (defaults, or a project's
+/// parameters): a flag that is absent leaves its parameter as it is.
+fn apply_render_flags(c: &RenderCmd, p: &mut EditParams) -> Result<()> {
+    c.depth.apply(&mut p.depth);
+    c.filter.apply(&mut p.filter);
+    if c.filter.theta.is_some() {
+        p.theta = c.filter.theta;
+    }
+    if let Some(s) = c.filter.search() {
+        p.theta_search = s;
+    }
+    if let Some(v) = c.min_wavelength_frac {
+        p.filter.min_wavelength = v;
+    }
+    if let Some(d) = c.d1 {
+        p.maps[0].d = d;
+    }
+    if let Some(a) = c.alpha1 {
+        p.maps[0].alpha = a;
+    }
+    if c.d1.is_some() || c.alpha1.is_some() {
+        p.maps[0].enabled = true;
+    }
+    if c.d2.is_some() || c.alpha2.is_some() {
+        p.maps[1] = MapParams {
+            enabled: true,
+            d: c.d2.unwrap_or(p.maps[1].d),
+            alpha: c.alpha2.unwrap_or(p.maps[1].alpha),
+        };
+    }
+    if let Some(q) = &c.quad {
+        p.projection.quad = Some(parse_quad(q)?);
+    }
+    if let Some(f) = c.quad_feather {
+        p.projection.feather = f;
+    }
+    if c.on_object {
+        p.projection.on_object = true;
+    }
+    if let Some(t) = &c.tint {
+        p.composite.tint = parse_tint(t)?;
+    }
+    p.validate()
+}
+
+/// Runs `caustics render`.
+pub fn run(c: &RenderCmd) -> Result<()> {
+    let mut project = match &c.project {
+        Some(path) => Project::load(path)?,
+        None => Project {
+            image: absolute(c.image.as_ref().expect("clap requires it")),
+            depth_source: c.depth_source.as_ref().map(|p| absolute(p)),
+            mask: absolute(c.mask.as_ref().expect("clap requires it")),
+            params: EditParams::default(),
+        },
+    };
+    apply_render_flags(c, &mut project.params)?;
+    if c.output.is_none() && c.save_project.is_none() {
+        return Err(Error::param(
+            "output",
+            "none",
+            "give -o OUT for the image and/or --save-project P",
+        ));
+    }
+    if let Some(out) = &c.output {
+        // Refuse an unknown extension before the long computation.
+        io::FileFormat::from_path(out)?;
+    }
+    let (image, info) = io::load_image(&project.image)?;
+    warn_non_finite(&project.image, &info);
+    let depth_source = match &project.depth_source {
+        Some(p) => {
+            let (d, i) = io::load_image(p)?;
+            warn_non_finite(p, &i);
+            Some(Arc::new(d))
+        }
+        None => None,
+    };
+    let mask = io::load_mask(&project.mask, Some(image.size()))?;
+    let inputs = Inputs::new(Arc::new(image), depth_source, Arc::new(mask))?;
+    if let (Some(p), None) = (&c.save_project, &c.output) {
+        project.save(p)?;
+    }
+    if let Some(out) = &c.output {
+        let (ctl, bar) = progress_control();
+        let r = Pipeline::new().render(&inputs, &project.params, &ctl)?;
+        if let Some(b) = bar {
+            b.finish_and_clear();
+        }
+        for w in &r.maps.warnings {
+            eprintln!("warning: {w}");
+        }
+        let opts = io::ExportOptions {
+            bits: c.bits,
+            exr_half: c.exr_half,
+            highlights: match c.highlights {
+                HighlightArg::Clip => io::Highlights::Clip,
+                HighlightArg::Rolloff => io::Highlights::Rolloff,
+            },
+            ..io::ExportOptions::default()
+        };
+        io::save_image(out, &r.image, &opts)?;
+        // Only an edit that rendered is worth a project file.
+        if let Some(p) = &c.save_project {
+            project.save(p)?;
+        }
+        println!("theta: {}", r.maps.theta);
+    }
+    Ok(())
+}
+
+fn absolute(p: &Path) -> PathBuf {
+    std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf())
+}

@@ -1,0 +1,79 @@
+//! `caustics symmetry`: the phase symmetry S of a depth map (paper eq. 1), read as is,
+//! written as a float EXR; prints `theta: DEG`.
+
+use super::args::{progress_control, FilterArgs};
+use caustics::edit::EditParams;
+use caustics::pipeline;
+use caustics::symmetry::{self, FilterParams, Spectrum};
+use caustics::{io, Result};
+use clap::Args;
+use std::path::PathBuf;
+
+#[derive(Args, Debug)]
+pub struct SymmetryCmd {
+    /// Depth map, read as is (multi-channel: luminance; 8/16-bit: normalised to [0, 1]).
+    pub input: PathBuf,
+    /// Output: S as a single-channel float EXR of the input's size.
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Mask whose pixels weight the θ* search (white = object).
+    #[arg(long)]
+    pub mask: Option<PathBuf>,
+    /// Number of directions d, 1..=20.
+    #[arg(long, short = 'd', default_value_t = 1)]
+    pub directions: u32,
+    /// Smallest wavelength, in the input's pixels.
+    #[arg(long = "min-wavelength", value_name = "PX", default_value_t = 3.0)]
+    pub min_wavelength: f64,
+    /// Zero padding on each side, in pixels (default: `frame.pad`, 1 largest wavelength, as
+    /// in the pipeline); 0 analyses the input periodically, as Kovesi's code does.
+    #[arg(long, value_name = "PX")]
+    pub pad: Option<usize>,
+    #[command(flatten)]
+    pub filter: FilterArgs,
+}
+
+/// Runs `caustics symmetry`.
+pub fn run(c: &SymmetryCmd) -> Result<()> {
+    let depth = io::load_plane(&c.input)?;
+    let mask = match &c.mask {
+        Some(m) => Some(io::load_mask(m, Some((depth.width, depth.height)))?),
+        None => None,
+    };
+    let mut f = FilterParams {
+        min_wavelength: c.min_wavelength,
+        ..FilterParams::default()
+    };
+    c.filter.apply(&mut f);
+    f.validate()?;
+    symmetry::validate_d(c.directions)?;
+    // The pipeline's padding rule, so a map from here matches the editor's and `render`'s.
+    let pad = c
+        .pad
+        .unwrap_or_else(|| pipeline::pad_pixels(&EditParams::default().frame, &f));
+    let (ctl, bar) = progress_control();
+    let spec = Spectrum::try_new(&depth, pad)?;
+    let theta = match c.filter.theta {
+        Some(t) => t.rem_euclid(180.0),
+        None => {
+            symmetry::search_theta(
+                &spec,
+                &f,
+                mask.as_ref(),
+                c.filter.search().unwrap_or_default(),
+                &ctl,
+            )?
+            .theta_deg
+        }
+    };
+    let map = symmetry::phase_symmetry(&spec, &f, c.directions, theta, &ctl)?;
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    if let Some(reason) = &map.empty {
+        eprintln!("warning: the map is empty: {reason}");
+    }
+    io::save_plane_exr(&c.output, &map.map)?;
+    println!("theta: {theta}");
+    Ok(())
+}
