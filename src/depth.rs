@@ -244,15 +244,30 @@ pub fn bilateral_grid(l: &Plane, mask: &Plane, sigma_s: f64, sigma_r: f64) -> Pl
     let gw = (w as f64 / sigma_s).ceil() as usize + 1 + 2 * pad;
     let gh = (h as f64 / sigma_s).ceil() as usize + 1 + 2 * pad;
     let gr = ((lmax - lmin) / sigma_r).ceil() as usize + 1 + 2 * pad;
-    let idx = |x: usize, y: usize, z: usize| (z * gh + y) * gw + x;
     let mut num = vec![0.0f64; gw * gh * gr];
     let mut den = vec![0.0f64; gw * gh * gr];
-    let coords = |x: usize, y: usize, v: f64| {
-        (
+    // The eight cells around pixel (x, y) of value v, with their trilinear weights: the
+    // splat and the slice use the same ones.
+    let corners = |x: usize, y: usize, v: f64| {
+        let (gx, gy, gz) = (
             (x as f64 + 0.5) / sigma_s + pad as f64,
             (y as f64 + 0.5) / sigma_s + pad as f64,
             (v - lmin) / sigma_r + pad as f64,
-        )
+        );
+        let (x0, y0, z0) = (gx.floor(), gy.floor(), gz.floor());
+        let (tx, ty, tz) = (gx - x0, gy - y0, gz - z0);
+        let (x0, y0, z0) = (x0 as usize, y0 as usize, z0 as usize);
+        let mut out = [(0usize, 0.0f64); 8];
+        let mut k = 0;
+        for (dz, wz) in [(0, 1.0 - tz), (1, tz)] {
+            for (dy, wy) in [(0, 1.0 - ty), (1, ty)] {
+                for (dx, wx) in [(0, 1.0 - tx), (1, tx)] {
+                    out[k] = (((z0 + dz) * gh + y0 + dy) * gw + x0 + dx, wx * wy * wz);
+                    k += 1;
+                }
+            }
+        }
+        out
     };
     for y in 0..h {
         for x in 0..w {
@@ -261,19 +276,10 @@ pub fn bilateral_grid(l: &Plane, mask: &Plane, sigma_s: f64, sigma_r: f64) -> Pl
                 continue;
             }
             let v = l.get(x, y) as f64;
-            let (gx, gy, gz) = coords(x, y, v);
-            let (x0, y0, z0) = (gx.floor(), gy.floor(), gz.floor());
-            let (tx, ty, tz) = (gx - x0, gy - y0, gz - z0);
-            let (x0, y0, z0) = (x0 as usize, y0 as usize, z0 as usize);
-            for (dz, wz) in [(0, 1.0 - tz), (1, tz)] {
-                for (dy, wy) in [(0, 1.0 - ty), (1, ty)] {
-                    for (dx, wx) in [(0, 1.0 - tx), (1, tx)] {
-                        let wgt = wx * wy * wz * m;
-                        let i = idx(x0 + dx, y0 + dy, z0 + dz);
-                        num[i] += wgt * v;
-                        den[i] += wgt;
-                    }
-                }
+            for (i, wgt) in corners(x, y, v) {
+                let wgt = wgt * m;
+                num[i] += wgt * v;
+                den[i] += wgt;
             }
         }
     }
@@ -289,20 +295,10 @@ pub fn bilateral_grid(l: &Plane, mask: &Plane, sigma_s: f64, sigma_r: f64) -> Pl
                 continue;
             }
             let v = l.get(x, y) as f64;
-            let (gx, gy, gz) = coords(x, y, v);
-            let (x0, y0, z0) = (gx.floor(), gy.floor(), gz.floor());
-            let (tx, ty, tz) = (gx - x0, gy - y0, gz - z0);
-            let (x0, y0, z0) = (x0 as usize, y0 as usize, z0 as usize);
             let (mut n, mut d) = (0.0, 0.0);
-            for (dz, wz) in [(0, 1.0 - tz), (1, tz)] {
-                for (dy, wy) in [(0, 1.0 - ty), (1, ty)] {
-                    for (dx, wx) in [(0, 1.0 - tx), (1, tx)] {
-                        let wgt = wx * wy * wz;
-                        let i = idx(x0 + dx, y0 + dy, z0 + dz);
-                        n += wgt * num[i];
-                        d += wgt * den[i];
-                    }
-                }
+            for (i, wgt) in corners(x, y, v) {
+                n += wgt * num[i];
+                d += wgt * den[i];
             }
             out.set(x, y, if d > 1e-300 { (n / d) as f32 } else { v as f32 });
         }
