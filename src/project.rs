@@ -281,7 +281,8 @@ impl Project {
     }
 }
 
-/// The conventional mask path of an image: `photo.jpg` → `photo.mask.png`, same folder.
+/// The one naming rule for masks: next to the image, or next to the project file the mask is
+/// saved with, `photo.jpg` → `photo.mask.png`, `edit.caustics` → `edit.mask.png`.
 pub fn default_mask_path(image: &Path) -> PathBuf {
     let stem = image
         .file_stem()
@@ -712,6 +713,10 @@ mod tests {
         assert_eq!(
             default_mask_path(Path::new("/x/a.b.tif")),
             PathBuf::from("/x/a.b.mask.png")
+        );
+        assert_eq!(
+            default_mask_path(&Path::new("/x/edit").with_extension(PROJECT_EXTENSION)),
+            PathBuf::from("/x/edit.mask.png")
         );
         let f = Path::new("/home/u/shoot/edits");
         assert_eq!(

@@ -6,7 +6,7 @@
 //! process is gone is what a crash left behind.
 
 use caustics::edit::EditParams;
-use caustics::project::Project;
+use caustics::project::{default_mask_path, Project, PROJECT_EXTENSION};
 use caustics::raster::Plane;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -52,14 +52,10 @@ impl Settings {
             .unwrap_or_default()
     }
 
-    pub fn save(&self, dir: &Path) -> std::io::Result<()> {
-        std::fs::create_dir_all(dir)?;
-        let tmp = dir.join(format!("settings.json.tmp-{}", std::process::id()));
-        std::fs::write(
-            &tmp,
-            serde_json::to_string_pretty(self).expect("settings serialise"),
-        )?;
-        std::fs::rename(tmp, Self::path(dir))
+    /// Writes the settings atomically (a crash leaves the previous file).
+    pub fn save(&self, dir: &Path) -> caustics::Result<()> {
+        std::fs::create_dir_all(dir).map_err(|e| caustics::Error::io(dir, e))?;
+        write_json(&Self::path(dir), self)
     }
 
     pub fn add_recent(&mut self, p: &Path) {
@@ -108,7 +104,8 @@ pub fn write_recovery(
     let dir = recovery_dir(state);
     std::fs::create_dir_all(&dir).map_err(|e| caustics::Error::io(&dir, e))?;
     let stem = stem_for(std::process::id());
-    let mask_path = dir.join(format!("{stem}.mask.png"));
+    let proj_path = dir.join(format!("{stem}.{PROJECT_EXTENSION}"));
+    let mask_path = default_mask_path(&proj_path);
     caustics::io::save_mask_png(&mask_path, mask)?;
     let project = Project {
         image: image_path.to_path_buf(),
@@ -116,7 +113,6 @@ pub fn write_recovery(
         mask: mask_path,
         params: params.clone(),
     };
-    let proj_path = dir.join(format!("{stem}.caustics"));
     project.save(&proj_path)?;
     let info = RecoveryInfo {
         project_path: project_path.map(Path::to_path_buf),
@@ -126,13 +122,20 @@ pub fn write_recovery(
             .map_or(0, |d| d.as_secs()),
         pid: std::process::id(),
     };
-    let info_path = dir.join(format!("{stem}.json"));
-    std::fs::write(
-        &info_path,
-        serde_json::to_string_pretty(&info).expect("serialise"),
-    )
-    .map_err(|e| caustics::Error::io(&info_path, e))?;
+    write_json(&dir.join(format!("{stem}.json")), &info)?;
     Ok(proj_path)
+}
+
+/// Writes `value` as pretty-printed JSON at `path`, atomically.
+fn write_json(path: &Path, value: &impl Serialize) -> caustics::Result<()> {
+    let text = serde_json::to_string_pretty(value).map_err(|e| {
+        caustics::Error::io(path, std::io::Error::new(std::io::ErrorKind::InvalidData, e))
+    })?;
+    caustics::io::write_atomic(path, |w| {
+        use std::io::Write;
+        w.write_all(text.as_bytes())
+            .map_err(|e| caustics::Error::io(path, e))
+    })
 }
 
 fn process_alive(pid: u32) -> bool {
@@ -156,7 +159,7 @@ pub fn find_recovery(state: &Path) -> Option<FoundRecovery> {
         .filter_map(|e| {
             let info: RecoveryInfo =
                 serde_json::from_str(&std::fs::read_to_string(e.path()).ok()?).ok()?;
-            let project = e.path().with_extension("caustics");
+            let project = e.path().with_extension(PROJECT_EXTENSION);
             (project.exists() && !process_alive(info.pid))
                 .then_some(FoundRecovery { project, info })
         })
@@ -169,7 +172,70 @@ pub fn find_recovery(state: &Path) -> Option<FoundRecovery> {
 pub fn clear_recovery(state: &Path, pid: u32) {
     let dir = recovery_dir(state);
     let stem = stem_for(pid);
-    for ext in ["caustics", "json", "mask.png"] {
-        let _ = std::fs::remove_file(dir.join(format!("{stem}.{ext}")));
+    let project = dir.join(format!("{stem}.{PROJECT_EXTENSION}"));
+    for file in [
+        default_mask_path(&project),
+        project.with_extension("json"),
+        project,
+    ] {
+        let _ = std::fs::remove_file(file);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn listing(dir: &Path) -> Vec<String> {
+        let mut v: Vec<String> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    }
+
+    #[test]
+    fn settings_round_trip_and_leave_no_temporary_file() {
+        let d = tempfile::tempdir().unwrap();
+        let mut s = Settings::default();
+        s.add_recent(Path::new("/x/a.png"));
+        s.add_recent(Path::new("/x/b.caustics"));
+        s.save(d.path()).unwrap();
+        s.add_recent(Path::new("/x/a.png"));
+        s.save(d.path()).unwrap();
+        assert_eq!(listing(d.path()), ["settings.json"]);
+        assert_eq!(
+            Settings::load(d.path()).recent,
+            [PathBuf::from("/x/a.png"), PathBuf::from("/x/b.caustics")]
+        );
+    }
+
+    #[test]
+    fn a_recovery_copy_is_written_whole_and_cleared_whole() {
+        let d = tempfile::tempdir().unwrap();
+        let mask = Arc::new(Plane::filled(4, 3, 1.0));
+        let proj = write_recovery(
+            d.path(),
+            Path::new("/x/photo.png"),
+            None,
+            &mask,
+            &EditParams::default(),
+            None,
+        )
+        .unwrap();
+        let stem = stem_for(std::process::id());
+        let dir = recovery_dir(d.path());
+        assert_eq!(
+            listing(&dir),
+            [
+                format!("{stem}.caustics"),
+                format!("{stem}.json"),
+                format!("{stem}.mask.png")
+            ]
+        );
+        assert_eq!(Project::load(&proj).unwrap().mask, dir.join(format!("{stem}.mask.png")));
+        clear_recovery(d.path(), std::process::id());
+        assert!(listing(&dir).is_empty());
     }
 }
