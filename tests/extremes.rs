@@ -302,8 +302,8 @@ fn a_threshold_that_empties_the_map_says_so_and_why() {
         msg.contains("noise threshold") && msg.contains("lower k"),
         "{msg}"
     );
-    // k = 20 with 20 directions on a noisy depth: the NOTES case. Whether or not it empties,
-    // the result is finite and, when empty, explained.
+    // A high k with 20 directions on a noisy depth, where the noise threshold can erase the
+    // whole map. Whether or not it empties, the result is finite and, when empty, explained.
     let mut rng = Rng(17);
     let noisy = Plane::from_fn(48, 40, |x, y| {
         blob(48, 40).get(x, y) + 0.05 * rng.normal() as f32
@@ -468,12 +468,10 @@ fn nan_and_inf_in_files_are_sanitised_and_counted() {
 
 #[test]
 fn inf_becomes_the_largest_colour_value() {
-    // A dark HDR frame (colours ≤ 0.05) with one +Inf sample: +Inf should become the largest
-    // finite *colour* value, 0.05. ENGINE BUG (src/raster.rs, Image::sanitize): the maximum is
-    // taken over all four channels including alpha, so +Inf becomes 1.0 (the alpha of an
-    // opaque pixel) — a pure-white speck 20× brighter than anything in the frame, and in the
-    // lit quad a source of extra caustic light. Fix: fold `max_finite` over `p[..3]` only (and
-    // replace a non-finite alpha by 1.0).
+    // A dark HDR frame (colours ≤ 0.05) with one +Inf sample: +Inf becomes the largest
+    // finite *colour* value, 0.05. The maximum is taken over the colour channels only: with
+    // alpha in it, +Inf would become 1.0 (the alpha of an opaque pixel), a pure-white speck
+    // 20× brighter than anything in the frame and, in the lit quad, extra caustic light.
     let mut img = Image::from_fn(4, 4, |x, y| [0.01 * x as f32, 0.05, 0.002 * y as f32, 1.0]);
     img.pixels[5][0] = f32::INFINITY;
     let n = img.sanitize();
@@ -557,12 +555,9 @@ fn light_added_to_a_negative_pixel_stays_bounded() {
     // negative component, no component of c can exceed 1/0.0722 ≈ 13.9 (all the luminance in
     // blue), and none is negative: light never darkens a channel. A pixel with negative
     // values (EXR from a colour-matrix conversion) has no meaningful chromaticity, so it
-    // should get light within those bounds too (white, say).
-    // ENGINE BUG (src/composite.rs, added_colour): below black_level the blend
-    // c = (rgb + (b − L)) / b is extrapolated for L < 0, so [-1, -2, -0.5] gets
-    // c ≈ [137, −63, 237]: α·S' = 0.5 raises blue by 118 and lowers green by 32. Fix: blend
-    // from the clamped colour, e.g. rgb⁺ = max(rgb, 0), L⁺ = luminance(rgb⁺), then use
-    // rgb⁺/L⁺ when L⁺ ≥ b and (rgb⁺ + (b − L⁺)) / b otherwise.
+    // gets light within those bounds too. Extrapolating the blend below black_level,
+    // c = (rgb + (b − L)) / b, to L < 0 would not: [-1, -2, -0.5] would get c ≈ [137, −63,
+    // 237], and α·S' = 0.5 would raise blue by 118 and lower green by 32.
     let cp = CompositeParams::default();
     for rgb in [
         [-1.0f32, -2.0, -0.5],

@@ -80,9 +80,9 @@ fn translation_into_a_larger_canvas_translates_the_map() {
     // as large: the padded frames differ in size, so the FFT's periodic copies of the object
     // sit at different distances and only the zero padding keeps them from mattering.
     // Measured max |ΔS| at a padding of 6× the largest wavelength on each side: 7.3e-6
-    // (d = 1, the broadest filter) and 6.4e-7 (d = 8); the tolerances are ~7× those. At the
-    // pipeline's default 1.35× the difference is printed for information and bounded by
-    // NOTES' 8e-3 (its measured error against non-periodic filtering at that padding).
+    // (d = 1, the broadest filter) and 6.4e-7 (d = 8); the tolerances are ~7× those. At
+    // 1.35× the difference is printed for information and bounded by 8e-3, the error measured
+    // there against non-periodic filtering before the first line of code.
     let small = object_in_canvas(40, 32, 5, 4);
     let large = object_in_canvas(100, 90, 45, 37);
     let p = filter();
@@ -426,7 +426,8 @@ fn preview_at_a_quarter_agrees_with_full_resolution() {
 /// bilinearly: the difference is a resampling error, largest at the narrow rings of the
 /// pattern. Measured on this scene (S' in [0, 1], mean S' 0.15 and 0.07): mean |ΔS'| 5.8e-3
 /// (d = 4) and 6.6e-3 (d = 12), max |ΔS'| 0.098 and 0.085. Bounds at about 2× those; a
-/// preview whose wavelengths did not follow the object (the NOTES pitfall) differs by ≥ 0.3.
+/// preview whose wavelengths were fixed in pixels instead of following the object differs by
+/// ≥ 0.3.
 const PREVIEW_MEAN_TOL: f64 = 0.015;
 const PREVIEW_MAX_TOL: f64 = 0.2;
 
@@ -549,14 +550,12 @@ fn a_warm_pipeline_renders_exactly_like_a_fresh_one() {
 
 #[test]
 fn projection_cache_is_not_fooled_by_a_reused_map_address() {
-    // ENGINE BUG (src/pipeline.rs, Pipeline::project): the projection cache is keyed on the
-    // map's *address* (`Arc::as_ptr(m) as usize`), not its content key. The map cache holds 8
-    // maps and the projection cache 4 projections, so a caller that computes maps without
-    // projecting them (the editor's preview; here `maps()`) evicts and frees a map whose
-    // projection is still cached; the allocator hands the freed block to the next map, and
-    // `project` then returns the old map's S' for a different map. Fix: key the projection
-    // on the map's cache key (the `key_of(&[&"map", …])` value, carried in MapsOutput), or
-    // hold the `Arc` in the projection cache entry so the address cannot be reused.
+    // The projection cache is keyed on the map's content key (`MapsOutput::map_keys`), never
+    // its address. The map cache holds 8 maps and the projection cache 4 projections, so a
+    // caller that computes maps without projecting them (the editor's preview; here `maps()`)
+    // evicts and frees a map whose projection is still cached, and the allocator may hand the
+    // freed block to the next map: keyed by address, `project` would then return the old
+    // map's S' for a different map.
     let (inp, mut p, _) = scene_and_params();
     p.maps[1].enabled = false;
     let mut pipe = Pipeline::new();

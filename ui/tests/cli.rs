@@ -386,8 +386,8 @@ fn errors_name_the_culprit_and_leave_nothing_behind() {
 fn a_failed_render_writes_no_project() {
     // `render … -o OUT --save-project P` whose render fails (here: an empty mask, found only
     // when the pipeline runs) must not leave P behind: the command failed, and a project
-    // that cannot render is not what the user asked to save. ENGINE BUG (src/cli.rs,
-    // run_render): the project is saved before `Pipeline::render` runs.
+    // that cannot render is not what the user asked to save (with -o, the project is saved
+    // only after the render succeeded).
     let dir = tempfile::tempdir().unwrap();
     let (ip, _) = write_scene(dir.path());
     let empty = dir.path().join("empty.mask.png");
@@ -414,10 +414,10 @@ fn a_failed_render_writes_no_project() {
 
 #[test]
 fn flags_given_with_a_project_are_not_silently_ignored() {
-    // `render --project P --d1 21 -o OUT`: d = 21 is out of range and must be refused, as it
-    // is without --project. ENGINE BUG (src/cli.rs, run_render): with --project, every edit
-    // flag (--d1, --alpha1, --d2, --theta, --scales, --k, --tint, …) is ignored without a word
-    // (`render_params` is never called), so this renders the project's d and exits 0.
+    // `render --project P --d1 21 -o OUT`: d = 21 is out of range and is refused, as it is
+    // without --project. Every edit flag (--d1, --alpha1, --d2, --theta, --scales, --k,
+    // --tint, …) applies on top of the project's parameters and is validated with them;
+    // ignored, this would render the project's d and exit 0.
     let dir = tempfile::tempdir().unwrap();
     let (ip, mp) = write_scene(dir.path());
     let proj = dir.path().join("p.caustics");
@@ -488,13 +488,11 @@ fn non_finite_pixels_are_sanitised_with_a_warning_naming_how_many() {
 
 #[test]
 fn symmetry_refuses_an_absurd_padding_instead_of_aborting() {
-    // `--pad` (and the default pad, 1 largest wavelength, which follows
-    // `--min-wavelength`) is not range-checked: a 24×20 depth padded by 1e8 pixels asks for a
-    // 2e8 × 2e8 frame (1.6e17 bytes, beyond any address space), and the process aborts with
-    // "memory allocation … failed" instead of an error naming the parameter. ENGINE BUG
-    // (src/cli.rs, run_symmetry; src/symmetry.rs, Spectrum::new multiplies unchecked).
-    // Fix: refuse a padded frame above io::MAX_PIXELS with Error::param("pad", …) (and use
-    // checked arithmetic in Spectrum::new).
+    // A 24×20 depth padded by 1e8 pixels (given with `--pad`, or the default pad of 1 largest
+    // wavelength after a huge `--min-wavelength`) would ask for a 2e8 × 2e8 frame (1.6e17
+    // bytes, beyond any address space). `Spectrum::try_new` refuses a padded frame above
+    // `symmetry::MAX_FFT_PIXELS`, in checked arithmetic, with an error naming the padding and
+    // the wavelengths: status 1 and a message, never an allocation failure's abort.
     let dir = tempfile::tempdir().unwrap();
     let depth = dir.path().join("depth.exr");
     io::save_plane_exr(
