@@ -43,8 +43,8 @@ use std::path::{Component, Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Error, Result};
 use crate::edit::EditParams;
+use crate::error::{Error, Result};
 
 /// The project format version this program writes and the newest it reads.
 pub const PROJECT_VERSION: u32 = 1;

@@ -8,8 +8,8 @@ mod common;
 
 use caustics::composite::{self, CompositeParams, Layer};
 use caustics::control::Control;
-use caustics::io::{self, ExportOptions};
 use caustics::edit::EditParams;
+use caustics::io::{self, ExportOptions};
 use caustics::pipeline::{Inputs, Pipeline};
 use caustics::projection::{PlacedPlane, Quad};
 use caustics::raster::luminance;

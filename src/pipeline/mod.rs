@@ -147,9 +147,10 @@ impl Pipeline {
         let (_, src_key) = inputs.depth_image();
         let f = geom.factor;
         let prep_key = key_of(&[&"prep", &src_key, &inputs.mask_key, &geom.frame, &f]);
-        let prepared = self.cache.prepared.run(prep_key, "prepare", stats, || {
-            Ok(prepare(inputs, geom))
-        })?;
+        let prepared = self
+            .cache
+            .prepared
+            .run(prep_key, "prepare", stats, || Ok(prepare(inputs, geom)))?;
         ctl.check()?;
         let depth_key = key_of(&[&prep_key, &Json(&params.depth)]);
         let depth = self.cache.depth.run(depth_key, "depth", stats, || {
@@ -241,12 +242,10 @@ impl Pipeline {
                 &(m.d as usize),
                 &theta.to_bits(),
             ]);
-            let map = self
-                .cache
-                .maps
-                .run(key, &format!("map{}", i + 1), &mut stats, || {
-                    symmetry::phase_symmetry(&spectrum, &filter, m.d, theta, ctl)
-                })?;
+            let name = format!("map{}", i + 1);
+            let map = self.cache.maps.run(key, &name, &mut stats, || {
+                symmetry::phase_symmetry(&spectrum, &filter, m.d, theta, ctl)
+            })?;
             if let Some(reason) = &map.empty {
                 warnings.push(format!("map {} (d = {}) is empty: {reason}", i + 1, m.d));
             }
@@ -290,19 +289,17 @@ impl Pipeline {
                 &inputs.image.height,
             ]);
             let object = (!params.projection.on_object).then_some(&*inputs.mask);
-            let p = self
-                .cache
-                .projected
-                .run(key, &format!("projection{}", i + 1), stats, || {
-                    projection::project(
-                        &m.map,
-                        &quad,
-                        params.projection.feather,
-                        object,
-                        inputs.image.width,
-                        inputs.image.height,
-                    )
-                })?;
+            let name = format!("projection{}", i + 1);
+            let p = self.cache.projected.run(key, &name, stats, || {
+                projection::project(
+                    &m.map,
+                    &quad,
+                    params.projection.feather,
+                    object,
+                    inputs.image.width,
+                    inputs.image.height,
+                )
+            })?;
             out[i] = Some(p);
         }
         Ok(out)
@@ -433,7 +430,10 @@ mod tests {
         let again = pipe.render(&inputs, &p, &Control::default()).unwrap();
         assert!(again.maps.stats.reused.is_empty(), "{:?}", again.maps.stats);
         assert_eq!(again.maps.stats.fft_count, first.maps.stats.fft_count);
-        assert!(!Arc::ptr_eq(&plan, &crate::fft::plan(w, h)), "FFT plan kept");
+        assert!(
+            !Arc::ptr_eq(&plan, &crate::fft::plan(w, h)),
+            "FFT plan kept"
+        );
         assert!(
             !Arc::ptr_eq(&bank, &symmetry::radial_bank(w, h, &filter)),
             "filter bank kept"

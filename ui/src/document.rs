@@ -4,8 +4,8 @@
 //! counters the worker and the GPU preview watch. Strokes are recorded as mask diffs over the
 //! stroke's bounding rectangle (before and after values), never as full-mask copies.
 
-use caustics::io::ImageInfo;
 use caustics::edit::EditParams;
+use caustics::io::ImageInfo;
 use caustics::projection::Quad;
 use caustics::raster::{Image, Plane, Rect};
 use std::collections::HashMap;

@@ -5,8 +5,8 @@ use crate::app::{Action, EditorApp, Level, Modal, PathPurpose, ViewMode};
 use crate::canvas::Tool;
 use crate::document::Edit;
 use crate::worker::JobKind;
-use caustics::io::Highlights;
 use caustics::edit::EditParams;
+use caustics::io::Highlights;
 use caustics::symmetry::{Spread, ThetaSearch};
 use egui::{Color32, RichText, Slider};
 

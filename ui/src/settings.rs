@@ -129,7 +129,10 @@ pub fn write_recovery(
 /// Writes `value` as pretty-printed JSON at `path`, atomically.
 fn write_json(path: &Path, value: &impl Serialize) -> caustics::Result<()> {
     let text = serde_json::to_string_pretty(value).map_err(|e| {
-        caustics::Error::io(path, std::io::Error::new(std::io::ErrorKind::InvalidData, e))
+        caustics::Error::io(
+            path,
+            std::io::Error::new(std::io::ErrorKind::InvalidData, e),
+        )
     })?;
     caustics::io::write_atomic(path, |w| {
         use std::io::Write;
@@ -234,7 +237,10 @@ mod tests {
                 format!("{stem}.mask.png")
             ]
         );
-        assert_eq!(Project::load(&proj).unwrap().mask, dir.join(format!("{stem}.mask.png")));
+        assert_eq!(
+            Project::load(&proj).unwrap().mask,
+            dir.join(format!("{stem}.mask.png"))
+        );
         clear_recovery(d.path(), std::process::id());
         assert!(listing(&dir).is_empty());
     }

@@ -13,8 +13,8 @@
 //!   engine's caches are dropped, and the worker goes on.
 
 use caustics::control::Control;
-use caustics::io::ExportOptions;
 use caustics::edit::EditParams;
+use caustics::io::ExportOptions;
 use caustics::pipeline::{Inputs, MapsOutput, Pipeline, RenderOutput};
 use caustics::raster::Plane;
 use std::panic::AssertUnwindSafe;
@@ -378,7 +378,10 @@ impl MaskKeys {
                 k
             }
         };
-        Inputs { mask_key, ..i.clone() }
+        Inputs {
+            mask_key,
+            ..i.clone()
+        }
     }
 }
 

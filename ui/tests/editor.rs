@@ -4,7 +4,8 @@
 mod common;
 
 use caustics::control::Control;
-use caustics::{edit::EditParams, pipeline::{Inputs, MapsOutput, RenderOutput}};
+use caustics::edit::EditParams;
+use caustics::pipeline::{Inputs, MapsOutput, RenderOutput};
 use caustics_editor::app::{AppOptions, Modal};
 use caustics_editor::canvas::Tool;
 use caustics_editor::document::Edit;

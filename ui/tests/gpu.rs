@@ -7,7 +7,8 @@
 
 mod common;
 
-use caustics::{edit::EditParams, pipeline::composite_projected};
+use caustics::edit::EditParams;
+use caustics::pipeline::composite_projected;
 use caustics::projection;
 use caustics::raster::{Image, Plane};
 use caustics_editor::app::{AppOptions, ViewMode};
