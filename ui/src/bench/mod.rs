@@ -9,7 +9,7 @@
 
 mod export;
 mod kernels;
-pub mod scenes;
+mod scenes;
 mod theta;
 
 use caustics::control::Control;
@@ -29,12 +29,12 @@ pub struct BenchCmd {
     pub scene: Option<PathBuf>,
 }
 
-pub(crate) fn ms(d: std::time::Duration) -> f64 {
+fn ms(d: std::time::Duration) -> f64 {
     d.as_secs_f64() * 1e3
 }
 
 /// Time of one full inverse 2-D FFT of `w × h` (best of `reps`).
-pub(crate) fn inverse_fft_ms(w: usize, h: usize, reps: usize) -> f64 {
+fn inverse_fft_ms(w: usize, h: usize, reps: usize) -> f64 {
     let plan = fft::plan(w, h);
     let mut a = vec![C32::new(0.1, 0.2); w * h];
     let mut b = vec![C32::default(); w * h];
@@ -49,7 +49,7 @@ pub(crate) fn inverse_fft_ms(w: usize, h: usize, reps: usize) -> f64 {
 }
 
 /// Peak resident memory of this process so far (Linux), MiB.
-pub fn peak_rss_mib() -> Option<f64> {
+fn peak_rss_mib() -> Option<f64> {
     let s = std::fs::read_to_string("/proc/self/status").ok()?;
     let line = s.lines().find(|l| l.starts_with("VmHWM:"))?;
     let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
