@@ -1,47 +1,25 @@
-//! The command line, driven in-process through `caustics::cli::main_with_args` on small
-//! generated images in a temporary folder.
-//!
-//! `main_with_args` prints its results and errors with `println!`/`eprintln!`, which the test
-//! harness captures. Where a test must read them, it re-runs this very test binary as a child
-//! process on the single test `child_entry`, which calls `main_with_args` (still in-process
-//! in the child) with the arguments passed in an environment variable and exits with its
-//! status; the parent reads the child's real stdout and stderr.
+//! The command line on small generated images in a temporary folder: run as the `caustics`
+//! binary where a test reads what it prints (status, stdout, stderr), and in-process through
+//! `caustics_editor::cli::main_with_args` to check that both agree.
 
 // Tests start from the defaults and change what they exercise.
 #![allow(clippy::field_reassign_with_default)]
 
-mod common;
+#[path = "../../tests/common/scenes.rs"]
+mod scenes;
 
-use caustics::cli::main_with_args;
 use caustics::control::Control;
+use caustics::edit::EditParams;
 use caustics::io::{self, ExportOptions};
-use caustics::pipeline::EditParams;
+use caustics::pipeline;
 use caustics::project::Project;
 use caustics::symmetry::{phase_symmetry, FilterParams, Spectrum};
 use caustics::Plane;
-use common::*;
+use caustics_editor::cli::main_with_args;
+use scenes::*;
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::process::Command;
-
-const CHILD_ENV: &str = "CAUSTICS_CLI_TEST_ARGS";
-const SEP: char = '\u{1f}';
-
-/// In the child process: run the CLI with the arguments from the environment and exit with
-/// its status. In the normal test run (no variable): does nothing.
-#[test]
-fn child_entry() {
-    if let Ok(args) = std::env::var(CHILD_ENV) {
-        let args: Vec<String> = std::iter::once("caustics".to_string())
-            .chain(args.split(SEP).map(str::to_string))
-            .collect();
-        let code = main_with_args(args);
-        use std::io::Write;
-        let _ = std::io::stdout().flush();
-        let _ = std::io::stderr().flush();
-        std::process::exit(code);
-    }
-}
 
 struct Outcome {
     code: i32,
@@ -49,17 +27,10 @@ struct Outcome {
     stderr: String,
 }
 
-/// Runs `caustics ARGS` in a child process (see the module docs).
+/// Runs the binary, `caustics ARGS`.
 fn run(args: &[&str]) -> Outcome {
-    let out = Command::new(std::env::current_exe().unwrap())
-        .args([
-            "child_entry",
-            "--exact",
-            "--nocapture",
-            "--test-threads=1",
-            "-q",
-        ])
-        .env(CHILD_ENV, args.join(&SEP.to_string()))
+    let out = Command::new(env!("CARGO_BIN_EXE_caustics"))
+        .args(args)
         .output()
         .unwrap();
     Outcome {
@@ -129,9 +100,10 @@ fn symmetry_prints_theta_and_writes_an_exr_of_the_input_size() {
     let map = io::load_plane(&out).unwrap();
     assert_eq!((map.width, map.height), (w, h));
     assert!(map.data.iter().all(|v| (0.0..=1.0).contains(v)));
-    // The file holds exactly the library's map for that θ* (default pad: 1.35 × λmax).
+    // The file holds exactly the library's map for that θ*, padded as the pipeline pads
+    // (`frame.pad`, 1 largest wavelength by default).
     let p = FilterParams::default();
-    let pad = (1.35 * p.max_wavelength()).ceil() as usize;
+    let pad = pipeline::pad_pixels(&EditParams::default().frame, &p);
     let lib = phase_symmetry(
         &Spectrum::new(&depth, pad),
         &p,
@@ -414,8 +386,8 @@ fn errors_name_the_culprit_and_leave_nothing_behind() {
 fn a_failed_render_writes_no_project() {
     // `render … -o OUT --save-project P` whose render fails (here: an empty mask, found only
     // when the pipeline runs) must not leave P behind: the command failed, and a project
-    // that cannot render is not what the user asked to save. ENGINE BUG (src/cli.rs,
-    // run_render): the project is saved before `Pipeline::render` runs.
+    // that cannot render is not what the user asked to save (with -o, the project is saved
+    // only after the render succeeded).
     let dir = tempfile::tempdir().unwrap();
     let (ip, _) = write_scene(dir.path());
     let empty = dir.path().join("empty.mask.png");
@@ -442,10 +414,10 @@ fn a_failed_render_writes_no_project() {
 
 #[test]
 fn flags_given_with_a_project_are_not_silently_ignored() {
-    // `render --project P --d1 21 -o OUT`: d = 21 is out of range and must be refused, as it
-    // is without --project. ENGINE BUG (src/cli.rs, run_render): with --project, every edit
-    // flag (--d1, --alpha1, --d2, --theta, --scales, --k, --tint, …) is ignored without a word
-    // (`render_params` is never called), so this renders the project's d and exits 0.
+    // `render --project P --d1 21 -o OUT`: d = 21 is out of range and is refused, as it is
+    // without --project. Every edit flag (--d1, --alpha1, --d2, --theta, --scales, --k,
+    // --tint, …) applies on top of the project's parameters and is validated with them;
+    // ignored, this would render the project's d and exit 0.
     let dir = tempfile::tempdir().unwrap();
     let (ip, mp) = write_scene(dir.path());
     let proj = dir.path().join("p.caustics");
@@ -516,13 +488,11 @@ fn non_finite_pixels_are_sanitised_with_a_warning_naming_how_many() {
 
 #[test]
 fn symmetry_refuses_an_absurd_padding_instead_of_aborting() {
-    // `--pad` (and the default pad, 1.35 × the largest wavelength, which follows
-    // `--min-wavelength`) is not range-checked: a 24×20 depth padded by 1e8 pixels asks for a
-    // 2e8 × 2e8 frame (1.6e17 bytes, beyond any address space), and the process aborts with
-    // "memory allocation … failed" instead of an error naming the parameter. ENGINE BUG
-    // (src/cli.rs, run_symmetry; src/symmetry.rs, Spectrum::new multiplies unchecked).
-    // Fix: refuse a padded frame above io::MAX_PIXELS with Error::param("pad", …) (and use
-    // checked arithmetic in Spectrum::new).
+    // A 24×20 depth padded by 1e8 pixels (given with `--pad`, or the default pad of 1 largest
+    // wavelength after a huge `--min-wavelength`) would ask for a 2e8 × 2e8 frame (1.6e17
+    // bytes, beyond any address space). `Spectrum::try_new` refuses a padded frame above
+    // `symmetry::MAX_FFT_PIXELS`, in checked arithmetic, with an error naming the padding and
+    // the wavelengths: status 1 and a message, never an allocation failure's abort.
     let dir = tempfile::tempdir().unwrap();
     let depth = dir.path().join("depth.exr");
     io::save_plane_exr(
