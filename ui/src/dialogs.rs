@@ -1,5 +1,5 @@
 //! File dialogs behind a trait: the native ones (rfd, through the XDG desktop portal on
-//! Linux) in the app, scripted ones in tests.
+//! Linux) in the app; the tests answer from a script of their own.
 
 use std::path::{Path, PathBuf};
 
@@ -109,48 +109,5 @@ impl FileDialogs for NativeDialogs {
 
     fn take_unavailable(&mut self) -> Option<String> {
         self.unavailable.take()
-    }
-}
-
-/// Dialogs that answer from a script (tests): each call pops the next answer.
-#[derive(Default)]
-pub struct ScriptedDialogs {
-    pub answers: std::collections::VecDeque<Option<PathBuf>>,
-}
-
-impl ScriptedDialogs {
-    fn next(&mut self) -> Option<PathBuf> {
-        self.answers.pop_front().flatten()
-    }
-}
-
-impl FileDialogs for ScriptedDialogs {
-    fn open(&mut self) -> Option<PathBuf> {
-        self.next()
-    }
-    fn save_project(&mut self, _: &Path) -> Option<PathBuf> {
-        self.next()
-    }
-    fn export(&mut self, _: &Path) -> Option<PathBuf> {
-        self.next()
-    }
-    fn locate(&mut self, _: &Path) -> Option<PathBuf> {
-        self.next()
-    }
-}
-
-/// Scripted dialogs shared with the test that drives the app.
-impl FileDialogs for std::sync::Arc<std::sync::Mutex<ScriptedDialogs>> {
-    fn open(&mut self) -> Option<PathBuf> {
-        self.lock().unwrap().open()
-    }
-    fn save_project(&mut self, p: &Path) -> Option<PathBuf> {
-        self.lock().unwrap().save_project(p)
-    }
-    fn export(&mut self, p: &Path) -> Option<PathBuf> {
-        self.lock().unwrap().export(p)
-    }
-    fn locate(&mut self, p: &Path) -> Option<PathBuf> {
-        self.lock().unwrap().locate(p)
     }
 }

@@ -25,7 +25,7 @@ const TILE: usize = 64;
 static NEXT_KEY: AtomicU64 = AtomicU64::new(1);
 
 /// A process-unique number: keys images for the engine's caches, and numbers revisions.
-pub fn unique_key() -> u64 {
+fn unique_key() -> u64 {
     NEXT_KEY.fetch_add(1, Ordering::Relaxed)
 }
 

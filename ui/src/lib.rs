@@ -1,11 +1,21 @@
 //! The caustics editor: egui/eframe on the wgpu backend, over the `caustics` engine.
 //!
-//! - [`app`]: the `eframe::App`, a thin view over plain state;
-//! - [`document`]: the document and its one edit function, with undo;
-//! - [`worker`]: the background thread that owns every FFT and filter;
-//! - [`canvas`]: view transform, brush, quad tool; [`gpu`]: the WGSL composite;
-//! - [`panels`]: menus, sliders, status bar, prompts; [`settings`]: recent files, recovery;
+//! The views are functions of plain state that return intents, carried out in one place:
+//!
+//! - [`state`]: the session's plain state (view, tool, brush, display, export, the shown
+//!   result, notices, prompts); [`document`]: the document and its one edit function, with
+//!   undo;
+//! - [`intent`]: what the views ask for;
+//! - [`panels`]: menus, side panel (its sliders from one table), status bar, prompts;
+//!   [`canvas`]: view transform, brush, quad tool, and the drawing through [`gpu`], the WGSL
+//!   composite; [`palette`]: every colour;
+//! - [`app`]: the `eframe::App`, which draws the views and applies their intents;
+//! - [`worker`]: the background thread that owns every FFT and filter; [`settings`]: recent
+//!   files, recovery; [`dialogs`]: the native file dialogs behind a trait;
 //! - [`cli`]: the `caustics` binary's entry point (editor or engine command line).
+//!
+//! Imports go one way: `app` → `panels`, `canvas` → `intent` → `state` → `document`, `gpu`,
+//! `worker`, `settings`, `dialogs`, `palette` → the engine.
 
 pub mod app;
 pub mod canvas;
@@ -13,8 +23,11 @@ pub mod cli;
 pub mod dialogs;
 pub mod document;
 pub mod gpu;
+pub mod intent;
+pub mod palette;
 pub mod panels;
 pub mod settings;
+pub mod state;
 pub mod worker;
 
 pub use app::{AppOptions, EditorApp};

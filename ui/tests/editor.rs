@@ -5,9 +5,10 @@ mod common;
 
 use caustics::control::Control;
 use caustics::pipeline::{EditParams, Inputs, MapsOutput, RenderOutput};
-use caustics_editor::app::{AppOptions, Modal};
-use caustics_editor::canvas::Tool;
+use caustics_editor::app::AppOptions;
 use caustics_editor::document::Edit;
+use caustics_editor::intent::Intent;
+use caustics_editor::state::{Modal, Tool};
 use caustics_editor::worker::{Engine, JobKind};
 use common::*;
 use egui::{Key, Modifiers};
@@ -22,9 +23,9 @@ const LONG: Duration = Duration::from_secs(120);
 fn painting_a_stroke_changes_the_mask_and_undo_restores_it() {
     let setup = Setup::new();
     let mut h = open_scene(&setup);
-    h.state_mut().canvas.tool = Tool::Brush;
-    h.state_mut().canvas.brush.radius = 6.0;
-    h.state_mut().canvas.brush.hardness = 1.0;
+    h.state_mut().ui_state.tool = Tool::Brush;
+    h.state_mut().ui_state.brush.radius = 6.0;
+    h.state_mut().ui_state.brush.hardness = 1.0;
     assert_eq!(h.state().doc.as_ref().unwrap().mask.sum(), 0.0);
     let (a, b) = (screen(&h, [40.0, 40.0]), screen(&h, [300.0, 60.0]));
     move_to(&h, a);
@@ -74,17 +75,17 @@ fn eraser_and_brush_size_keys() {
     let setup = Setup::new();
     let mut h = open_scene(&setup);
     h.state_mut().doc.as_mut().unwrap().set_mask(sphere_mask());
-    let r0 = h.state().canvas.brush.radius;
+    let r0 = h.state().ui_state.brush.radius;
     h.key_press(Key::CloseBracket);
     h.step();
-    assert!(h.state().canvas.brush.radius > r0);
+    assert!(h.state().ui_state.brush.radius > r0);
     h.key_press(Key::OpenBracket);
     h.key_press(Key::OpenBracket);
     h.step();
-    assert!(h.state().canvas.brush.radius < r0);
+    assert!(h.state().ui_state.brush.radius < r0);
     h.key_press(Key::E);
     h.step();
-    assert_eq!(h.state().canvas.tool, Tool::Eraser);
+    assert_eq!(h.state().ui_state.tool, Tool::Eraser);
     let p = screen(&h, C.into());
     click(&mut h, p);
     let doc = h.state().doc.as_ref().unwrap();
@@ -101,7 +102,7 @@ fn four_clicks_place_the_quad_then_a_corner_drags_and_esc_cancels() {
     let mut h = open_scene(&setup);
     h.key_press(Key::Q);
     h.step();
-    assert_eq!(h.state().canvas.tool, Tool::Quad);
+    assert_eq!(h.state().ui_state.tool, Tool::Quad);
     let corners = [
         [250.0f32, 200.0],
         [470.0, 210.0],
@@ -176,7 +177,7 @@ fn four_clicks_place_the_quad_then_a_corner_drags_and_esc_cancels() {
     );
     assert_eq!(q2[0], q[0]);
     // The drag is one undo step.
-    h.state_mut().undo();
+    h.state_mut().apply(Intent::Undo);
     assert_eq!(
         h.state()
             .doc
@@ -492,7 +493,7 @@ fn the_worker_survives_a_panic_and_errors_are_shown() {
         .clone()
         .expect("empty mask reported");
     assert!(err.contains("mask is empty"), "{err}");
-    h.state_mut().undo();
+    h.state_mut().apply(Intent::Undo);
     settle(&mut h, LONG);
     assert!(h.state().preview.error.is_none());
     // A map the noise threshold emptied: a warning that says why.
@@ -643,7 +644,14 @@ fn a_mask_of_the_wrong_size_gives_a_clear_message() {
 #[test]
 fn a_recovery_copy_is_offered_after_a_crash() {
     let setup = Setup::new();
-    let mut h = open_scene(&setup);
+    let (img, _) = write_scene(setup.dir.path());
+    // The autosave as it runs in the window, with no wait.
+    let mut h = harness(AppOptions {
+        autosave_interval: Duration::ZERO,
+        ..setup.options()
+    });
+    h.state_mut().open_path(&img).unwrap();
+    h.step();
     h.state_mut().doc.as_mut().unwrap().set_mask(sphere_mask());
     let mut p = h.state().doc.as_ref().unwrap().params.clone();
     p.maps[0].d = 13;
@@ -651,10 +659,20 @@ fn a_recovery_copy_is_offered_after_a_crash() {
         params: Box::new(p),
         merge: None,
     });
-    assert_eq!(h.state_mut().autosave_now(), 1);
-    // Simulate the crash: the copy now belongs to a process that is gone.
+    // The copy is written off the UI thread; its info file is written last.
     let rec = setup.dir.path().join("state/recovery");
     let me = std::process::id();
+    let written = || {
+        std::fs::read_to_string(rec.join(format!("recovery-{me}.json")))
+            .is_ok_and(|s| serde_json::from_str::<serde_json::Value>(&s).is_ok())
+    };
+    let t0 = std::time::Instant::now();
+    while !written() {
+        h.step();
+        assert!(t0.elapsed() < LONG, "no recovery copy was written");
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    // Simulate the crash: the copy now belongs to a process that is gone.
     let dead = 4_000_000_000u32;
     for ext in ["caustics", "mask.png"] {
         std::fs::rename(
@@ -769,7 +787,7 @@ fn a_degenerate_quad_is_explained_in_the_window() {
         h.query_by_label_contains("crosses itself").is_some(),
         "the reason is shown"
     );
-    h.state_mut().undo();
+    h.state_mut().apply(Intent::Undo);
     h.step();
     h.step();
     assert!(h.query_by_label_contains("crosses itself").is_none());
@@ -953,9 +971,9 @@ fn the_caustic_follows_a_stroke_while_it_is_painted() {
     let mut h = open_scene(&setup);
     settle(&mut h, LONG);
     let before = h.state().sent_generation;
-    h.state_mut().canvas.tool = Tool::Brush;
-    h.state_mut().canvas.brush.radius = 60.0;
-    h.state_mut().canvas.brush.hardness = 1.0;
+    h.state_mut().ui_state.tool = Tool::Brush;
+    h.state_mut().ui_state.brush.radius = 60.0;
+    h.state_mut().ui_state.brush.hardness = 1.0;
     let at =
         |h: &egui_kittest::Harness<'_, caustics_editor::EditorApp>, x: f32| screen(h, [x, C.1]);
     move_to(&h, at(&h, C.0 - 60.0));

@@ -3,8 +3,9 @@
 
 use caustics::raster::{Image, Plane};
 use caustics_editor::app::{AppOptions, EditorApp};
-use caustics_editor::dialogs::ScriptedDialogs;
+use caustics_editor::dialogs::FileDialogs;
 use egui_kittest::Harness;
+use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
@@ -55,16 +56,44 @@ pub fn write_scene(dir: &Path) -> (PathBuf, PathBuf) {
     (img, mask)
 }
 
+/// File dialogs that answer from a script the test fills: each dialog pops the next answer
+/// (`None`: cancelled), as the user would have picked it.
+#[derive(Clone, Default)]
+pub struct ScriptedDialogs {
+    answers: Arc<Mutex<VecDeque<Option<PathBuf>>>>,
+}
+
+impl ScriptedDialogs {
+    fn next(&mut self) -> Option<PathBuf> {
+        self.answers.lock().unwrap().pop_front().flatten()
+    }
+}
+
+impl FileDialogs for ScriptedDialogs {
+    fn open(&mut self) -> Option<PathBuf> {
+        self.next()
+    }
+    fn save_project(&mut self, _: &Path) -> Option<PathBuf> {
+        self.next()
+    }
+    fn export(&mut self, _: &Path) -> Option<PathBuf> {
+        self.next()
+    }
+    fn locate(&mut self, _: &Path) -> Option<PathBuf> {
+        self.next()
+    }
+}
+
 pub struct Setup {
     pub dir: tempfile::TempDir,
-    pub dialogs: Arc<Mutex<ScriptedDialogs>>,
+    pub dialogs: ScriptedDialogs,
 }
 
 impl Setup {
     pub fn new() -> Setup {
         Setup {
             dir: tempfile::tempdir().unwrap(),
-            dialogs: Arc::new(Mutex::new(ScriptedDialogs::default())),
+            dialogs: ScriptedDialogs::default(),
         }
     }
 
@@ -81,7 +110,7 @@ impl Setup {
     }
 
     pub fn answer(&self, p: Option<PathBuf>) {
-        self.dialogs.lock().unwrap().answers.push_back(p);
+        self.dialogs.answers.lock().unwrap().push_back(p);
     }
 }
 

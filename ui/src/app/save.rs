@@ -1,0 +1,142 @@
+//! Saving the project and exporting the composite.
+
+use super::paths::{default_dir, with_project_extension};
+use super::EditorApp;
+use crate::dialogs::PROJECT_EXTENSION;
+use crate::state::{Action, ExportState, Level, Modal, PathPurpose};
+use crate::worker::ExportJob;
+use caustics::io::FileFormat;
+use caustics::project::Project;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+impl EditorApp {
+    /// Ctrl+S: saves where the project was, or asks. Returns whether it saved.
+    pub fn save(&mut self) -> Result<bool, String> {
+        match self.doc.as_ref().and_then(|d| d.project_path.clone()) {
+            Some(p) => self.save_project_to(&p).map(|_| true),
+            None => self.save_as(),
+        }
+    }
+
+    /// Asks where to save (the path prompt if no dialog can be shown), then saves. Returns
+    /// whether it saved.
+    pub fn save_as(&mut self) -> Result<bool, String> {
+        let Some(doc) = &self.doc else {
+            return Ok(false);
+        };
+        let suggested = doc.project_path.clone().unwrap_or_else(|| {
+            let img = doc
+                .image_path
+                .clone()
+                .unwrap_or_else(|| PathBuf::from("untitled.png"));
+            let mut p = default_dir(&img).join(img.file_name().unwrap_or_default());
+            p.set_extension(PROJECT_EXTENSION);
+            p
+        });
+        match self.dialogs.save_project(&suggested) {
+            Some(p) => self
+                .save_project_to(&with_project_extension(p))
+                .map(|_| true),
+            None => {
+                self.dialog_fallback(PathPurpose::SaveProject, suggested.display().to_string());
+                Ok(false)
+            }
+        }
+    }
+
+    /// When the native dialog could not be shown at all, asks for the path in the window.
+    pub(super) fn dialog_fallback(&mut self, purpose: PathPurpose, text: String) {
+        if let Some(why) = self.dialogs.take_unavailable() {
+            self.notify(Level::Warning, why);
+            self.modal = Some(Modal::PathEntry { purpose, text });
+        }
+    }
+
+    /// Carries out a path typed in the path prompt.
+    pub(super) fn submit_path(&mut self, purpose: PathPurpose, path: PathBuf) {
+        let r = match purpose {
+            PathPurpose::Open => {
+                self.request(Action::Open(path));
+                Ok(())
+            }
+            PathPurpose::SaveProject => self.save_project_to(&with_project_extension(path)),
+            PathPurpose::Export => self.start_export(&path),
+        };
+        if let Err(e) = r {
+            self.notify(Level::Error, e);
+        }
+    }
+
+    /// Writes the project at `path` and its mask next to it as `<name>.mask.png`.
+    pub fn save_project_to(&mut self, path: &Path) -> Result<(), String> {
+        let doc = self.doc.as_mut().ok_or("no document")?;
+        let image = doc.image_path.clone().ok_or("the image has no file")?;
+        let path = std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf());
+        let stem = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or("project".into());
+        let mask_path = path.with_file_name(format!("{stem}.mask.png"));
+        caustics::io::save_mask_png(&mask_path, &doc.mask).map_err(|e| e.to_string())?;
+        let project = Project {
+            image: std::path::absolute(&image).unwrap_or(image),
+            depth_source: doc.depth_source_path.clone(),
+            mask: mask_path,
+            params: doc.params.clone(),
+        };
+        project.save(&path).map_err(|e| e.to_string())?;
+        doc.project_path = Some(path.clone());
+        doc.mark_saved();
+        self.discard_recovery();
+        self.settings.add_recent(&path);
+        let _ = self.settings.save(&self.state_dir);
+        self.notify(Level::Info, format!("saved {}", path.display()));
+        Ok(())
+    }
+
+    /// Ctrl+E: asks where (the path prompt if no dialog can be shown), then exports.
+    pub(super) fn export_dialog(&mut self) {
+        let Some(doc) = &self.doc else { return };
+        let base = doc
+            .project_path
+            .clone()
+            .or(doc.image_path.clone())
+            .unwrap_or_else(|| PathBuf::from("caustics.png"));
+        let stem = base
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let suggested = default_dir(&base).join(format!("{stem}-caustics.png"));
+        if let Some(p) = self.dialogs.export(&suggested) {
+            if let Err(e) = self.start_export(&p) {
+                self.notify(Level::Error, e);
+            }
+        } else {
+            self.dialog_fallback(PathPurpose::Export, suggested.display().to_string());
+        }
+    }
+
+    /// Exports the full-resolution composite (the engine's exact path) to `path`.
+    pub fn start_export(&mut self, path: &Path) -> Result<(), String> {
+        let format = FileFormat::from_path(path).map_err(|e| e.to_string())?;
+        let inputs = self.job_inputs().ok_or("no document")?;
+        if inputs.params.projection.quad.is_none() {
+            return Err("place the quad first (Q, then click its four corners)".into());
+        }
+        let mut options = self.ui_state.export;
+        if format == FileFormat::Jpeg {
+            options.bits = Some(8);
+        }
+        self.worker.export(ExportJob {
+            inputs,
+            path: path.to_path_buf(),
+            options,
+        });
+        self.exporting = Some(ExportState {
+            path: path.to_path_buf(),
+            started: Instant::now(),
+        });
+        Ok(())
+    }
+}

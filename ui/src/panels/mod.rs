@@ -1,0 +1,12 @@
+//! The panels around the canvas: the menu bar, the side panel (tools, the caustic's
+//! parameters with their paper-terms tooltips, view, export), the status bar and notices,
+//! and the prompts. Each is a function of the plain state it is given (its signature says
+//! which) that returns the [`Intent`](crate::intent::Intent)s of this frame's clicks and
+//! drags; the app carries them out.
+
+pub mod menu;
+mod params;
+pub mod prompts;
+pub mod side;
+mod sliders;
+pub mod status;

@@ -1,0 +1,194 @@
+//! The side panel's "Caustic" section: the maps, θ*, the quad and the light, and the
+//! advanced parameters of the paper's stages. It edits a copy of the parameters and returns
+//! one document edit for whatever changed.
+
+use super::sliders::{sliders, tips, Group, PARAMS};
+use crate::document::Edit;
+use crate::intent::Intent;
+use crate::palette;
+use crate::state::Preview;
+use caustics::pipeline::EditParams;
+use caustics::symmetry::{Spread, ThetaSearch};
+use egui::RichText;
+
+const MAP2: &str = "Eq. 3 adds up to two maps; the paper pairs a focused map with a detailed \
+    one, e.g. d = (1, 20) or (4, 20).";
+const ON_OBJECT: &str = "Let light fall on the object's own pixels too. Normally the object \
+    hides the surface behind it, so S' is multiplied by (1 − mask).";
+const TINT: &str = "Colour of the light through the glass (linear RGB). It is renormalised to \
+    unit luminance: it changes the hue of the caustic, never the amount of light.";
+const INVERT: &str = "Bright is deep: for dark objects on bright backgrounds, where \"dark is \
+    deep\" fails.";
+const SPREAD: &str = "Shape of the angular spread: the paper's Gaussian, or Kovesi's newer \
+    raised cosine (as in phasepack).";
+const POLARITY: &str = "Which symmetric features count: both polarities, bright only \
+    (e − |o|), or dark only (−e − |o|).";
+const SEARCH: &str = "How θ* is searched: every whole degree (the paper's search), or coarse \
+    to fine (about 30 evaluations).";
+
+/// The section over the document's parameters `params`, with the shown result's θ*, error
+/// and warnings.
+pub fn show(ui: &mut egui::Ui, params: &EditParams, preview: &Preview) -> Option<Intent> {
+    let mut p = params.clone();
+    // The control that changed names the undo step (a drag of it merges into one).
+    let mut key: Option<&'static str> = None;
+    let mut note = |changed: Option<&'static str>| {
+        if changed.is_some() {
+            key = changed;
+        }
+    };
+    let shown_theta = preview.maps.as_ref().map(|m| m.theta);
+    ui.heading("Caustic");
+    ui.label(RichText::new("Map 1").strong());
+    note(sliders(ui, &PARAMS, Group::Map1, &mut p));
+    note(
+        ui.checkbox(&mut p.maps[1].enabled, "Map 2")
+            .on_hover_text(MAP2)
+            .changed()
+            .then_some("map2.enabled"),
+    );
+    ui.add_enabled_ui(p.maps[1].enabled, |ui| {
+        note(sliders(ui, &PARAMS, Group::Map2, &mut p));
+    });
+    ui.horizontal(|ui| {
+        let mut auto = p.theta.is_none();
+        if ui
+            .checkbox(&mut auto, "θ* automatic")
+            .on_hover_text(tips::THETA)
+            .changed()
+        {
+            // Set by hand from where the search found it.
+            p.theta = if auto {
+                None
+            } else {
+                Some(shown_theta.unwrap_or(0.0))
+            };
+            note(Some("theta.auto"));
+        }
+        if p.theta.is_some() {
+            note(sliders(ui, &PARAMS, Group::Theta, &mut p));
+        } else if let Some(t) = shown_theta {
+            ui.label(format!("{t:.0}°"));
+        }
+    });
+    ui.label(RichText::new("Quad and light").strong());
+    note(sliders(ui, &PARAMS, Group::Light, &mut p));
+    note(
+        ui.checkbox(&mut p.projection.on_object, "light on the object too")
+            .on_hover_text(ON_OBJECT)
+            .changed()
+            .then_some("on_object"),
+    );
+    ui.horizontal(|ui| {
+        note(
+            egui::color_picker::color_edit_button_rgb(ui, &mut p.composite.tint)
+                .on_hover_text(TINT)
+                .changed()
+                .then_some("tint"),
+        );
+        ui.label("light colour").on_hover_text(TINT);
+        if ui.small_button("clear glass").clicked() {
+            p.composite.tint = [1.0, 1.0, 1.0];
+            note(Some("tint"));
+        }
+    });
+    if p.projection.quad.is_some() && ui.button("Remove quad").clicked() {
+        p.projection.quad = None;
+        note(Some("quad.remove"));
+    }
+    let mut reset = false;
+    egui::CollapsingHeader::new("Advanced")
+        .default_open(false)
+        .show(ui, |ui| {
+            ui.label(RichText::new("Depth (paper 3.1)").strong());
+            note(sliders(ui, &PARAMS, Group::Depth, &mut p));
+            note(
+                ui.checkbox(&mut p.depth.invert, "bright is deep")
+                    .on_hover_text(INVERT)
+                    .changed()
+                    .then_some("depth.invert"),
+            );
+            ui.label(RichText::new("Phase symmetry (paper 3.2, appendix A)").strong());
+            note(sliders(ui, &PARAMS, Group::Filter, &mut p));
+            ui.horizontal(|ui| {
+                for (v, l) in [
+                    (Spread::Gaussian, "Gaussian"),
+                    (Spread::Cosine, "raised cosine"),
+                ] {
+                    note(
+                        ui.radio_value(&mut p.filter.spread, v, l)
+                            .on_hover_text(SPREAD)
+                            .changed()
+                            .then_some("filter.spread"),
+                    );
+                }
+            });
+            ui.add_enabled_ui(p.filter.noise_threshold.is_none(), |ui| {
+                note(sliders(ui, &PARAMS, Group::NoiseK, &mut p));
+            });
+            ui.horizontal(|ui| {
+                let mut fixed = p.filter.noise_threshold.is_some();
+                if ui
+                    .checkbox(&mut fixed, "fixed T")
+                    .on_hover_text(tips::FIXED_T)
+                    .changed()
+                {
+                    p.filter.noise_threshold = fixed.then_some(0.0);
+                    note(Some("filter.fixed_t"));
+                }
+                if p.filter.noise_threshold.is_some() {
+                    note(sliders(ui, &PARAMS, Group::NoiseT, &mut p));
+                }
+            });
+            note(sliders(ui, &PARAMS, Group::Epsilon, &mut p));
+            ui.horizontal(|ui| {
+                ui.label("polarity").on_hover_text(POLARITY);
+                for (v, l) in [(0, "both"), (1, "bright"), (-1, "dark")] {
+                    note(
+                        ui.radio_value(&mut p.filter.polarity, v, l)
+                            .on_hover_text(POLARITY)
+                            .changed()
+                            .then_some("filter.polarity"),
+                    );
+                }
+            });
+            ui.horizontal(|ui| {
+                ui.label("θ* search").on_hover_text(SEARCH);
+                for (v, l) in [
+                    (ThetaSearch::CoarseToFine, "coarse to fine"),
+                    (ThetaSearch::Exhaustive, "every degree"),
+                ] {
+                    note(
+                        ui.radio_value(&mut p.theta_search, v, l)
+                            .on_hover_text(SEARCH)
+                            .changed()
+                            .then_some("theta_search"),
+                    );
+                }
+            });
+            ui.label(RichText::new("Frame").strong());
+            note(sliders(ui, &PARAMS, Group::Frame, &mut p));
+            reset = ui.button("Reset all parameters").clicked();
+        });
+    if reset {
+        // Everything but the quad, as one undo step of its own.
+        let quad = p.projection.quad;
+        p = EditParams::default();
+        p.projection.quad = quad;
+        key = None;
+    }
+    if let (Some(e), false) = (&preview.error, preview.error_is_hint) {
+        ui.colored_label(palette::ERROR, e);
+    }
+    if let Some(m) = &preview.maps {
+        for w in &m.warnings {
+            ui.colored_label(palette::WARNING, w);
+        }
+    }
+    (p != *params).then(|| {
+        Intent::Edit(Edit::SetParams {
+            params: Box::new(p),
+            merge: key,
+        })
+    })
+}

@@ -1,0 +1,139 @@
+//! The side panel: tools, the caustic's parameters, the view and the export settings.
+
+use super::params;
+use super::sliders::{sliders, Group, SESSION};
+use crate::document::{Document, Edit};
+use crate::intent::Intent;
+use crate::state::{Preview, Tool, UiState, ViewMode};
+use caustics::io::Highlights;
+use egui::RichText;
+
+const ROLLOFF: &str = "Display tone curve: roll highlights off smoothly instead of clipping \
+    them (for HDR images). Display only.";
+
+/// The side panel over the document (if any) and the session's settings. `placing` is the
+/// number of quad corners placed so far; `exporting` disables a second export.
+pub fn show(
+    ui: &mut egui::Ui,
+    doc: Option<&Document>,
+    look: &UiState,
+    preview: &Preview,
+    placing: usize,
+    exporting: bool,
+) -> Vec<Intent> {
+    let mut intents = Vec::new();
+    let mut u = *look;
+    egui::Panel::right("side")
+        .default_size(300.0)
+        .resizable(true)
+        .show(ui, |ui| {
+            egui::ScrollArea::vertical().show(ui, |ui| {
+                tools(ui, &mut u, placing, &mut intents);
+                ui.separator();
+                if let Some(doc) = doc {
+                    intents.extend(params::show(ui, &doc.params, preview));
+                    ui.separator();
+                }
+                display(ui, &mut u);
+                ui.separator();
+                export(ui, &mut u, doc.is_some() && !exporting, &mut intents);
+            });
+        });
+    intents.extend(session_changes(look, &u));
+    intents
+}
+
+/// The intents that take the session's settings from `before` to `after`.
+pub fn session_changes(before: &UiState, after: &UiState) -> Vec<Intent> {
+    let mut intents = Vec::new();
+    if after.tool != before.tool {
+        intents.push(Intent::SetTool(after.tool));
+    }
+    if after.brush != before.brush {
+        intents.push(Intent::SetBrush(after.brush));
+    }
+    if (after.show_overlay, after.overlay_opacity) != (before.show_overlay, before.overlay_opacity)
+    {
+        intents.push(Intent::SetOverlay {
+            show: after.show_overlay,
+            opacity: after.overlay_opacity,
+        });
+    }
+    if after.view != before.view {
+        intents.push(Intent::SetView(after.view));
+    }
+    if after.display != before.display {
+        intents.push(Intent::SetDisplay(after.display));
+    }
+    if after.export != before.export {
+        intents.push(Intent::SetExportOptions(after.export));
+    }
+    intents
+}
+
+fn tools(ui: &mut egui::Ui, u: &mut UiState, placing: usize, intents: &mut Vec<Intent>) {
+    ui.heading("Tools");
+    ui.horizontal_wrapped(|ui| {
+        for t in Tool::ALL {
+            ui.selectable_value(&mut u.tool, t, t.label());
+        }
+    });
+    sliders(ui, &SESSION, Group::Brush, u);
+    ui.horizontal(|ui| {
+        ui.checkbox(&mut u.show_overlay, "show mask");
+        sliders(ui, &SESSION, Group::Overlay, u);
+    });
+    ui.horizontal(|ui| {
+        if ui.button("Clear mask").clicked() {
+            intents.push(Edit::ClearMask.into());
+        }
+        if ui.button("Invert mask").clicked() {
+            intents.push(Edit::InvertMask.into());
+        }
+    });
+    if u.tool == Tool::Quad {
+        ui.label(match placing {
+            0 => "Click four corners (1 TL, 2 TR, 3 BR, 4 BL), or drag a corner.".to_string(),
+            n => format!("{n} of 4 corners placed — Esc cancels"),
+        });
+    }
+}
+
+fn display(ui: &mut egui::Ui, u: &mut UiState) {
+    ui.heading("View");
+    egui::ComboBox::from_label("shown")
+        .selected_text(u.view.label())
+        .show_ui(ui, |ui| {
+            for v in ViewMode::ALL {
+                ui.selectable_value(&mut u.view, v, v.label());
+            }
+        });
+    ui.label(RichText::new("Hold \\ to compare with the original").weak());
+    sliders(ui, &SESSION, Group::Display, u);
+    ui.checkbox(&mut u.display.rolloff, "roll off highlights")
+        .on_hover_text(ROLLOFF);
+}
+
+fn export(ui: &mut egui::Ui, u: &mut UiState, can_export: bool, intents: &mut Vec<Intent>) {
+    ui.heading("Export");
+    let o = &mut u.export;
+    ui.horizontal(|ui| {
+        ui.label("PNG/TIFF bits");
+        ui.radio_value(&mut o.bits, None, "auto");
+        ui.radio_value(&mut o.bits, Some(8), "8");
+        ui.radio_value(&mut o.bits, Some(16), "16");
+    });
+    ui.horizontal(|ui| {
+        ui.label("highlights");
+        ui.radio_value(&mut o.highlights, Highlights::Clip, "clip");
+        ui.radio_value(&mut o.highlights, Highlights::Rolloff, "roll off");
+    });
+    ui.checkbox(&mut o.exr_half, "EXR as half floats");
+    sliders(ui, &SESSION, Group::Export, u);
+    if ui
+        .add_enabled(can_export, egui::Button::new("Export…  (Ctrl+E)"))
+        .clicked()
+    {
+        intents.push(Intent::Export);
+    }
+}

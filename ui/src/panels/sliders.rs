@@ -1,0 +1,332 @@
+//! Every slider of the side panel, from two tables of descriptors (the edit's parameters,
+//! and the session's brush, overlay, display and export settings), drawn by one function.
+//! The tooltips say what each value does in the paper's terms.
+
+use crate::state::UiState;
+use caustics::pipeline::EditParams;
+use egui::Slider;
+use std::ops::RangeInclusive;
+
+/// Where a slider sits in the side panel; [`sliders`] draws a group in table order.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Group {
+    Map1,
+    Map2,
+    /// Beside the "θ* automatic" box, while θ* is set by hand.
+    Theta,
+    Light,
+    Depth,
+    Filter,
+    /// Greyed out while a fixed threshold is set.
+    NoiseK,
+    /// Beside the "fixed T" box, while it is checked.
+    NoiseT,
+    Epsilon,
+    Frame,
+    Brush,
+    Overlay,
+    Display,
+    Export,
+}
+
+/// One slider: what it edits in a `T`, and how it is drawn.
+pub struct SliderSpec<T> {
+    pub group: Group,
+    /// Shown beside the slider (what the tests and screen readers find it by); "" for none.
+    pub label: &'static str,
+    /// Names the control in the undo history: a drag of one slider is one undo step.
+    pub key: &'static str,
+    pub tip: &'static str,
+    pub range: RangeInclusive<f64>,
+    pub logarithmic: bool,
+    pub integer: bool,
+    pub suffix: &'static str,
+    /// A typed value may leave the range: the range is the useful part, not a limit.
+    pub typed_beyond_range: bool,
+    pub show_value: bool,
+    pub get: fn(&T) -> f64,
+    pub set: fn(&mut T, f64),
+}
+
+impl<T> SliderSpec<T> {
+    const fn new(
+        group: Group,
+        label: &'static str,
+        key: &'static str,
+        tip: &'static str,
+        range: RangeInclusive<f64>,
+        get: fn(&T) -> f64,
+        set: fn(&mut T, f64),
+    ) -> Self {
+        SliderSpec {
+            group,
+            label,
+            key,
+            tip,
+            range,
+            logarithmic: false,
+            integer: false,
+            suffix: "",
+            typed_beyond_range: false,
+            show_value: true,
+            get,
+            set,
+        }
+    }
+
+    const fn logarithmic(mut self) -> Self {
+        self.logarithmic = true;
+        self
+    }
+
+    const fn integer(mut self) -> Self {
+        self.integer = true;
+        self
+    }
+
+    const fn suffix(mut self, suffix: &'static str) -> Self {
+        self.suffix = suffix;
+        self
+    }
+
+    const fn typed_beyond_range(mut self) -> Self {
+        self.typed_beyond_range = true;
+        self
+    }
+
+    const fn hide_value(mut self) -> Self {
+        self.show_value = false;
+        self
+    }
+}
+
+/// Draws the sliders of `group` over `target`; returns the key of the one changed, if any.
+pub fn sliders<T>(
+    ui: &mut egui::Ui,
+    table: &[SliderSpec<T>],
+    group: Group,
+    target: &mut T,
+) -> Option<&'static str> {
+    let mut changed = None;
+    for s in table.iter().filter(|s| s.group == group) {
+        let mut slider = Slider::from_get_set(s.range.clone(), |v| {
+            if let Some(v) = v {
+                (s.set)(target, v);
+            }
+            (s.get)(target)
+        })
+        .logarithmic(s.logarithmic)
+        .suffix(s.suffix)
+        .show_value(s.show_value);
+        if s.integer {
+            slider = slider.integer();
+        }
+        if !s.label.is_empty() {
+            slider = slider.text(s.label);
+        }
+        if s.typed_beyond_range {
+            slider = slider.clamping(egui::SliderClamping::Edits);
+        }
+        let r = ui.add(slider);
+        let r = if s.tip.is_empty() {
+            r
+        } else {
+            r.on_hover_text(s.tip)
+        };
+        if r.changed() {
+            changed = Some(s.key);
+        }
+    }
+    changed
+}
+
+pub(super) mod tips {
+    pub const D: &str = "Number of directions d of the phase-symmetry map S (paper 3.2, eq. 1): \
+        the log-Gabor bank uses d orientations θ_i = θ* + i·π/d. d = 1 gives one focused band; \
+        large d gives the star-like rings of a lens. The paper's one user parameter, 1 to 20.";
+    pub const ALPHA: &str = "Strength α_i of this map in eq. 3, Lc = L + Σ α_i S'_i: linear \
+        luminance added per unit of the projected map S'.";
+    pub const FEATHER: &str = "Width of the fade inside the quad's edge, as a fraction of the \
+        map's frame (paper 3.3 warps S onto the quad): a hard cut looks painted.";
+    pub const BLACK: &str = "Luminance below which the added light turns white instead of \
+        taking the pixel's own chromaticity (the colour of a near-black pixel is noise).";
+    pub const COMPRESSION: &str = "Sigmoid compression exponent n applied to the object's \
+        luminance before filtering (paper 3.1 after Khan et al. 2006): tames highlights so they \
+        do not read as bumps. 0 switches it off.";
+    pub const SPATIAL: &str = "Spatial σ of the bilateral filter (Tomasi & Manduchi 1998) that \
+        removes texture from the luminance before it becomes depth D(x, y), as a fraction of the \
+        object's size.";
+    pub const RANGE: &str = "Range σ of the bilateral filter, as a fraction of the object's \
+        luminance spread: smaller keeps luminance edges, larger smooths across them.";
+    pub const GAMMA: &str = "Reshaping exponent on the filtered, normalised luminance (paper \
+        3.1): above 1 flattens the recovered depth, below 1 bulges it.";
+    pub const LIFT: &str = "Depth of the object's darkest point, in [0, 1): \"dark is deep\" \
+        (paper 3.1), but not infinitely deep.";
+    pub const EDGE: &str = "Width of the fall of depth to 0 at the silhouette, as a fraction of \
+        the object's size: rounds the object's profile.";
+    pub const MASK_FEATHER: &str = "Blur radius of the mask (full-resolution pixels) before \
+        depth is computed: softens a hard painted silhouette.";
+    pub const NSCALE: &str = "Number of log-Gabor scales n (appendix A, Kovesi): more scales add \
+        coarser wavelengths, up to min wavelength × mult^(n−1).";
+    pub const MINWL: &str = "Smallest filter wavelength, as a fraction of the object's size: the \
+        finest detail of the caustic pattern. Follows the object, so preview and export agree.";
+    pub const MULT: &str = "Ratio between the wavelengths of successive scales.";
+    pub const SIGMA_ONF: &str = "Bandwidth of each log-Gabor filter, σ/f0 on log frequency: \
+        smaller values are broader in frequency.";
+    pub const DTHETA: &str = "Angular overlap θ/σθ: orientation spacing over the angular \
+        Gaussian's σ (the paper uses 1.2). Larger makes each orientation's filter narrower.";
+    pub const K: &str = "Noise threshold factor k: T = μR + k·σR is subtracted per orientation \
+        (eq. 1, paper: 2 or 3). Too high and the map comes out empty.";
+    pub const EPS: &str = "ε in the denominator of eq. 1, Σ A + ε: keeps S from exploding where \
+        there is no energy (paper: 0.01 for depth in [0, 1]).";
+    pub const MARGIN: &str = "The map's frame is the object's bounding box grown by this \
+        fraction of its size: the symmetry response extends beyond the silhouette. The frame's \
+        corners are what the quad's corners receive.";
+    pub const PAD: &str = "Zero padding of the FFT frame, in units of the largest wavelength, \
+        against the wrap-around of the periodic FFT.";
+    pub const EXPOSURE: &str = "Display exposure in stops. Only the view changes; the data stay \
+        linear and the export is not affected.";
+    pub const BRUSH_SIZE: &str = "Brush radius in image pixels ([ and ] change it).";
+    pub const HARDNESS: &str =
+        "1: hard edge; lower values fade the brush's edge over more of its radius.";
+    pub const THETA: &str = "θ*: the direction of highest d = 1 symmetry over the object \
+        (paper 3.2), where the d orientations start. Automatic searches it; uncheck to set it \
+        by hand.";
+    pub const FIXED_T: &str =
+        "Use a fixed noise threshold T instead of Kovesi's automatic estimate.";
+}
+
+type P = EditParams;
+
+/// The edit's parameters, in the panel's order.
+#[rustfmt::skip]
+pub static PARAMS: [SliderSpec<P>; 24] = [
+    SliderSpec::new(Group::Map1, "d (directions)", "map1.d", tips::D, 1.0..=20.0,
+        |p: &P| p.maps[0].d as f64, |p: &mut P, v| p.maps[0].d = v.round() as u32).integer(),
+    SliderSpec::new(Group::Map1, "α (strength)", "map1.alpha", tips::ALPHA, 0.0..=4.0,
+        |p: &P| p.maps[0].alpha, |p: &mut P, v| p.maps[0].alpha = v).typed_beyond_range(),
+    SliderSpec::new(Group::Map2, "d (directions)", "map2.d", tips::D, 1.0..=20.0,
+        |p: &P| p.maps[1].d as f64, |p: &mut P, v| p.maps[1].d = v.round() as u32).integer(),
+    SliderSpec::new(Group::Map2, "α (strength)", "map2.alpha", tips::ALPHA, 0.0..=4.0,
+        |p: &P| p.maps[1].alpha, |p: &mut P, v| p.maps[1].alpha = v).typed_beyond_range(),
+    SliderSpec::new(Group::Theta, "", "theta", tips::THETA, 0.0..=180.0,
+        |p: &P| p.theta.unwrap_or(0.0), |p: &mut P, v| p.theta = Some(v)).suffix("°"),
+    SliderSpec::new(Group::Light, "edge feather", "feather", tips::FEATHER, 0.0..=0.5,
+        |p: &P| p.projection.feather, |p: &mut P, v| p.projection.feather = v),
+    SliderSpec::new(Group::Depth, "compression n", "depth.compression", tips::COMPRESSION,
+        0.0..=4.0, |p: &P| p.depth.compression, |p: &mut P, v| p.depth.compression = v),
+    SliderSpec::new(Group::Depth, "bilateral spatial σ", "depth.spatial", tips::SPATIAL,
+        0.0..=0.3, |p: &P| p.depth.spatial_sigma, |p: &mut P, v| p.depth.spatial_sigma = v),
+    SliderSpec::new(Group::Depth, "bilateral range σ", "depth.range", tips::RANGE, 0.01..=5.0,
+        |p: &P| p.depth.range_sigma, |p: &mut P, v| p.depth.range_sigma = v).logarithmic(),
+    SliderSpec::new(Group::Depth, "reshape γ", "depth.gamma", tips::GAMMA, 0.1..=5.0,
+        |p: &P| p.depth.gamma, |p: &mut P, v| p.depth.gamma = v).logarithmic(),
+    SliderSpec::new(Group::Depth, "lift", "depth.lift", tips::LIFT, 0.0..=0.95,
+        |p: &P| p.depth.lift, |p: &mut P, v| p.depth.lift = v),
+    SliderSpec::new(Group::Depth, "edge falloff", "depth.edge", tips::EDGE, 0.0..=0.5,
+        |p: &P| p.depth.edge_falloff, |p: &mut P, v| p.depth.edge_falloff = v),
+    SliderSpec::new(Group::Depth, "mask feather px", "depth.feather", tips::MASK_FEATHER,
+        0.0..=50.0, |p: &P| p.depth.feather, |p: &mut P, v| p.depth.feather = v),
+    SliderSpec::new(Group::Filter, "scales n", "filter.nscale", tips::NSCALE, 1.0..=8.0,
+        |p: &P| p.filter.nscale as f64, |p: &mut P, v| p.filter.nscale = v.round() as u32)
+        .integer(),
+    SliderSpec::new(Group::Filter, "min wavelength", "filter.minwl", tips::MINWL, 0.005..=0.3,
+        |p: &P| p.filter.min_wavelength, |p: &mut P, v| p.filter.min_wavelength = v)
+        .logarithmic(),
+    SliderSpec::new(Group::Filter, "scale ratio", "filter.mult", tips::MULT, 1.2..=4.0,
+        |p: &P| p.filter.mult, |p: &mut P, v| p.filter.mult = v),
+    SliderSpec::new(Group::Filter, "σ/f0", "filter.sigma_onf", tips::SIGMA_ONF, 0.3..=0.9,
+        |p: &P| p.filter.sigma_onf, |p: &mut P, v| p.filter.sigma_onf = v),
+    SliderSpec::new(Group::Filter, "θ/σθ", "filter.dtheta", tips::DTHETA, 0.5..=3.0,
+        |p: &P| p.filter.dtheta_on_sigma, |p: &mut P, v| p.filter.dtheta_on_sigma = v),
+    SliderSpec::new(Group::NoiseK, "noise k", "filter.k", tips::K, 0.0..=10.0,
+        |p: &P| p.filter.k, |p: &mut P, v| p.filter.k = v),
+    SliderSpec::new(Group::NoiseT, "", "filter.t", tips::FIXED_T, 0.0..=1.0,
+        |p: &P| p.filter.noise_threshold.unwrap_or(0.0),
+        |p: &mut P, v| p.filter.noise_threshold = Some(v)).logarithmic(),
+    SliderSpec::new(Group::Epsilon, "ε", "filter.eps", tips::EPS, 1e-4..=0.5,
+        |p: &P| p.filter.epsilon, |p: &mut P, v| p.filter.epsilon = v).logarithmic(),
+    SliderSpec::new(Group::Frame, "margin", "frame.margin", tips::MARGIN, 0.0..=1.0,
+        |p: &P| p.frame.margin, |p: &mut P, v| p.frame.margin = v),
+    SliderSpec::new(Group::Frame, "FFT padding", "frame.pad", tips::PAD, 0.0..=6.0,
+        |p: &P| p.frame.pad, |p: &mut P, v| p.frame.pad = v),
+    SliderSpec::new(Group::Frame, "black level", "black_level", tips::BLACK, 1e-4..=0.1,
+        |p: &P| p.composite.black_level as f64,
+        |p: &mut P, v| p.composite.black_level = v as f32).logarithmic(),
+];
+
+type U = UiState;
+
+/// The session's settings that have sliders.
+#[rustfmt::skip]
+pub static SESSION: [SliderSpec<U>; 5] = [
+    SliderSpec::new(Group::Brush, "brush size", "brush.radius", tips::BRUSH_SIZE, 0.5..=500.0,
+        |u: &U| u.brush.radius as f64, |u: &mut U, v| u.brush.radius = v as f32).logarithmic(),
+    SliderSpec::new(Group::Brush, "hardness", "brush.hardness", tips::HARDNESS, 0.0..=1.0,
+        |u: &U| u.brush.hardness as f64, |u: &mut U, v| u.brush.hardness = v as f32),
+    SliderSpec::new(Group::Overlay, "opacity", "overlay.opacity", "", 0.05..=1.0,
+        |u: &U| u.overlay_opacity as f64, |u: &mut U, v| u.overlay_opacity = v as f32)
+        .hide_value(),
+    SliderSpec::new(Group::Display, "exposure (EV)", "display.exposure", tips::EXPOSURE,
+        -8.0..=8.0, |u: &U| u.display.exposure as f64,
+        |u: &mut U, v| u.display.exposure = v as f32),
+    SliderSpec::new(Group::Export, "JPEG quality", "export.jpeg_quality", "", 1.0..=100.0,
+        |u: &U| u.export.jpeg_quality as f64,
+        |u: &mut U, v| u.export.jpeg_quality = v.round() as u8).integer(),
+];
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Each slider reads and writes one value of its own: set to either end of its range, it
+    /// reads that end back and no other slider of the table sees a change.
+    fn each_slider_owns_one_value<T: Clone + PartialEq>(table: &[SliderSpec<T>], start: T) {
+        for (i, a) in table.iter().enumerate() {
+            assert!(
+                table[..i].iter().all(|b| b.key != a.key),
+                "{}: the key is taken",
+                a.key
+            );
+            let now = (a.get)(&start);
+            assert!(
+                a.range.contains(&now),
+                "{}: the default {now} is outside {:?}",
+                a.key,
+                a.range
+            );
+            for end in [*a.range.start(), *a.range.end()] {
+                let mut t = start.clone();
+                (a.set)(&mut t, end);
+                let got = (a.get)(&t);
+                assert!(
+                    (got - end).abs() <= 1e-6 * end.abs().max(1.0),
+                    "{}: set {end}, read {got}",
+                    a.key
+                );
+                if got != now {
+                    assert!(t != start, "{}: the change is not in the value", a.key);
+                }
+                for b in table.iter().filter(|b| b.key != a.key) {
+                    assert_eq!(
+                        (b.get)(&t),
+                        (b.get)(&start),
+                        "setting {} changed {}",
+                        a.key,
+                        b.key
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn every_parameter_slider_edits_its_own_parameter() {
+        each_slider_owns_one_value(&PARAMS, EditParams::default());
+    }
+
+    #[test]
+    fn every_session_slider_edits_its_own_setting() {
+        each_slider_owns_one_value(&SESSION, UiState::default());
+    }
+}
