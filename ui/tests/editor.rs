@@ -1050,3 +1050,115 @@ fn close_asks_for_unsaved_work_then_leaves_an_empty_window() {
     assert!(h.state().modal.is_none());
     assert!(h.state().doc.is_none());
 }
+
+/// The files of a folder as they were, put back when dropped: a test that fails by writing
+/// over the shipped demo cannot leave the source tree changed.
+struct KeepFiles {
+    dir: std::path::PathBuf,
+    files: Vec<(std::path::PathBuf, Vec<u8>)>,
+}
+
+impl KeepFiles {
+    fn new(dir: &std::path::Path) -> KeepFiles {
+        KeepFiles {
+            dir: dir.to_path_buf(),
+            files: Self::read(dir),
+        }
+    }
+
+    fn read(dir: &std::path::Path) -> Vec<(std::path::PathBuf, Vec<u8>)> {
+        let mut files: Vec<_> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.is_file())
+            .map(|p| {
+                let bytes = std::fs::read(&p).unwrap();
+                (p, bytes)
+            })
+            .collect();
+        files.sort();
+        files
+    }
+
+    /// Files written, added or removed since.
+    fn changed(&self) -> Vec<std::path::PathBuf> {
+        let now = Self::read(&self.dir);
+        let mut changed: Vec<_> = now
+            .iter()
+            .filter(|f| !self.files.contains(f))
+            .map(|f| f.0.clone())
+            .collect();
+        changed.extend(
+            self.files
+                .iter()
+                .filter(|f| !f.0.exists())
+                .map(|f| f.0.clone()),
+        );
+        changed
+    }
+}
+
+impl Drop for KeepFiles {
+    fn drop(&mut self) {
+        for p in self.changed() {
+            match self.files.iter().find(|f| f.0 == p) {
+                Some((_, bytes)) => std::fs::write(&p, bytes).unwrap(),
+                None => std::fs::remove_file(&p).unwrap(),
+            }
+        }
+    }
+}
+
+#[test]
+fn the_demo_is_a_template_saving_asks_where_and_never_writes_over_it() {
+    let demo = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/demo");
+    let shipped = KeepFiles::new(&demo);
+    let setup = Setup::new();
+    // At start.
+    let mut h = harness(AppOptions {
+        open_demo: true,
+        ..setup.options()
+    });
+    wait_open(&mut h);
+    let doc = h.state().doc.as_ref().expect("the demo opened");
+    assert_eq!(doc.project_path, None, "the demo has no project path");
+    assert!(!doc.is_dirty());
+    let mine = setup.dir.path().join("mine.caustics");
+    setup.answer(Some(mine.clone()));
+    h.key_press_modifiers(Modifiers::COMMAND, Key::S);
+    h.step();
+    assert!(mine.exists(), "Ctrl+S asked where to save");
+    assert_eq!(shipped.changed(), Vec::<std::path::PathBuf>::new());
+    assert_eq!(
+        h.state().doc.as_ref().unwrap().project_path.as_deref(),
+        Some(mine.as_path())
+    );
+    // Asking for the demo leaves the open document as it is until the demo replaces it.
+    h.state_mut().open_demo().unwrap();
+    assert_eq!(
+        h.state().doc.as_ref().unwrap().project_path.as_deref(),
+        Some(mine.as_path()),
+        "the open document keeps its project path"
+    );
+    wait_open(&mut h);
+    assert_eq!(h.state().doc.as_ref().unwrap().project_path, None);
+    // From the menu.
+    h.state_mut().save_project_to(&mine).unwrap();
+    h.get_by_label("File").click();
+    h.step();
+    h.step();
+    h.get_by_label("Open the demo scene").click();
+    h.step();
+    wait_open(&mut h);
+    assert_eq!(
+        h.state().doc.as_ref().unwrap().project_path,
+        None,
+        "the demo opened from the menu has no project path"
+    );
+    let other = setup.dir.path().join("other.caustics");
+    setup.answer(Some(other.clone()));
+    h.key_press_modifiers(Modifiers::COMMAND, Key::S);
+    h.step();
+    assert!(other.exists(), "Ctrl+S asked where to save");
+    assert_eq!(shipped.changed(), Vec::<std::path::PathBuf>::new());
+}

@@ -4,7 +4,7 @@
 use super::decode::{
     decode_for_open, decode_project_files, Decoded, OpenPurpose, Opening, ProjectFiles,
 };
-use super::paths::demo_dir;
+use super::paths::{demo_dir, in_demo_dir};
 use super::EditorApp;
 use crate::document::Document;
 use crate::gpu::Display;
@@ -160,7 +160,8 @@ impl EditorApp {
     }
 
     /// The document of the project at `path`, from its decoded files; what did not load
-    /// is reported and left out.
+    /// is reported and left out. A project in the demo's folder is a template: it gets no
+    /// project path, so saving asks where and never writes over the shipped files.
     fn install_project(&mut self, path: &Path, project: &Project, files: ProjectFiles) -> Document {
         let ProjectFiles {
             image,
@@ -221,7 +222,7 @@ impl EditorApp {
                 format!("the project's parameters were refused ({e}); defaults used"),
             ),
         }
-        doc.project_path = Some(path.to_path_buf());
+        doc.project_path = (!in_demo_dir(path)).then(|| path.to_path_buf());
         doc.mark_saved();
         doc
     }
@@ -267,17 +268,14 @@ impl EditorApp {
     }
 
     /// Opens the demo scene shipped in `assets/demo`: its project, decoded in the
-    /// background, or else its image, mask and `quad.json`.
+    /// background (a template, as every project in that folder: saving asks where), or else
+    /// its image, mask and `quad.json`.
     pub fn open_demo(&mut self) -> Result<(), String> {
         let dir =
             demo_dir().ok_or("assets/demo not found next to the executable or the sources")?;
         let project = dir.join("demo.caustics");
         if project.exists() {
             self.open_in_background(&project);
-            // The demo is a template: saving asks where, never over the shipped files.
-            if let Some(d) = self.doc.as_mut() {
-                d.project_path = None;
-            }
             return Ok(());
         }
         let (image, info) =
