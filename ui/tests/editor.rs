@@ -1123,16 +1123,21 @@ fn the_demo_is_a_template_saving_asks_where_and_never_writes_over_it() {
     let doc = h.state().doc.as_ref().expect("the demo opened");
     assert_eq!(doc.project_path, None, "the demo has no project path");
     assert!(!doc.is_dirty());
+    // Ctrl+S asks where (the dialog answers `to`), and the shipped files stay as they were.
+    let save_asks = |h: &mut egui_kittest::Harness<'_, caustics_editor::EditorApp>,
+                     to: &std::path::Path| {
+        setup.answer(Some(to.to_path_buf()));
+        h.key_press_modifiers(Modifiers::COMMAND, Key::S);
+        h.step();
+        assert!(to.exists(), "Ctrl+S asked where to save");
+        assert_eq!(shipped.changed(), Vec::<std::path::PathBuf>::new());
+        assert_eq!(
+            h.state().doc.as_ref().unwrap().project_path.as_deref(),
+            Some(to)
+        );
+    };
     let mine = setup.dir.path().join("mine.caustics");
-    setup.answer(Some(mine.clone()));
-    h.key_press_modifiers(Modifiers::COMMAND, Key::S);
-    h.step();
-    assert!(mine.exists(), "Ctrl+S asked where to save");
-    assert_eq!(shipped.changed(), Vec::<std::path::PathBuf>::new());
-    assert_eq!(
-        h.state().doc.as_ref().unwrap().project_path.as_deref(),
-        Some(mine.as_path())
-    );
+    save_asks(&mut h, &mine);
     // Asking for the demo leaves the open document as it is until the demo replaces it.
     h.state_mut().open_demo().unwrap();
     assert_eq!(
@@ -1155,10 +1160,5 @@ fn the_demo_is_a_template_saving_asks_where_and_never_writes_over_it() {
         None,
         "the demo opened from the menu has no project path"
     );
-    let other = setup.dir.path().join("other.caustics");
-    setup.answer(Some(other.clone()));
-    h.key_press_modifiers(Modifiers::COMMAND, Key::S);
-    h.step();
-    assert!(other.exists(), "Ctrl+S asked where to save");
-    assert_eq!(shipped.changed(), Vec::<std::path::PathBuf>::new());
+    save_asks(&mut h, &setup.dir.path().join("other.caustics"));
 }

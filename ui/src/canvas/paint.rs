@@ -38,11 +38,21 @@ struct ViewTextures {
 /// The canvas with no document.
 pub fn empty(ui: &egui::Ui, rect: Rect) {
     ui.painter().rect_filled(rect, 0.0, palette::EMPTY_CANVAS);
-    ui.painter().text(
+    caption(
+        ui.painter(),
+        rect,
+        "Open an image or a project (File > Open, or drop a file here)",
+        16.0,
+    );
+}
+
+/// A line of text in the middle of the canvas.
+fn caption(painter: &egui::Painter, rect: Rect, text: &str, size: f32) {
+    painter.text(
         rect.center(),
         Align2::CENTER_CENTER,
-        "Open an image or a project (File > Open, or drop a file here)",
-        FontId::proportional(16.0),
+        text,
+        FontId::proportional(size),
         palette::CANVAS_TEXT,
     );
 }
@@ -166,13 +176,7 @@ pub fn image(
                 egui::StrokeKind::Outside,
             );
         } else {
-            painter.text(
-                rect.center(),
-                Align2::CENTER_CENTER,
-                "not computed yet",
-                FontId::proportional(15.0),
-                palette::CANVAS_TEXT,
-            );
+            caption(&painter, rect, "not computed yet", 15.0);
         }
     }
 }
