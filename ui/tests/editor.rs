@@ -6,9 +6,10 @@ mod common;
 use caustics::control::Control;
 use caustics::edit::EditParams;
 use caustics::pipeline::{Inputs, MapsOutput, RenderOutput};
-use caustics_editor::app::{AppOptions, Modal};
-use caustics_editor::canvas::Tool;
+use caustics_editor::app::AppOptions;
 use caustics_editor::document::Edit;
+use caustics_editor::intent::Intent;
+use caustics_editor::state::{Modal, Tool};
 use caustics_editor::worker::{Engine, JobKind};
 use common::*;
 use egui::{Key, Modifiers};
@@ -23,9 +24,9 @@ const LONG: Duration = Duration::from_secs(120);
 fn painting_a_stroke_changes_the_mask_and_undo_restores_it() {
     let setup = Setup::new();
     let mut h = open_scene(&setup);
-    h.state_mut().canvas.tool = Tool::Brush;
-    h.state_mut().canvas.brush.radius = 6.0;
-    h.state_mut().canvas.brush.hardness = 1.0;
+    h.state_mut().ui_state.tool = Tool::Brush;
+    h.state_mut().ui_state.brush.radius = 6.0;
+    h.state_mut().ui_state.brush.hardness = 1.0;
     assert_eq!(h.state().doc.as_ref().unwrap().mask.sum(), 0.0);
     let (a, b) = (screen(&h, [40.0, 40.0]), screen(&h, [300.0, 60.0]));
     move_to(&h, a);
@@ -75,17 +76,17 @@ fn eraser_and_brush_size_keys() {
     let setup = Setup::new();
     let mut h = open_scene(&setup);
     h.state_mut().doc.as_mut().unwrap().set_mask(sphere_mask());
-    let r0 = h.state().canvas.brush.radius;
+    let r0 = h.state().ui_state.brush.radius;
     h.key_press(Key::CloseBracket);
     h.step();
-    assert!(h.state().canvas.brush.radius > r0);
+    assert!(h.state().ui_state.brush.radius > r0);
     h.key_press(Key::OpenBracket);
     h.key_press(Key::OpenBracket);
     h.step();
-    assert!(h.state().canvas.brush.radius < r0);
+    assert!(h.state().ui_state.brush.radius < r0);
     h.key_press(Key::E);
     h.step();
-    assert_eq!(h.state().canvas.tool, Tool::Eraser);
+    assert_eq!(h.state().ui_state.tool, Tool::Eraser);
     let p = screen(&h, C.into());
     click(&mut h, p);
     let doc = h.state().doc.as_ref().unwrap();
@@ -102,7 +103,7 @@ fn four_clicks_place_the_quad_then_a_corner_drags_and_esc_cancels() {
     let mut h = open_scene(&setup);
     h.key_press(Key::Q);
     h.step();
-    assert_eq!(h.state().canvas.tool, Tool::Quad);
+    assert_eq!(h.state().ui_state.tool, Tool::Quad);
     let corners = [
         [250.0f32, 200.0],
         [470.0, 210.0],
@@ -177,7 +178,7 @@ fn four_clicks_place_the_quad_then_a_corner_drags_and_esc_cancels() {
     );
     assert_eq!(q2[0], q[0]);
     // The drag is one undo step.
-    h.state_mut().undo();
+    h.state_mut().apply(Intent::Undo);
     assert_eq!(
         h.state()
             .doc
@@ -493,7 +494,7 @@ fn the_worker_survives_a_panic_and_errors_are_shown() {
         .clone()
         .expect("empty mask reported");
     assert!(err.contains("mask is empty"), "{err}");
-    h.state_mut().undo();
+    h.state_mut().apply(Intent::Undo);
     settle(&mut h, LONG);
     assert!(h.state().preview.error.is_none());
     // A map the noise threshold emptied: a warning that says why.
@@ -644,7 +645,14 @@ fn a_mask_of_the_wrong_size_gives_a_clear_message() {
 #[test]
 fn a_recovery_copy_is_offered_after_a_crash() {
     let setup = Setup::new();
-    let mut h = open_scene(&setup);
+    let (img, _) = write_scene(setup.dir.path());
+    // The autosave as it runs in the window, with no wait.
+    let mut h = harness(AppOptions {
+        autosave_interval: Duration::ZERO,
+        ..setup.options()
+    });
+    h.state_mut().open_path(&img).unwrap();
+    h.step();
     h.state_mut().doc.as_mut().unwrap().set_mask(sphere_mask());
     let mut p = h.state().doc.as_ref().unwrap().params.clone();
     p.maps[0].d = 13;
@@ -652,10 +660,20 @@ fn a_recovery_copy_is_offered_after_a_crash() {
         params: Box::new(p),
         merge: None,
     });
-    assert_eq!(h.state_mut().autosave_now(), 1);
-    // Simulate the crash: the copy now belongs to a process that is gone.
+    // The copy is written off the UI thread; its info file is written last.
     let rec = setup.dir.path().join("state/recovery");
     let me = std::process::id();
+    let written = || {
+        std::fs::read_to_string(rec.join(format!("recovery-{me}.json")))
+            .is_ok_and(|s| serde_json::from_str::<serde_json::Value>(&s).is_ok())
+    };
+    let t0 = std::time::Instant::now();
+    while !written() {
+        h.step();
+        assert!(t0.elapsed() < LONG, "no recovery copy was written");
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    // Simulate the crash: the copy now belongs to a process that is gone.
     let dead = 4_000_000_000u32;
     for ext in ["caustics", "mask.png"] {
         std::fs::rename(
@@ -770,7 +788,7 @@ fn a_degenerate_quad_is_explained_in_the_window() {
         h.query_by_label_contains("crosses itself").is_some(),
         "the reason is shown"
     );
-    h.state_mut().undo();
+    h.state_mut().apply(Intent::Undo);
     h.step();
     h.step();
     assert!(h.query_by_label_contains("crosses itself").is_none());
@@ -954,9 +972,9 @@ fn the_caustic_follows_a_stroke_while_it_is_painted() {
     let mut h = open_scene(&setup);
     settle(&mut h, LONG);
     let before = h.state().sent_generation;
-    h.state_mut().canvas.tool = Tool::Brush;
-    h.state_mut().canvas.brush.radius = 60.0;
-    h.state_mut().canvas.brush.hardness = 1.0;
+    h.state_mut().ui_state.tool = Tool::Brush;
+    h.state_mut().ui_state.brush.radius = 60.0;
+    h.state_mut().ui_state.brush.hardness = 1.0;
     let at =
         |h: &egui_kittest::Harness<'_, caustics_editor::EditorApp>, x: f32| screen(h, [x, C.1]);
     move_to(&h, at(&h, C.0 - 60.0));
@@ -1032,4 +1050,116 @@ fn close_asks_for_unsaved_work_then_leaves_an_empty_window() {
     h.step();
     assert!(h.state().modal.is_none());
     assert!(h.state().doc.is_none());
+}
+
+/// The files of a folder as they were, put back when dropped: a test that fails by writing
+/// over the shipped demo cannot leave the source tree changed.
+struct KeepFiles {
+    dir: std::path::PathBuf,
+    files: Vec<(std::path::PathBuf, Vec<u8>)>,
+}
+
+impl KeepFiles {
+    fn new(dir: &std::path::Path) -> KeepFiles {
+        KeepFiles {
+            dir: dir.to_path_buf(),
+            files: Self::read(dir),
+        }
+    }
+
+    fn read(dir: &std::path::Path) -> Vec<(std::path::PathBuf, Vec<u8>)> {
+        let mut files: Vec<_> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.is_file())
+            .map(|p| {
+                let bytes = std::fs::read(&p).unwrap();
+                (p, bytes)
+            })
+            .collect();
+        files.sort();
+        files
+    }
+
+    /// Files written, added or removed since.
+    fn changed(&self) -> Vec<std::path::PathBuf> {
+        let now = Self::read(&self.dir);
+        let mut changed: Vec<_> = now
+            .iter()
+            .filter(|f| !self.files.contains(f))
+            .map(|f| f.0.clone())
+            .collect();
+        changed.extend(
+            self.files
+                .iter()
+                .filter(|f| !f.0.exists())
+                .map(|f| f.0.clone()),
+        );
+        changed
+    }
+}
+
+impl Drop for KeepFiles {
+    fn drop(&mut self) {
+        for p in self.changed() {
+            match self.files.iter().find(|f| f.0 == p) {
+                Some((_, bytes)) => std::fs::write(&p, bytes).unwrap(),
+                None => std::fs::remove_file(&p).unwrap(),
+            }
+        }
+    }
+}
+
+#[test]
+fn the_demo_is_a_template_saving_asks_where_and_never_writes_over_it() {
+    let demo = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/demo");
+    let shipped = KeepFiles::new(&demo);
+    let setup = Setup::new();
+    // At start.
+    let mut h = harness(AppOptions {
+        open_demo: true,
+        ..setup.options()
+    });
+    wait_open(&mut h);
+    let doc = h.state().doc.as_ref().expect("the demo opened");
+    assert_eq!(doc.project_path, None, "the demo has no project path");
+    assert!(!doc.is_dirty());
+    // Ctrl+S asks where (the dialog answers `to`), and the shipped files stay as they were.
+    let save_asks = |h: &mut egui_kittest::Harness<'_, caustics_editor::EditorApp>,
+                     to: &std::path::Path| {
+        setup.answer(Some(to.to_path_buf()));
+        h.key_press_modifiers(Modifiers::COMMAND, Key::S);
+        h.step();
+        assert!(to.exists(), "Ctrl+S asked where to save");
+        assert_eq!(shipped.changed(), Vec::<std::path::PathBuf>::new());
+        assert_eq!(
+            h.state().doc.as_ref().unwrap().project_path.as_deref(),
+            Some(to)
+        );
+    };
+    let mine = setup.dir.path().join("mine.caustics");
+    save_asks(&mut h, &mine);
+    // Asking for the demo leaves the open document as it is until the demo replaces it.
+    h.state_mut().open_demo().unwrap();
+    assert_eq!(
+        h.state().doc.as_ref().unwrap().project_path.as_deref(),
+        Some(mine.as_path()),
+        "the open document keeps its project path"
+    );
+    wait_open(&mut h);
+    assert_eq!(h.state().doc.as_ref().unwrap().project_path, None);
+    // From the menu.
+    h.state_mut().save_project_to(&mine).unwrap();
+    h.get_by_label("File").click();
+    h.step();
+    h.step();
+    h.get_by_label("Open the demo scene").click();
+    h.step();
+    wait_open(&mut h);
+    assert_eq!(
+        h.state().doc.as_ref().unwrap().project_path,
+        None,
+        "the demo opened from the menu has no project path"
+    );
+    save_asks(&mut h, &setup.dir.path().join("other.caustics"));
 }
