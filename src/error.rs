@@ -1,4 +1,5 @@
-//! Precise errors: each variant says what failed and where (a file, a parameter, a stage).
+//! Precise errors: each variant says what failed and where (a file, a parameter, a stage),
+//! and [`panic_message`], which turns a caught panic into the text of one.
 
 use std::path::PathBuf;
 
@@ -100,5 +101,36 @@ impl Error {
 
     pub fn is_cancelled(&self) -> bool {
         matches!(self, Error::Cancelled)
+    }
+}
+
+/// The message a panic was raised with, from the payload `catch_unwind` returns: `panic!`
+/// with a literal carries a `&str`, with format arguments a `String`; anything else (a
+/// `panic_any` value) has no text to show.
+pub fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+    if let Some(s) = payload.downcast_ref::<&str>() {
+        (*s).to_string()
+    } else if let Some(s) = payload.downcast_ref::<String>() {
+        s.clone()
+    } else {
+        "unknown panic".into()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::panic_message;
+    use std::panic::catch_unwind;
+
+    #[test]
+    fn panic_message_reads_literal_formatted_and_other_payloads() {
+        let caught = |f: fn()| panic_message(&*catch_unwind(f).unwrap_err());
+        assert_eq!(caught(|| panic!("a literal")), "a literal");
+        assert_eq!(
+            caught(|| panic!("formatted {}", 42)),
+            "formatted 42",
+            "a formatted message is a String payload"
+        );
+        assert_eq!(caught(|| std::panic::panic_any(7u32)), "unknown panic");
     }
 }

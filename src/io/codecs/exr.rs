@@ -1,0 +1,287 @@
+//! OpenEXR through the `exr` crate: half, float or uint samples read as linear `f32`, the
+//! channels chosen by name; written as half or float RGB(A), or as one `Y` channel for
+//! planes, PIZ-compressed scan lines.
+
+use std::fs::File;
+use std::io::BufReader;
+use std::path::Path;
+
+use super::encode_error;
+use crate::error::{Error, Result};
+use crate::io::atomic::write_atomic;
+use crate::io::decode::{decode_error, Raw, Samples};
+use crate::io::format::FileFormat;
+use crate::io::limits::{check_dimensions, check_plausible};
+use crate::raster::{Image, Plane};
+
+fn map_exr_error(path: &Path, err: ::exr::error::Error) -> Error {
+    use ::exr::error::Error as E;
+    match err {
+        E::NotSupported(what) => Error::UnsupportedFormat {
+            path: path.to_path_buf(),
+            reason: format!("OpenEXR feature not supported: {what}"),
+        },
+        E::Io(e) if e.kind() == std::io::ErrorKind::UnexpectedEof => decode_error(
+            path,
+            "OpenEXR",
+            "the file is truncated (unexpected end of data)",
+        ),
+        E::Io(e) if e.kind() == std::io::ErrorKind::InvalidData => {
+            decode_error(path, "OpenEXR", e.to_string())
+        }
+        E::Io(e) => Error::io(path, e),
+        other => decode_error(path, "OpenEXR", other.to_string()),
+    }
+}
+
+/// Interleaved `f32` storage filled by the EXR reader.
+struct ExrBuf {
+    width: usize,
+    channels: usize,
+    data: Vec<f32>,
+}
+
+impl ExrBuf {
+    fn new(size: ::exr::math::Vec2<usize>, channels: usize) -> Self {
+        ExrBuf {
+            width: size.width(),
+            channels,
+            data: vec![0.0; size.width() * size.height() * channels],
+        }
+    }
+
+    #[inline]
+    fn set(&mut self, pos: ::exr::math::Vec2<usize>, values: &[f32]) {
+        let i = (pos.y() * self.width + pos.x()) * self.channels;
+        self.data[i..i + values.len()].copy_from_slice(values);
+    }
+}
+
+/// Reads the first flat layer's chosen channels (see the [module documentation](crate::io))
+/// after checking every layer's size against the limits and the `file_len` bytes it came in.
+pub(in crate::io) fn decode(path: &Path, file: File, file_len: u64) -> Result<Raw> {
+    use crate::error::Error;
+    use ::exr::prelude::*;
+
+    let meta = ::exr::meta::MetaData::read_from_buffered(BufReader::new(file), false)
+        .map_err(|e| map_exr_error(path, e))?;
+    for header in meta.headers.iter() {
+        let (w, h) = (
+            header.layer_size.width() as u64,
+            header.layer_size.height() as u64,
+        );
+        check_dimensions(path, w, h)?;
+        check_plausible(path, w, h, file_len)?;
+    }
+    let header = meta
+        .headers
+        .iter()
+        .find(|h| !h.deep)
+        .ok_or_else(|| Error::UnsupportedFormat {
+            path: path.to_path_buf(),
+            reason: "the OpenEXR file holds only deep data".into(),
+        })?;
+    let list = &header.channels.list;
+    let find = |name: &str| {
+        list.iter()
+            .find(|c| c.name.to_string().eq_ignore_ascii_case(name))
+    };
+    let chosen: Vec<&::exr::meta::attribute::ChannelDescription> =
+        match (find("R"), find("G"), find("B"), find("Y"), find("A")) {
+            (Some(r), Some(g), Some(b), _, a) => [Some(r), Some(g), Some(b), a]
+                .into_iter()
+                .flatten()
+                .collect(),
+            (_, _, _, Some(y), a) => [Some(y), a].into_iter().flatten().collect(),
+            _ => list.first().into_iter().collect(),
+        };
+    if chosen.is_empty() {
+        return Err(decode_error(path, "OpenEXR", "the file has no channel"));
+    }
+    if let Some(c) = chosen.iter().find(|c| c.sampling != Vec2(1, 1)) {
+        return Err(Error::UnsupportedFormat {
+            path: path.to_path_buf(),
+            reason: format!(
+                "OpenEXR channel {} is subsampled, which is not supported",
+                c.name
+            ),
+        });
+    }
+    let bits = match chosen[0].sample_type {
+        SampleType::F16 => 16,
+        SampleType::F32 | SampleType::U32 => 32,
+    };
+    let names: Vec<Text> = chosen.iter().map(|c| c.name.clone()).collect();
+    let n = names.len();
+    let (width, height) = (header.layer_size.width(), header.layer_size.height());
+
+    let base = read()
+        .no_deep_data()
+        .largest_resolution_level()
+        .specific_channels();
+    let buf: ExrBuf = match n {
+        4 => base
+            .required(names[0].clone())
+            .required(names[1].clone())
+            .required(names[2].clone())
+            .required(names[3].clone())
+            .collect_pixels(
+                |size, _| ExrBuf::new(size, 4),
+                |b: &mut ExrBuf, p, (r, g, bl, a): (f32, f32, f32, f32)| b.set(p, &[r, g, bl, a]),
+            )
+            .first_valid_layer()
+            .all_attributes()
+            .from_file(path)
+            .map(|img| img.layer_data.channel_data.pixels),
+        3 => base
+            .required(names[0].clone())
+            .required(names[1].clone())
+            .required(names[2].clone())
+            .collect_pixels(
+                |size, _| ExrBuf::new(size, 3),
+                |b: &mut ExrBuf, p, (r, g, bl): (f32, f32, f32)| b.set(p, &[r, g, bl]),
+            )
+            .first_valid_layer()
+            .all_attributes()
+            .from_file(path)
+            .map(|img| img.layer_data.channel_data.pixels),
+        2 => base
+            .required(names[0].clone())
+            .required(names[1].clone())
+            .collect_pixels(
+                |size, _| ExrBuf::new(size, 2),
+                |b: &mut ExrBuf, p, (y, a): (f32, f32)| b.set(p, &[y, a]),
+            )
+            .first_valid_layer()
+            .all_attributes()
+            .from_file(path)
+            .map(|img| img.layer_data.channel_data.pixels),
+        _ => base
+            .required(names[0].clone())
+            .collect_pixels(
+                |size, _| ExrBuf::new(size, 1),
+                |b: &mut ExrBuf, p, (y,): (f32,)| b.set(p, &[y]),
+            )
+            .first_valid_layer()
+            .all_attributes()
+            .from_file(path)
+            .map(|img| img.layer_data.channel_data.pixels),
+    }
+    .map_err(|e| map_exr_error(path, e))?;
+    if buf.data.len() != width * height * n {
+        return Err(decode_error(
+            path,
+            "OpenEXR",
+            "the layer read does not match the header's size",
+        ));
+    }
+    Ok(Raw {
+        width,
+        height,
+        channels: n,
+        samples: Samples::F32(buf.data),
+        format: FileFormat::Exr,
+        bits,
+    })
+}
+
+fn exr_write_error(path: &Path, err: ::exr::error::Error) -> Error {
+    match err {
+        ::exr::error::Error::Io(e) => Error::io(path, e),
+        other => encode_error(path, FileFormat::Exr, other),
+    }
+}
+
+#[inline]
+fn to_half(v: f32) -> half::f16 {
+    // Finite values beyond the half range clamp instead of turning into infinities.
+    if v.is_finite() {
+        half::f16::from_f32(v.clamp(-65504.0, 65504.0))
+    } else {
+        half::f16::from_f32(v)
+    }
+}
+
+/// PIZ (lossless wavelet) on scan lines: on 24 Mpx float RGB about 3× faster to write and 3×
+/// smaller than ZIP, and scan lines are read by every OpenEXR reader.
+fn exr_encoding() -> ::exr::prelude::Encoding {
+    use ::exr::prelude::{Blocks, Compression, Encoding, LineOrder};
+    Encoding {
+        compression: Compression::PIZ,
+        blocks: Blocks::ScanLines,
+        line_order: LineOrder::Increasing,
+    }
+}
+
+/// Writes `image` as RGB, or RGBA when it has alpha, in `f16` (`half_float`) or `f32`.
+pub(in crate::io) fn save(path: &Path, image: &Image, half_float: bool) -> Result<()> {
+    use ::exr::prelude::{SpecificChannels, Vec2, WritableImage};
+    let (w, h) = (image.width, image.height);
+    let px = &image.pixels;
+    let at = move |p: Vec2<usize>| px[p.y() * w + p.x()];
+    let enc = exr_encoding();
+    write_atomic(path, |out| {
+        let result = match (image.has_alpha, half_float) {
+            (true, true) => ::exr::image::Image::from_encoded_channels(
+                (w, h),
+                enc,
+                SpecificChannels::rgba(|p| {
+                    let v = at(p);
+                    (to_half(v[0]), to_half(v[1]), to_half(v[2]), to_half(v[3]))
+                }),
+            )
+            .write()
+            .to_buffered(out),
+            (true, false) => ::exr::image::Image::from_encoded_channels(
+                (w, h),
+                enc,
+                SpecificChannels::rgba(|p| {
+                    let v = at(p);
+                    (v[0], v[1], v[2], v[3])
+                }),
+            )
+            .write()
+            .to_buffered(out),
+            (false, true) => ::exr::image::Image::from_encoded_channels(
+                (w, h),
+                enc,
+                SpecificChannels::rgb(|p| {
+                    let v = at(p);
+                    (to_half(v[0]), to_half(v[1]), to_half(v[2]))
+                }),
+            )
+            .write()
+            .to_buffered(out),
+            (false, false) => ::exr::image::Image::from_encoded_channels(
+                (w, h),
+                enc,
+                SpecificChannels::rgb(|p| {
+                    let v = at(p);
+                    (v[0], v[1], v[2])
+                }),
+            )
+            .write()
+            .to_buffered(out),
+        };
+        result.map_err(|e| exr_write_error(path, e))
+    })
+}
+
+/// Writes `plane` as one `Y` channel of `f32`, values as they are.
+pub(in crate::io) fn save_plane(path: &Path, plane: &Plane) -> Result<()> {
+    use ::exr::prelude::{SpecificChannels, Vec2, WritableImage};
+    let (w, h) = (plane.width, plane.height);
+    let data = &plane.data;
+    write_atomic(path, |out| {
+        ::exr::image::Image::from_encoded_channels(
+            (w, h),
+            exr_encoding(),
+            SpecificChannels::build()
+                .with_channel("Y")
+                .with_pixel_fn(|p: Vec2<usize>| (data[p.y() * w + p.x()],)),
+        )
+        .write()
+        .to_buffered(out)
+        .map_err(|e| exr_write_error(path, e))
+    })
+}

@@ -1,0 +1,67 @@
+//! The public loaders: a photo as linear light, a mask as coverage, a depth map as data.
+
+use std::path::Path;
+
+use super::decode::{decode_raw, ImageInfo};
+use super::quantise::unit;
+use super::raw::{colour_is_constant, luma_of, raw_to_image, raw_to_plane, sanitize_plane};
+use crate::error::{Error, Result};
+use crate::raster::{Image, Plane};
+
+/// Loads a photo as linear-light RGBA (see the [module documentation](crate::io) for the rules).
+pub fn load_image(path: &Path) -> Result<(Image, ImageInfo)> {
+    let raw = decode_raw(path)?;
+    Ok(raw_to_image(raw))
+}
+
+/// Loads a mask: white (1) = object, anti-aliased edges allowed, values in [0, 1].
+///
+/// A mask is **coverage, not light**: 8/16-bit samples are normalised (`v / 255`, `v / 65535`)
+/// without sRGB decoding, so a painted 50 % gray (128) means half coverage. Which samples:
+/// - gray: the gray value; RGB: Rec. 709 luminance of the stored values;
+/// - with alpha, when the colour is the same at every pixel (white paint on transparency):
+///   the alpha; otherwise the gray/luminance multiplied by alpha;
+/// - EXR / float: the values clamped to [0, 1], NaN as 0.
+///
+/// `expected`: the image's (width, height); a different size is [`Error::SizeMismatch`].
+pub fn load_mask(path: &Path, expected: Option<(usize, usize)>) -> Result<Plane> {
+    let raw = decode_raw(path)?;
+    if let Some((want_w, want_h)) = expected {
+        if (raw.width, raw.height) != (want_w, want_h) {
+            return Err(Error::SizeMismatch {
+                what: format!("mask {}", path.display()),
+                got_w: raw.width,
+                got_h: raw.height,
+                want_w,
+                want_h,
+            });
+        }
+    }
+    let use_alpha = colour_is_constant(&raw);
+    let mut plane = raw_to_plane(&raw, |px| {
+        let v = if use_alpha {
+            px[px.len() - 1]
+        } else if px.len() == 2 || px.len() == 4 {
+            luma_of(px) * px[px.len() - 1]
+        } else {
+            luma_of(px)
+        };
+        unit(v)
+    });
+    sanitize_plane(&mut plane);
+    Ok(plane)
+}
+
+/// Loads a depth map (or any data raster) "as is".
+///
+/// A depth map is **data, not light**: 8/16-bit samples are normalised to [0, 1] (`v / 255`,
+/// `v / 65535`) without sRGB decoding; float samples (EXR, float TIFF) are kept as they are.
+/// A single channel (gray, or gray + alpha) gives its value; colour gives the Rec. 709
+/// luminance of the stored (normalised) values. Alpha is ignored. NaN becomes 0, +Inf the
+/// largest finite value, −Inf 0.
+pub fn load_plane(path: &Path) -> Result<Plane> {
+    let raw = decode_raw(path)?;
+    let mut plane = raw_to_plane(&raw, luma_of);
+    sanitize_plane(&mut plane);
+    Ok(plane)
+}

@@ -1,0 +1,150 @@
+//! Raw samples to engine rasters: colour through the sRGB tables, or data (masks, depth)
+//! normalised without a transfer curve; rows in parallel.
+
+use rayon::prelude::*;
+
+use super::decode::{ImageInfo, Raw, Samples};
+use super::srgb::{srgb16_lut, srgb8_lut};
+use crate::raster::{Image, Plane, LUMA};
+
+/// Fills `pixels` row by row (in parallel) from interleaved samples.
+fn expand_rows<T: Copy + Sync>(
+    raw: &[T],
+    width: usize,
+    channels: usize,
+    colour: impl Fn(T) -> f32 + Sync,
+    alpha: impl Fn(T) -> f32 + Sync,
+) -> Vec<[f32; 4]> {
+    let mut pixels = vec![[0.0f32; 4]; raw.len() / channels];
+    pixels
+        .par_chunks_mut(width.max(1))
+        .zip(raw.par_chunks(width.max(1) * channels))
+        .for_each(|(out, src)| {
+            for (p, s) in out.iter_mut().zip(src.chunks_exact(channels)) {
+                *p = match channels {
+                    1 => {
+                        let g = colour(s[0]);
+                        [g, g, g, 1.0]
+                    }
+                    2 => {
+                        let g = colour(s[0]);
+                        [g, g, g, alpha(s[1])]
+                    }
+                    3 => [colour(s[0]), colour(s[1]), colour(s[2]), 1.0],
+                    _ => [colour(s[0]), colour(s[1]), colour(s[2]), alpha(s[3])],
+                };
+            }
+        });
+    pixels
+}
+
+/// A photo's samples as linear-light RGBA: integer colour through the sRGB tables, alpha
+/// normalised linearly, floats as they are (non-finite values sanitised and counted).
+pub(super) fn raw_to_image(raw: Raw) -> (Image, ImageInfo) {
+    let (w, c) = (raw.width, raw.channels);
+    let pixels = match &raw.samples {
+        Samples::U8(s) => {
+            let lut = srgb8_lut();
+            expand_rows(s, w, c, |v| lut[v as usize], |v| v as f32 / 255.0)
+        }
+        Samples::U16(s) => {
+            let lut = srgb16_lut();
+            expand_rows(s, w, c, |v| lut[v as usize], |v| v as f32 / 65535.0)
+        }
+        Samples::F32(s) => expand_rows(s, w, c, |v| v, |v| v),
+    };
+    let mut image = Image {
+        width: raw.width,
+        height: raw.height,
+        pixels,
+        has_alpha: raw.has_alpha(),
+    };
+    let non_finite = if matches!(raw.samples, Samples::F32(_)) {
+        image.sanitize()
+    } else {
+        0
+    };
+    let info = raw.info(non_finite);
+    (image, info)
+}
+
+/// One value per pixel from interleaved samples: `f` sees the pixel's samples normalised
+/// (integers to [0, 1], no transfer curve; floats as they are).
+pub(super) fn raw_to_plane(raw: &Raw, f: impl Fn(&[f32]) -> f32 + Sync) -> Plane {
+    fn go<T: Copy + Sync>(
+        s: &[T],
+        width: usize,
+        channels: usize,
+        norm: impl Fn(T) -> f32 + Sync,
+        f: impl Fn(&[f32]) -> f32 + Sync,
+    ) -> Vec<f32> {
+        let mut data = vec![0.0f32; s.len() / channels];
+        data.par_chunks_mut(width.max(1))
+            .zip(s.par_chunks(width.max(1) * channels))
+            .for_each(|(out, src)| {
+                let mut px = [0.0f32; 4];
+                for (o, s) in out.iter_mut().zip(src.chunks_exact(channels)) {
+                    for (p, &v) in px.iter_mut().zip(s) {
+                        *p = norm(v);
+                    }
+                    *o = f(&px[..channels]);
+                }
+            });
+        data
+    }
+    let data = match &raw.samples {
+        Samples::U8(s) => go(s, raw.width, raw.channels, |v| v as f32 / 255.0, f),
+        Samples::U16(s) => go(s, raw.width, raw.channels, |v| v as f32 / 65535.0, f),
+        Samples::F32(s) => go(s, raw.width, raw.channels, |v| v, f),
+    };
+    Plane {
+        width: raw.width,
+        height: raw.height,
+        data,
+    }
+}
+
+/// NaN → 0, +Inf → the largest finite value, −Inf → 0 (as [`Image::sanitize`]).
+pub(super) fn sanitize_plane(plane: &mut Plane) -> usize {
+    let max_finite = plane
+        .data
+        .iter()
+        .copied()
+        .filter(|v| v.is_finite())
+        .fold(0.0f32, f32::max);
+    let mut bad = 0;
+    for v in &mut plane.data {
+        if !v.is_finite() {
+            bad += 1;
+            *v = if *v == f32::INFINITY { max_finite } else { 0.0 };
+        }
+    }
+    bad
+}
+
+/// Whether the colour channels (all but alpha) are the same at every pixel.
+pub(super) fn colour_is_constant(raw: &Raw) -> bool {
+    fn go<T: PartialEq + Copy + Sync>(s: &[T], channels: usize) -> bool {
+        let colour = channels - 1;
+        let first = &s[..colour];
+        s.par_chunks(channels * 4096)
+            .all(|block| block.chunks_exact(channels).all(|p| &p[..colour] == first))
+    }
+    if !raw.has_alpha() || raw.width * raw.height == 0 {
+        return false;
+    }
+    match &raw.samples {
+        Samples::U8(s) => go(s, raw.channels),
+        Samples::U16(s) => go(s, raw.channels),
+        Samples::F32(s) => go(s, raw.channels),
+    }
+}
+
+/// A pixel's gray value, or the Rec. 709 luminance of its colour (alpha ignored).
+#[inline]
+pub(super) fn luma_of(px: &[f32]) -> f32 {
+    match px.len() {
+        1 | 2 => px[0],
+        _ => LUMA[0] * px[0] + LUMA[1] * px[1] + LUMA[2] * px[2],
+    }
+}

@@ -1,0 +1,110 @@
+//! The public writers: the options and the raster are checked before anything is written,
+//! then the codec of the format named by the extension writes through
+//! [`write_atomic`](super::write_atomic).
+
+use std::path::Path;
+
+use super::codecs::{self, encode_error};
+use super::export::ExportOptions;
+use super::format::FileFormat;
+use crate::error::{Error, Result};
+use crate::raster::{Image, Plane};
+
+/// Saves `image` (linear RGBA) to `path`, in the format named by its extension; see the
+/// [module documentation](crate::io) and [`ExportOptions`]. Writes RGBA when
+/// `image.has_alpha` (except JPEG, which has no alpha: it is dropped), RGB otherwise.
+/// Atomic ([`write_atomic`](super::write_atomic)).
+pub fn save_image(path: &Path, image: &Image, opts: &ExportOptions) -> Result<()> {
+    let format = FileFormat::from_path(path)?;
+    // The options first: a bad option is refused whatever the image.
+    let bits = match format {
+        FileFormat::Png => integer_bits(opts.bits, codecs::png::DEFAULT_BITS)?,
+        FileFormat::Tiff => integer_bits(opts.bits, codecs::tiff::DEFAULT_BITS)?,
+        FileFormat::Jpeg => {
+            codecs::jpeg::check_options(opts)?;
+            8
+        }
+        FileFormat::Exr => 32,
+    };
+    let size = check_raster(path, format, image.width, image.height, image.pixels.len())?;
+    let hl = opts.highlights;
+    match format {
+        FileFormat::Png => codecs::png::save(path, image, size, bits, hl),
+        FileFormat::Jpeg => codecs::jpeg::save(path, image, size, opts),
+        FileFormat::Tiff => codecs::tiff::save(path, image, size, bits, hl),
+        FileFormat::Exr => codecs::exr::save(path, image, opts.exr_half),
+    }
+}
+
+/// Saves a plane as a single-channel `Y`, `f32` OpenEXR file (values as they are). Atomic.
+pub fn save_plane_exr(path: &Path, plane: &Plane) -> Result<()> {
+    check_plane(path, FileFormat::Exr, plane)?;
+    codecs::exr::save_plane(path, plane)
+}
+
+/// Saves a plane as a 16-bit gray PNG: values clamped to [0, 1], stored linearly
+/// (`round(v · 65535)`, no sRGB curve), so [`load_plane`](super::load_plane) gives them back
+/// within 1/131070.
+pub fn save_plane_png16(path: &Path, plane: &Plane) -> Result<()> {
+    let size = check_plane(path, FileFormat::Png, plane)?;
+    codecs::png::save_gray(path, plane, size, 16)
+}
+
+/// Saves a mask as an 8-bit gray PNG: coverage clamped to [0, 1], stored linearly
+/// (`round(v · 255)`, no sRGB curve), the convention [`load_mask`](super::load_mask) reads
+/// back.
+pub fn save_mask_png(path: &Path, plane: &Plane) -> Result<()> {
+    let size = check_plane(path, FileFormat::Png, plane)?;
+    codecs::png::save_gray(path, plane, size, 8)
+}
+
+/// PNG and TIFF: 8 or 16 bits per sample, `default` when the options leave it open.
+fn integer_bits(bits: Option<u8>, default: u8) -> Result<u8> {
+    match bits {
+        None => Ok(default),
+        Some(b @ (8 | 16)) => Ok(b),
+        Some(b) => Err(Error::param("bits", b, "must be 8 or 16")),
+    }
+}
+
+fn check_plane(path: &Path, format: FileFormat, plane: &Plane) -> Result<(u32, u32)> {
+    check_raster(path, format, plane.width, plane.height, plane.data.len())
+}
+
+/// Refuses a raster the format cannot hold: empty, with a sample count that does not match
+/// its size, or past the format's largest side. Returns the size as the encoders take it.
+fn check_raster(
+    path: &Path,
+    format: FileFormat,
+    width: usize,
+    height: usize,
+    len: usize,
+) -> Result<(u32, u32)> {
+    if width == 0 || height == 0 {
+        return Err(encode_error(
+            path,
+            format,
+            format!("cannot write an empty image ({width}×{height})"),
+        ));
+    }
+    if width.checked_mul(height) != Some(len) {
+        return Err(encode_error(
+            path,
+            format,
+            format!("{len} samples for a {width}×{height} raster"),
+        ));
+    }
+    let limit = if format == FileFormat::Jpeg {
+        codecs::jpeg::MAX_SIDE
+    } else {
+        u32::MAX as usize
+    };
+    if width > limit || height > limit {
+        return Err(encode_error(
+            path,
+            format,
+            format!("{width}×{height} exceeds the format's limit of {limit} per side"),
+        ));
+    }
+    Ok((width as u32, height as u32))
+}
