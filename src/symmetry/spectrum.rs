@@ -1,0 +1,131 @@
+//! The forward transform of the padded depth frame, computed once per frame and shared by
+//! every map and by the θ* search.
+
+use crate::fft::{self, Fft2d, C32};
+use crate::raster::Plane;
+use crate::{Error, Result};
+use std::sync::Arc;
+
+/// The coarsest decimation of a scale's grid (see [`decimation`](super::decimation)): the
+/// sides of a padded frame are multiples of it.
+pub const MAX_DECIMATION: usize = 8;
+
+/// The side of the FFT frame for a frame side `n` padded by `pad` on each side: a padded
+/// frame is also made divisible by [`MAX_DECIMATION`] so large scales can run decimated; an
+/// unpadded one keeps its size (it is analysed periodically, as Kovesi's code does).
+pub fn padded_side(n: usize, pad: usize) -> usize {
+    if pad == 0 {
+        n
+    } else {
+        fft::next_fast_multiple(n + 2 * pad, MAX_DECIMATION)
+    }
+}
+
+/// The largest padded frame analysed (8192² complex samples: 512 MiB per buffer).
+pub const MAX_FFT_PIXELS: u64 = 1 << 26;
+
+/// The forward transform of a zero-padded depth frame, shared by every map and by the θ*
+/// search.
+pub struct Spectrum {
+    pub(super) plan: Arc<Fft2d>,
+    /// Transposed layout, see [`crate::fft`].
+    pub(super) data: Vec<C32>,
+    /// Size of the analysed (un-padded) frame and where it sits in the padded one.
+    pub frame_width: usize,
+    pub frame_height: usize,
+    pub offset_x: usize,
+    pub offset_y: usize,
+}
+
+impl Spectrum {
+    /// [`Spectrum::new`] for sizes that come from users: a frame whose FFT frame
+    /// ([`padded_side`] of each side) would hold more than [`MAX_FFT_PIXELS`] samples (a
+    /// wavelength or padding too large for the machine) is refused with an error naming
+    /// `pad`, before anything is allocated.
+    pub fn try_new(depth: &Plane, pad: usize) -> Result<Spectrum> {
+        let too_big = || {
+            Error::param(
+                "pad",
+                pad,
+                format!(
+                    "the {}×{} frame padded by {pad} pixels on each side exceeds \
+                     {MAX_FFT_PIXELS} FFT samples; lower the wavelengths or the padding",
+                    depth.width, depth.height
+                ),
+            )
+        };
+        // A side past the whole bound cannot fit; below it, the rounding up cannot overflow.
+        let side = |n: usize| {
+            n.checked_add(pad.checked_mul(2)?)
+                .filter(|&s| s as u64 <= MAX_FFT_PIXELS)
+                .map(|_| padded_side(n, pad))
+        };
+        let (w, h) = (
+            side(depth.width).ok_or_else(too_big)?,
+            side(depth.height).ok_or_else(too_big)?,
+        );
+        match w.checked_mul(h) {
+            Some(n) if n as u64 <= MAX_FFT_PIXELS => Ok(Spectrum::new(depth, pad)),
+            _ => Err(too_big()),
+        }
+    }
+
+    /// Pads `depth` by `pad` zero pixels on every side (zero = background depth, so the
+    /// FFT's periodic copies of the object stay `2·pad` apart), rounds the sides up as
+    /// [`padded_side`] does and transforms the frame. The size is not bounded here: use
+    /// [`Spectrum::try_new`] for sizes from users.
+    pub fn new(depth: &Plane, pad: usize) -> Spectrum {
+        let fw = padded_side(depth.width, pad);
+        let fh = padded_side(depth.height, pad);
+        let mut frame = vec![0.0f32; fw * fh];
+        for y in 0..depth.height {
+            let dst = (y + pad) * fw + pad;
+            frame[dst..dst + depth.width]
+                .copy_from_slice(&depth.data[y * depth.width..(y + 1) * depth.width]);
+        }
+        let plan = fft::plan(fw, fh);
+        let data = plan.forward_real(&frame);
+        Spectrum {
+            plan,
+            data,
+            frame_width: depth.width,
+            frame_height: depth.height,
+            offset_x: pad,
+            offset_y: pad,
+        }
+    }
+
+    /// The size of the FFT frame, (width, height).
+    pub fn padded_size(&self) -> (usize, usize) {
+        (self.plan.width, self.plan.height)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn try_new_bounds_the_frame_it_would_transform() {
+        // 8191 × 8189 padded by 1 is 8193 × 8191 samples, just under the bound, but the FFT
+        // frame is rounded up past it: refused. (The data is never read, so none is needed.)
+        let depth = Plane {
+            width: 8191,
+            height: 8189,
+            data: Vec::new(),
+        };
+        const { assert!(8193 * 8191 <= MAX_FFT_PIXELS) };
+        assert!((padded_side(8191, 1) * padded_side(8189, 1)) as u64 > MAX_FFT_PIXELS);
+        let err = Spectrum::try_new(&depth, 1).err().expect("refused");
+        assert!(err.to_string().contains("pad"), "{err}");
+        // A padding that overflows the side's arithmetic is refused the same way.
+        let err = Spectrum::try_new(&Plane::new(4, 4), usize::MAX / 2)
+            .err()
+            .expect("refused");
+        assert!(err.to_string().contains("FFT samples"), "{err}");
+        // A small frame is accepted, padded on every side and rounded to multiples of 8.
+        let spec = Spectrum::try_new(&Plane::new(30, 20), 5).unwrap();
+        assert_eq!(spec.padded_size(), (40, 32));
+        assert_eq!((spec.offset_x, spec.offset_y), (5, 5));
+    }
+}
