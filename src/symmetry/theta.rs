@@ -113,9 +113,11 @@ fn search_degrees(
             coarse.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
             for (i, &(c, _)) in coarse.iter().take(2).enumerate() {
                 ctl.progress("θ* search", 0.5 + 0.25 * i as f32);
-                // Golden-section on whole degrees over the bracket [c − STEP, c + STEP].
+                // Golden-section on whole degrees over the bracket [c − STEP, c + STEP],
+                // down to 4°, whose five angles are all scored: at that width both probes
+                // round to lo + 2, and narrowing on them would drop lo + 3 unseen.
                 let (mut lo, mut hi) = (c - STEP, c + STEP);
-                while hi - lo > 3 {
+                while hi - lo > 4 {
                     let m1 = lo + ((hi - lo) as f64 * 0.382).round() as i32;
                     let m2 = hi - ((hi - lo) as f64 * 0.382).round() as i32;
                     if eval(m1, &mut scores)? >= eval(m2, &mut scores)? {
@@ -142,6 +144,39 @@ fn search_degrees(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A score as a function of the signed difference from its peak, in degrees.
+    type Shape = fn(f64) -> f64;
+
+    #[test]
+    fn coarse_to_fine_finds_the_exhaustive_best_of_a_unimodal_score() {
+        // Scores with one peak, at every whole degree in turn: a tent, a lopsided tent
+        // (rising 1 per degree, falling 2: the peak sits off the middle of the brackets that
+        // close on it) and the d = 1 map's shape, a cosine of period 180°. The coarse grid
+        // brackets the peak, and the golden-section refinement must never lose it.
+        let ctl = Control::default();
+        let signed = |deg: i32, peak: i32| {
+            let x = (deg - peak).rem_euclid(180);
+            (if x > 90 { x - 180 } else { x }) as f64
+        };
+        let shapes: [(&str, Shape); 3] = [
+            ("tent", |x| -x.abs()),
+            ("lopsided tent", |x| if x > 0.0 { -2.0 * x } else { x }),
+            ("cosine", |x| (x * 2.0).to_radians().cos()),
+        ];
+        for (name, shape) in shapes {
+            for peak in 0..180 {
+                let score = |deg| Ok(shape(signed(deg, peak)));
+                let (exhaustive, _, n) =
+                    search_degrees(ThetaSearch::Exhaustive, &ctl, score).unwrap();
+                assert_eq!((exhaustive, n), (peak, 180), "{name}");
+                let (best, _, evaluations) =
+                    search_degrees(ThetaSearch::CoarseToFine, &ctl, score).unwrap();
+                assert_eq!(best, peak, "{name} peaking at {peak}°: found {best}°");
+                assert!(evaluations < 60, "{name}: {evaluations} angles scored");
+            }
+        }
+    }
 
     #[test]
     fn every_angle_is_scored_once() {
