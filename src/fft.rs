@@ -109,33 +109,6 @@ pub fn process_row(fft: &Arc<dyn Fft<f32>>, row: &mut [Complex32]) {
     })
 }
 
-/// Rows `y0..y1` of the transpose of a `w × h` row-major `src`, into `dst` (`(y1−y0) × w`).
-pub fn transpose_rows(
-    src: &[Complex32],
-    dst: &mut [Complex32],
-    w: usize,
-    h: usize,
-    y0: usize,
-    y1: usize,
-) {
-    const B: usize = 32;
-    let _ = w;
-    // dst row j is column (y0 + j) of src, read across all w rows of src.
-    dst.par_chunks_mut(B * w).enumerate().for_each(|(bi, out)| {
-        let c0 = y0 + bi * B;
-        let c1 = (c0 + B).min(y1);
-        for r0 in (0..w).step_by(B) {
-            let r1 = (r0 + B).min(w);
-            for c in c0..c1 {
-                let o = &mut out[(c - c0) * w..(c - c0 + 1) * w];
-                for r in r0..r1 {
-                    o[r] = src[r * h + c];
-                }
-            }
-        }
-    });
-}
-
 /// Runs `fft` over every `len`-long row of `data`, rows split across threads.
 fn rows(fft: &Arc<dyn Fft<f32>>, data: &mut [Complex32], len: usize) {
     let rows = data.len() / len;
