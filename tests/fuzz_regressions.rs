@@ -130,14 +130,13 @@ fn allocation_bound(n: u64) -> usize {
 #[test]
 fn small_files_do_not_make_the_loaders_allocate_gigabytes() {
     let _serial = serial();
-    // ENGINE ISSUE (src/io.rs, decode_ldr / decode_exr): the announced size is checked only
-    // against MAX_PIXELS (256 Mpx), then the decoder allocates the whole buffer before any
-    // pixel data is read. The 65-byte PNG kept from fuzzing announces 67108984×3 16-bit RGBA
-    // (201 Mpx) and makes the loader request 1.6 GB; the 599-byte EXR requests 554 MB. Both
-    // fail later (truncated data), but a few such files (or a web preview of them) exhaust
-    // memory, and libFuzzer reports them as out-of-memory crashes. Fix: refuse, before
-    // decoding, an announced raw size above what the file's length can hold at the format's
-    // maximum compression ratio (e.g. 4096 × file length), as "truncated or corrupt".
+    // A header's size within MAX_PIXELS (256 Mpx) is not enough: the decoder allocates the
+    // whole buffer before it reads any pixel. The 65-byte PNG kept from fuzzing announces
+    // 67108984×3 16-bit RGBA (201 Mpx), which once made the loader request 1.6 GB, and the
+    // 599-byte EXR 554 MB; both fail later (truncated data), but a few such files exhaust
+    // memory, and libFuzzer reports them as out-of-memory crashes. The loaders refuse, before
+    // decoding, a size the file's length cannot hold at the formats' best compression
+    // (io::check_plausible) as "truncated or corrupt".
     let mut worst = vec![];
     for f in inputs("image_load") {
         let n = std::fs::metadata(&f).unwrap().len();
