@@ -338,16 +338,6 @@ fn next_job(shared: &Shared) -> Option<Job> {
     }
 }
 
-fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
-    if let Some(s) = p.downcast_ref::<&str>() {
-        s.to_string()
-    } else if let Some(s) = p.downcast_ref::<String>() {
-        s.clone()
-    } else {
-        "unknown panic".into()
-    }
-}
-
 fn to_job_error(e: caustics::Error) -> JobError {
     if e.is_cancelled() {
         JobError::Cancelled
@@ -461,7 +451,7 @@ fn run(shared: Arc<Shared>, mut engine: Box<dyn Engine>, tx: Sender<Response>) {
                     Err(p) => {
                         engine.reset();
                         keys.last = None;
-                        Err(JobError::Panicked(panic_message(&*p)))
+                        Err(JobError::Panicked(caustics::error::panic_message(&*p)))
                     }
                 };
                 // Schedule the refine of a successful preview unless it already was full size.
@@ -495,7 +485,7 @@ fn run(shared: Arc<Shared>, mut engine: Box<dyn Engine>, tx: Sender<Response>) {
                     Err(p) => {
                         engine.reset();
                         keys.last = None;
-                        Err(JobError::Panicked(panic_message(&*p)))
+                        Err(JobError::Panicked(caustics::error::panic_message(&*p)))
                     }
                 };
                 Response::Export {
