@@ -8,6 +8,7 @@
 
 use crate::composite::{self, CompositeParams};
 use crate::depth::DepthParams;
+use crate::lens::{LensParams, Mode};
 use crate::projection::ProjectionParams;
 use crate::symmetry::{self, FilterParams, ThetaSearch};
 use crate::{Error, Result};
@@ -65,6 +66,10 @@ pub struct EditParams {
     pub frame: FrameParams,
     pub projection: ProjectionParams,
     pub composite: CompositeParams,
+    /// Which look: the paper's eq. 1 maps, or the light focused through the glass.
+    pub mode: Mode,
+    /// The focused mode's controls (ignored in the paper mode).
+    pub lens: LensParams,
 }
 
 impl Default for EditParams {
@@ -92,6 +97,8 @@ impl Default for EditParams {
             frame: FrameParams::default(),
             projection: ProjectionParams::default(),
             composite: CompositeParams::default(),
+            mode: Mode::default(),
+            lens: LensParams::default(),
         }
     }
 }
@@ -143,7 +150,36 @@ impl EditParams {
         }
         self.projection.validate()?;
         self.composite.validate()?;
+        self.lens.validate()?;
         Ok(())
+    }
+
+    /// The weight each map's projected plane is composited with. In the paper mode, α as
+    /// eq. 3 has it. In the focused mode each map already carries the gathered light, so
+    /// the α's only mix the two textures and `lens.strength` sets the amount:
+    /// `strength · αᵢ / Σ α` over the enabled maps.
+    pub fn composite_alphas(&self) -> [f64; 2] {
+        let on = |i: usize| {
+            if self.maps[i].enabled {
+                self.maps[i].alpha
+            } else {
+                0.0
+            }
+        };
+        match self.mode {
+            Mode::Paper => [on(0), on(1)],
+            Mode::Focused => {
+                let sum = on(0) + on(1);
+                if sum > 0.0 {
+                    [
+                        self.lens.strength * on(0) / sum,
+                        self.lens.strength * on(1) / sum,
+                    ]
+                } else {
+                    [0.0, 0.0]
+                }
+            }
+        }
     }
 
     /// The maps that are switched on, with their index.
@@ -171,6 +207,20 @@ mod tests {
         named(|p| p.filter.min_wavelength = 1.5, "filter.min_wavelength");
         named(|p| p.frame.margin = -0.1, "frame.margin");
         named(|p| p.frame.pad = 11.0, "frame.pad");
+    }
+
+    #[test]
+    fn focused_weights_mix_the_maps_and_sum_to_the_strength() {
+        let mut p = EditParams::default();
+        p.mode = Mode::Paper;
+        p.maps[1].enabled = true;
+        assert_eq!(p.composite_alphas(), [0.5, 0.3]);
+        p.mode = Mode::Focused;
+        p.lens.strength = 0.8;
+        let [a, b] = p.composite_alphas();
+        assert!((a + b - 0.8).abs() < 1e-12 && (a / b - 0.5 / 0.3).abs() < 1e-12);
+        p.maps[1].enabled = false;
+        assert_eq!(p.composite_alphas(), [0.8, 0.0]);
     }
 
     #[test]

@@ -21,6 +21,7 @@ pub mod edit;
 pub mod error;
 pub mod fft;
 pub mod io;
+pub mod lens;
 pub mod pipeline;
 pub mod project;
 pub mod projection;

@@ -1,12 +1,12 @@
 //! The `.caustics` project file: which photo, mask and depth source an edit uses, and every
 //! parameter of the edit ([`EditParams`]), as versioned JSON.
 //!
-//! # Format (version 1)
+//! # Format (version 2)
 //!
 //! ```json
 //! {
 //!   "format": "caustics-project",
-//!   "version": 1,
+//!   "version": 2,
 //!   "image": "photo.jpg",
 //!   "depth_source": null,
 //!   "mask": "photo.mask.png",
@@ -23,6 +23,9 @@
 //!   must not be silently ignored); fields missing inside `params` take their defaults where
 //!   `EditParams` declares `#[serde(default)]`; the values are then checked by
 //!   [`EditParams::validate`].
+//! - Version 2 added `params.mode` and `params.lens` (the focused look, [`crate::lens`]).
+//!   A version 1 file has neither and renders as it always did: its missing `mode` is read
+//!   as `"paper"`, not as the new default.
 //!
 //! ## Paths
 //!
@@ -47,7 +50,7 @@ use crate::edit::EditParams;
 use crate::error::{Error, Result};
 
 /// The project format version this program writes and the newest it reads.
-pub const PROJECT_VERSION: u32 = 1;
+pub const PROJECT_VERSION: u32 = 2;
 
 /// The value of the file's `format` field.
 pub const PROJECT_FORMAT: &str = "caustics-project";
@@ -234,7 +237,22 @@ impl Project {
                 }
             },
         }
-        // 3. Typed decoding, from the text so errors carry a line and column.
+        // 3. Typed decoding, from the text so errors carry a line and column. Version 1
+        //    predates the focused mode: its edits are the paper's.
+        let version_1 = obj.get("version").and_then(|v| v.as_u64()) == Some(1);
+        let upgraded;
+        let text = if version_1 {
+            let mut v = value.clone();
+            if let Some(params) = v.get_mut("params").and_then(|p| p.as_object_mut()) {
+                params
+                    .entry("mode")
+                    .or_insert(serde_json::Value::String("paper".into()));
+            }
+            upgraded = serde_json::to_string_pretty(&v).expect("a JSON value serialises");
+            upgraded.as_str()
+        } else {
+            text
+        };
         let mut de = serde_json::Deserializer::from_str(text);
         let file: ProjectFile = serde_path_to_error::deserialize(&mut de).map_err(|e| {
             let field = e.path().to_string();
@@ -427,7 +445,7 @@ mod tests {
         // The documented shape: field order, relative '/' paths, trailing newline.
         assert!(first.ends_with("}\n") && !first.ends_with("\n\n"));
         assert!(
-            first.starts_with("{\n  \"format\": \"caustics-project\",\n  \"version\": 1,\n"),
+            first.starts_with("{\n  \"format\": \"caustics-project\",\n  \"version\": 2,\n"),
             "{first}"
         );
         let pos = |k: &str| {
@@ -487,6 +505,30 @@ mod tests {
             Err(Error::Io { .. })
         ));
         assert!(matches!(Project::load(d.path()), Err(Error::Io { .. })));
+    }
+
+    #[test]
+    fn a_version_1_file_renders_in_the_paper_mode_and_version_2_keeps_its_mode() {
+        use crate::lens::Mode;
+        let d = tempfile::tempdir().unwrap();
+        let p = variant(d.path(), |v| {
+            v["version"] = json!(1);
+            let params = v["params"].as_object_mut().unwrap();
+            params.remove("mode");
+            params.remove("lens");
+        });
+        assert_eq!(Project::load(&p).unwrap().params.mode, Mode::Paper);
+        // Version 1 with a mode written by hand keeps it.
+        let p = variant(d.path(), |v| {
+            v["version"] = json!(1);
+            v["params"]["mode"] = json!("focused");
+        });
+        assert_eq!(Project::load(&p).unwrap().params.mode, Mode::Focused);
+        // Version 2 without a mode takes the new default.
+        let p = variant(d.path(), |v| {
+            v["params"].as_object_mut().unwrap().remove("mode");
+        });
+        assert_eq!(Project::load(&p).unwrap().params.mode, Mode::Focused);
     }
 
     #[test]

@@ -4,6 +4,7 @@
 
 use super::inputs::Prepared;
 use super::RunStats;
+use crate::lens::FocusedLight;
 use crate::projection::PlacedPlane;
 use crate::raster::{bounding_box, Plane, Rect};
 use crate::symmetry::{Spectrum, SymmetryMap, ThetaResult};
@@ -80,6 +81,9 @@ pub(super) struct Cache {
     pub theta: StageCache<ThetaResult>,
     pub maps: StageCache<SymmetryMap>,
     pub projected: StageCache<PlacedPlane>,
+    /// The focused mode's gathered light, and that light blurred by the focus.
+    pub lens: StageCache<FocusedLight>,
+    pub shaped: StageCache<Plane>,
     /// The object's bounding box for the last mask: scanning a 24 MP mask costs more than
     /// a whole α edit.
     bbox: Option<(u64, Option<Rect>)>,
@@ -94,6 +98,8 @@ impl Cache {
             theta: StageCache::new(8, |t| t.fft_count),
             maps: StageCache::new(8, |m| m.fft_count),
             projected: StageCache::new(4, |_| 0),
+            lens: StageCache::new(2, |_| 0),
+            shaped: StageCache::new(2, |_| 0),
             bbox: None,
         }
     }
@@ -120,6 +126,8 @@ impl Cache {
         self.theta.clear();
         self.maps.clear();
         self.projected.clear();
+        self.lens.clear();
+        self.shaped.clear();
         self.bbox = None;
         fft::clear_plans();
         symmetry::clear_caches();

@@ -22,6 +22,7 @@
 //! The edit's parameters are [`crate::edit`]'s.
 
 mod cache;
+mod focus;
 mod geometry;
 mod inputs;
 
@@ -35,6 +36,7 @@ use crate::composite::{self, Layer};
 use crate::control::Control;
 use crate::depth;
 use crate::edit::EditParams;
+use crate::lens::{FocusedLight, Mode};
 use crate::projection::{self, PlacedPlane};
 use crate::raster::{Image, Plane};
 use crate::symmetry::{self, Spectrum, SymmetryMap, ThetaResult};
@@ -88,6 +90,9 @@ pub struct MapsOutput {
     /// The maps' cache keys (content keys: the same key means the same map), for the stages
     /// downstream.
     pub map_keys: [Option<u64>; 2],
+    /// The focused mode's gathered light (`None` in the paper mode or without a quad); the
+    /// maps above are then its textures.
+    pub light: Option<Arc<FocusedLight>>,
     pub stats: RunStats,
     /// Human-readable notes (an emptied map, a reduced preview factor...).
     pub warnings: Vec<String>,
@@ -252,6 +257,24 @@ impl Pipeline {
             maps[i] = Some(map);
             map_keys[i] = Some(key);
         }
+        let light = match params.mode {
+            Mode::Paper => None,
+            Mode::Focused => {
+                let light = self.focus(
+                    inputs,
+                    params,
+                    &geom,
+                    &mut maps,
+                    &mut map_keys,
+                    &mut stats,
+                    ctl,
+                )?;
+                if let Some(l) = &light {
+                    warnings.extend(l.warnings.iter().cloned());
+                }
+                light
+            }
+        };
         Ok(MapsOutput {
             geometry: geom,
             depth,
@@ -259,6 +282,7 @@ impl Pipeline {
             theta_search,
             maps,
             map_keys,
+            light,
             stats,
             warnings,
         })
@@ -336,18 +360,19 @@ fn no_quad() -> Error {
     Error::param("quad", "none", "place the four corners of the quad first")
 }
 
-/// Eq. 3 over the projected maps with the edit's α's.
+/// Eq. 3 over the projected maps with the edit's weights ([`EditParams::composite_alphas`]).
 pub fn composite_projected(
     image: &Image,
     projected: &[Option<Arc<PlacedPlane>>; 2],
     params: &EditParams,
 ) -> Image {
+    let alphas = params.composite_alphas();
     let layers: Vec<Layer> = projected
         .iter()
         .enumerate()
         .filter_map(|(i, p)| {
             p.as_deref().map(|map| Layer {
-                alpha: params.maps[i].alpha as f32,
+                alpha: alphas[i] as f32,
                 map,
             })
         })

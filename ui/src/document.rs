@@ -552,8 +552,15 @@ impl Document {
     /// parameters other than α, quad and composite. Equal keys give equal maps.
     pub fn maps_key(&self) -> u64 {
         let mut p = self.params.clone();
+        // The focused maps carry the light placed by the quad: there the quad is an input.
+        let quad = p.projection.quad;
         p.projection = Default::default();
+        if p.mode == caustics::lens::Mode::Focused {
+            p.projection.quad = quad;
+        }
         p.composite = Default::default();
+        // Composite weights only (strength included), never inputs of the maps.
+        p.lens.strength = 0.0;
         for m in &mut p.maps {
             m.alpha = 0.0;
         }
@@ -638,11 +645,27 @@ mod tests {
     #[test]
     fn maps_key_ignores_alpha_and_quad() {
         let mut d = doc();
+        d.params.mode = caustics::lens::Mode::Paper;
         let k = d.maps_key();
         d.params.maps[0].alpha = 2.0;
         d.params.projection.quad = Some([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]);
         assert_eq!(d.maps_key(), k);
         d.params.maps[0].d = 7;
+        assert_ne!(d.maps_key(), k);
+    }
+
+    #[test]
+    fn in_the_focused_mode_the_quad_is_an_input_of_the_maps_and_strength_is_not() {
+        let mut d = doc();
+        d.params.mode = caustics::lens::Mode::Focused;
+        let k = d.maps_key();
+        d.params.lens.strength = 0.3;
+        d.params.maps[0].alpha = 2.0;
+        assert_eq!(d.maps_key(), k);
+        d.params.projection.quad = Some([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]);
+        assert_ne!(d.maps_key(), k);
+        let k = d.maps_key();
+        d.params.lens.focus = 0.2;
         assert_ne!(d.maps_key(), k);
     }
 }

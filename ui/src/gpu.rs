@@ -122,9 +122,10 @@ impl Uniforms {
         let p = inp.params;
         let quad = p.projection.quad.as_ref().and_then(inverse_rows);
         let (rows, centre) = quad.unwrap_or(([[0.0; 4]; 3], [0.0, 0.0]));
+        let weights = p.composite_alphas();
         let alpha = |i: usize| {
             if inp.maps_present[i] && p.maps[i].enabled {
-                p.maps[i].alpha as f32
+                weights[i] as f32
             } else {
                 0.0
             }

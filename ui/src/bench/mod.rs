@@ -9,6 +9,7 @@
 
 mod export;
 mod kernels;
+pub mod plausibility;
 mod scenes;
 mod theta;
 
@@ -27,6 +28,16 @@ pub struct BenchCmd {
     /// Folder of the demo scene (scene.png, scene-transparent.png, mask.png, quad.json).
     #[arg(long, value_name = "DIR")]
     pub scene: Option<PathBuf>,
+    /// Only the plausibility table: each mode's added light against the particle-traced
+    /// caustics of the reference scenes.
+    #[arg(long)]
+    pub plausibility: bool,
+    /// Folder of the reference scenes (scenes.txt and its files); default assets/references.
+    #[arg(long, value_name = "DIR")]
+    pub references: Option<PathBuf>,
+    /// With --plausibility: write each scene's pictures (TAG.png, TAG_heat.png) here.
+    #[arg(long, value_name = "DIR")]
+    pub images: Option<PathBuf>,
 }
 
 fn ms(d: std::time::Duration) -> f64 {
@@ -65,6 +76,22 @@ pub fn run(c: &BenchCmd) -> Result<()> {
         rayon::current_num_threads(),
         std::env::consts::ARCH
     );
+    if c.plausibility {
+        let refs = c
+            .references
+            .clone()
+            .or_else(|| crate::demo::demo_dir().map(|d| d.with_file_name("references")))
+            .ok_or_else(|| {
+                caustics::Error::param(
+                    "references",
+                    "none",
+                    "assets/references not found; give --references DIR",
+                )
+            })?;
+        plausibility::run(&refs, c.images.as_deref())?;
+        println!("\nbench finished in {:.1} s", t0.elapsed().as_secs_f64());
+        return Ok(());
+    }
     let dir = c
         .scene
         .clone()

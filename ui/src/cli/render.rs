@@ -4,6 +4,7 @@
 use super::args::{parse_quad, parse_tint, progress_control, warn_non_finite};
 use super::args::{DepthArgs, FilterArgs, HighlightArg};
 use caustics::edit::{EditParams, MapParams};
+use caustics::lens::Mode;
 use caustics::pipeline::{Inputs, Pipeline};
 use caustics::project::Project;
 use caustics::{io, Error, Result};
@@ -67,6 +68,20 @@ pub struct RenderCmd {
     /// LDR highlights above 1: clip, or roll off smoothly.
     #[arg(long, value_enum, default_value_t = HighlightArg::Clip)]
     pub highlights: HighlightArg,
+    /// The look: `focused` (default; the light gathered through the glass into cores and
+    /// crescents) or `paper` (the paper's eq. 1 maps warped onto the quad, as published).
+    #[arg(long, value_parser = ["paper", "focused"])]
+    pub mode: Option<String>,
+    /// Focused mode: 0 soft … 1 sharp (default 0.8).
+    #[arg(long, value_name = "F")]
+    pub focus: Option<f64>,
+    /// Focused mode: the share of the light the object withholds from its shadow that comes
+    /// back focused (default 1).
+    #[arg(long, value_name = "S")]
+    pub strength: Option<f64>,
+    /// Focused mode: the glass's index of refraction (default 1.5).
+    #[arg(long, value_name = "N")]
+    pub ior: Option<f64>,
     #[command(flatten)]
     pub filter: FilterArgs,
     #[command(flatten)]
@@ -114,6 +129,18 @@ fn apply_render_flags(c: &RenderCmd, p: &mut EditParams) -> Result<()> {
     }
     if let Some(t) = &c.tint {
         p.composite.tint = parse_tint(t)?;
+    }
+    if let Some(m) = &c.mode {
+        p.mode = Mode::parse(m).expect("clap checks the value");
+    }
+    if let Some(f) = c.focus {
+        p.lens.focus = f;
+    }
+    if let Some(s) = c.strength {
+        p.lens.strength = s;
+    }
+    if let Some(n) = c.ior {
+        p.lens.ior = n;
     }
     p.validate()
 }
@@ -180,6 +207,16 @@ pub fn run(c: &RenderCmd) -> Result<()> {
             project.save(p)?;
         }
         println!("theta: {}", r.maps.theta);
+        println!("mode: {}", project.params.mode.name());
+        if let Some(l) = &r.maps.light {
+            println!(
+                "light: shadow towards {:.0}° elevation {:.0}° (fit IoU {:.2})",
+                l.light
+                    .image_direction_deg(caustics::lens::CAMERA_TILT_DEG.to_radians().sin()),
+                l.light.elevation.to_degrees(),
+                l.light.iou
+            );
+        }
     }
     Ok(())
 }

@@ -8,9 +8,15 @@ use crate::intent::Intent;
 use crate::palette;
 use crate::state::Preview;
 use caustics::edit::EditParams;
+use caustics::lens::Mode;
 use caustics::symmetry::{Spread, ThetaSearch};
 use egui::RichText;
 
+const MODE_FOCUSED: &str = "The light the object withholds from its shadow, sent through a \
+    glass body recovered from the silhouette and gathered into cores and crescents near the \
+    base. The light's direction is found from the shadow under the quad; the maps texture it.";
+const MODE_PAPER: &str = "The paper's eq. 1: the phase-symmetry maps warped onto the quad and \
+    added with strength α, as published (Gutierrez et al. 2008).";
 const MAP2: &str = "Eq. 3 adds up to two maps; the paper pairs a focused map with a detailed \
     one, e.g. d = (1, 20) or (4, 20).";
 const ON_OBJECT: &str = "Let light fall on the object's own pixels too. Normally the object \
@@ -39,6 +45,33 @@ pub fn show(ui: &mut egui::Ui, params: &EditParams, preview: &Preview) -> Option
     };
     let shown_theta = preview.maps.as_ref().map(|m| m.theta);
     ui.heading("Caustic");
+    ui.horizontal(|ui| {
+        ui.label("look");
+        for (v, l, tip) in [
+            (Mode::Focused, "focused", MODE_FOCUSED),
+            (Mode::Paper, "paper (eq. 1)", MODE_PAPER),
+        ] {
+            note(
+                ui.radio_value(&mut p.mode, v, l)
+                    .on_hover_text(tip)
+                    .changed()
+                    .then_some("mode"),
+            );
+        }
+    });
+    if p.mode == Mode::Focused {
+        note(sliders(ui, &PARAMS, Group::Lens, &mut p));
+        if let Some(l) = preview.maps.as_ref().and_then(|m| m.light.as_ref()) {
+            ui.label(
+                RichText::new(format!(
+                    "light from the shadow: elevation {:.0}°, fit {:.0} %",
+                    l.light.elevation.to_degrees(),
+                    100.0 * l.light.iou
+                ))
+                .small(),
+            );
+        }
+    }
     ui.label(RichText::new("Map 1").strong());
     note(sliders(ui, &PARAMS, Group::Map1, &mut p));
     note(

@@ -10,6 +10,8 @@ use std::ops::RangeInclusive;
 /// Where a slider sits in the side panel; [`sliders`] draws a group in table order.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Group {
+    /// The focused look's controls, shown in that mode.
+    Lens,
     Map1,
     Map2,
     /// Beside the "θ* automatic" box, while θ* is set by hand.
@@ -192,6 +194,17 @@ pub(super) mod tips {
     pub const THETA: &str = "θ*: the direction of highest d = 1 symmetry over the object \
         (paper 3.2), where the d orientations start. Automatic searches it; uncheck to set it \
         by hand.";
+    pub const FOCUS: &str = "How sharply the glass gathers the light: 0 soft (the light spread \
+        over an eighth of the object), 1 as sharp as a clear, smooth glass makes it.";
+    pub const STRENGTH: &str = "The share of the light the object keeps from its shadow that \
+        comes back focused: the glass's transmittance. 1 returns all of it; the result looks \
+        the same at any exposure of the photo.";
+    pub const IOR: &str = "Index of refraction of the glass (1.5 for common glass, 1.33 water, \
+        2.4 diamond): higher bends the light more and focuses it nearer the object.";
+    pub const TEXTURE: &str = "How much the phase-symmetry maps (d, α) texture the focused \
+        light: 0 plain light, 1 fully patterned by the maps.";
+    pub const GLOW: &str = "How much of the broad, dim light beside the bright cores is kept: \
+        0 only the focused cores and crescents, 1 all the light that passes the glass.";
     pub const FIXED_T: &str =
         "Use a fixed noise threshold T instead of Kovesi's automatic estimate.";
 }
@@ -200,7 +213,17 @@ type P = EditParams;
 
 /// The edit's parameters, in the panel's order.
 #[rustfmt::skip]
-pub static PARAMS: [SliderSpec<P>; 24] = [
+pub static PARAMS: [SliderSpec<P>; 29] = [
+    SliderSpec::new(Group::Lens, "focus", "lens.focus", tips::FOCUS, 0.0..=1.0,
+        |p: &P| p.lens.focus, |p: &mut P, v| p.lens.focus = v),
+    SliderSpec::new(Group::Lens, "strength", "lens.strength", tips::STRENGTH, 0.0..=2.0,
+        |p: &P| p.lens.strength, |p: &mut P, v| p.lens.strength = v).typed_beyond_range(),
+    SliderSpec::new(Group::Lens, "index of refraction", "lens.ior", tips::IOR, 1.1..=2.5,
+        |p: &P| p.lens.ior, |p: &mut P, v| p.lens.ior = v),
+    SliderSpec::new(Group::Lens, "texture", "lens.texture", tips::TEXTURE, 0.0..=1.0,
+        |p: &P| p.lens.texture, |p: &mut P, v| p.lens.texture = v),
+    SliderSpec::new(Group::Lens, "glow", "lens.glow", tips::GLOW, 0.0..=1.0,
+        |p: &P| p.lens.glow, |p: &mut P, v| p.lens.glow = v),
     SliderSpec::new(Group::Map1, "d (directions)", "map1.d", tips::D, 1.0..=20.0,
         |p: &P| p.maps[0].d as f64, |p: &mut P, v| p.maps[0].d = v.round() as u32).integer(),
     SliderSpec::new(Group::Map1, "α (strength)", "map1.alpha", tips::ALPHA, 0.0..=4.0,

@@ -1,0 +1,250 @@
+//! The focused look: the light a glass object withholds from its shadow, sent through a glass
+//! body recovered from its silhouette and gathered where real glass would focus it.
+//!
+//! The paper's eq. 1 gives a texture but no place: its brightest feature is a ring along the
+//! silhouette (the depth falls to 0 there), spread over the whole quad. Real glass on a table
+//! gathers the light that would have lit its shadow into cores, crescents and filaments
+//! near its base. This module models exactly what that needs and no more:
+//!
+//! 1. [`proxy`]: a glass body of revolution from the mask (one radius per image row about a
+//!    vertical axis), standing on the floor at the mask's lowest point;
+//! 2. [`shadow`]: the visible shadow inside the quad and the light it withholds (lit floor
+//!    against shadowed floor, so the strength reads as transmittance at any exposure);
+//! 3. [`light`]: the light's azimuth and elevation, chosen so the body's straight shadow
+//!    covers that shadow (intersection over union on a coarse raster);
+//! 4. [`trace`]: parallel rays refracted in and out of the body (Snell, Fresnel, total
+//!    internal reflection), landing on the floor, splatted into an image-space grid with the
+//!    energy each carried, blurred by the focus control.
+//!
+//! The phase-symmetry maps of eq. 1 stay the texture of that light: each map becomes
+//! `light × ((1 − τ) + τ S / mean S)` in the map's own frame, so the projection, the GPU
+//! preview and the composite downstream work unchanged. The camera is modelled as
+//! orthographic with a fixed downward tilt ([`CAMERA_TILT_DEG`]), the light as distant.
+
+pub mod light;
+pub mod proxy;
+pub mod shadow;
+pub mod trace;
+
+use crate::projection::{Homography, Quad};
+use crate::raster::{Image, Plane};
+use crate::{Error, Result};
+use serde::{Deserialize, Serialize};
+
+/// The camera's assumed downward tilt: tabletop photographs are taken from a little above
+/// the table (15–35°); the body's heights and the floor's foreshortening follow from it.
+/// Chosen on the tune half of the reference scenes (20°, 25°, 30° tried: 30° gave the
+/// smallest light-direction error there, 11° on average).
+pub const CAMERA_TILT_DEG: f64 = 30.0;
+
+/// Which look the edit computes.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Mode {
+    /// The paper's eq. 1 maps warped onto the quad, as published.
+    Paper,
+    /// The light focused through a glass body recovered from the silhouette ([`crate::lens`]).
+    #[default]
+    Focused,
+}
+
+impl Mode {
+    pub fn name(self) -> &'static str {
+        match self {
+            Mode::Paper => "paper",
+            Mode::Focused => "focused",
+        }
+    }
+
+    pub fn parse(s: &str) -> Option<Mode> {
+        match s {
+            "paper" => Some(Mode::Paper),
+            "focused" => Some(Mode::Focused),
+            _ => None,
+        }
+    }
+}
+
+/// The focused mode's controls.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LensParams {
+    /// 0 soft … 1 sharp: the blur of the gathered light, from 12 % of the object's size
+    /// down to the tracing's own resolution. The default 0.8 was chosen on the tune half of
+    /// the reference scenes (0.6, 0.8, 0.9 tried; 0.8 and 0.9 alike, 0.6 too soft).
+    pub focus: f64,
+    /// The share of the withheld light that comes back focused (transmittance): 1 returns
+    /// all of it. Multiplies the maps' α's, which in this mode only mix the two textures.
+    pub strength: f64,
+    /// The glass's index of refraction.
+    pub ior: f64,
+    /// τ: how much the symmetry map modulates the light (0 plain light, 1 fully textured).
+    pub texture: f64,
+    /// How much of the broad, dim transmitted light is kept beside the focused cores
+    /// (0 cores only, 1 all of it): see [`trace::suppress_glow`].
+    pub glow: f64,
+}
+
+impl Default for LensParams {
+    fn default() -> Self {
+        LensParams {
+            focus: 0.8,
+            strength: 1.0,
+            ior: 1.5,
+            texture: 0.5,
+            glow: 0.0,
+        }
+    }
+}
+
+impl LensParams {
+    pub fn validate(&self) -> Result<()> {
+        let check = |name: &'static str, v: f64, lo: f64, hi: f64, what: &str| {
+            if v.is_finite() && (lo..=hi).contains(&v) {
+                Ok(())
+            } else {
+                Err(Error::param(name, v, what))
+            }
+        };
+        check("lens.focus", self.focus, 0.0, 1.0, "must be in [0, 1]")?;
+        check(
+            "lens.strength",
+            self.strength,
+            0.0,
+            100.0,
+            "must be in [0, 100]",
+        )?;
+        check("lens.ior", self.ior, 1.01, 3.0, "must be in [1.01, 3]")?;
+        check("lens.texture", self.texture, 0.0, 1.0, "must be in [0, 1]")?;
+        check("lens.glow", self.glow, 0.0, 1.0, "must be in [0, 1]")?;
+        Ok(())
+    }
+}
+
+/// The gathered light of one edit, in image space.
+#[derive(Clone, Debug)]
+pub struct FocusedLight {
+    /// Added luminance on a grid over the quad's bounding box, before the focus blur
+    /// (`cell` full-resolution pixels per grid pixel, origin at `origin`).
+    pub sharp: Plane,
+    pub origin: [f64; 2],
+    pub cell: f64,
+    /// The light the object withholds from its shadow, per shadowed pixel.
+    pub withheld: f64,
+    /// Sum of the gathered light, luminance × full-resolution pixels.
+    pub total: f64,
+    /// The straight (unrefracted) shadow's area, full-resolution pixels.
+    pub footprint_area: f64,
+    /// The light used.
+    pub light: light::LightFit,
+    pub warnings: Vec<String>,
+}
+
+impl FocusedLight {
+    /// The light after the focus blur and the glow control, on the same grid.
+    pub fn shaped(&self, params: &LensParams, object_size: f64) -> Plane {
+        let sigma_px = blur_sigma(params.focus, object_size, self.cell);
+        let mut p = trace::gaussian_blur(&self.sharp, sigma_px / self.cell);
+        trace::suppress_glow(&mut p, params.glow);
+        p
+    }
+
+    /// Luminance added at image point (x, y) (full-resolution pixels) by `shaped`.
+    pub fn sample(&self, shaped: &Plane, x: f64, y: f64) -> f32 {
+        shaped.sample_bilinear(
+            ((x - self.origin[0]) / self.cell) as f32,
+            ((y - self.origin[1]) / self.cell) as f32,
+        )
+    }
+}
+
+/// The blur of the gathered light, full-resolution pixels: focus 1 keeps the tracing's own
+/// resolution (one grid cell), focus 0 spreads it over 12 % of the object.
+pub fn blur_sigma(focus: f64, object_size: f64, cell: f64) -> f64 {
+    let soft = 0.12 * object_size;
+    cell + (1.0 - focus.clamp(0.0, 1.0)).powi(2) * soft
+}
+
+/// Traces the light of an edit: the proxy from `mask`, the shadow and the light fitted inside
+/// `quad`, the rays gathered on a grid of `cell` full-resolution pixels.
+pub fn gather(
+    image: &Image,
+    mask: &Plane,
+    quad: &Quad,
+    params: &LensParams,
+    cell: f64,
+    ctl: &crate::control::Control,
+) -> Result<FocusedLight> {
+    params.validate()?;
+    let tilt = CAMERA_TILT_DEG.to_radians();
+    let body = proxy::Body::from_mask(mask, tilt).ok_or(Error::EmptyMask)?;
+    let mut warnings = Vec::new();
+    let sh = shadow::estimate(image, mask, quad)?;
+    if let Some(w) = &sh.warning {
+        warnings.push(w.clone());
+    }
+    ctl.check()?;
+    let fit = light::fit(&body, &sh, quad, tilt);
+    if fit.iou < 0.2 {
+        warnings.push(format!(
+            "the light's direction is uncertain: the best straight shadow overlaps the \
+             shadow in the quad by {:.0} % only",
+            100.0 * fit.iou
+        ));
+    }
+    ctl.check()?;
+    let traced = trace::trace(&body, &fit, quad, params.ior, sh.withheld, cell, tilt)?;
+    Ok(FocusedLight {
+        sharp: traced.grid,
+        origin: traced.origin,
+        cell,
+        withheld: sh.withheld,
+        total: traced.total,
+        footprint_area: traced.footprint_area,
+        light: fit,
+        warnings,
+    })
+}
+
+/// The focused version of one symmetry map, in the map's own frame (so that the projection
+/// onto `quad` puts `light × texture` at each image pixel): `light(H(u, v)) × ((1 − τ) +
+/// τ S(u, v) / mean S)`, with the mean over the map's non-zero pixels.
+pub fn focused_map(
+    map: &Plane,
+    light: &FocusedLight,
+    shaped: &Plane,
+    quad: &Quad,
+    texture: f64,
+) -> Result<Plane> {
+    let h = Homography::unit_square_to(quad)?;
+    let (mut sum, mut n) = (0.0f64, 0usize);
+    for &v in &map.data {
+        if v > 0.0 {
+            sum += v as f64;
+            n += 1;
+        }
+    }
+    let mean = if n > 0 { sum / n as f64 } else { 0.0 };
+    let tau = if mean > 0.0 { texture } else { 0.0 };
+    let (mw, mh) = (map.width as f64, map.height as f64);
+    let mut out = Plane::new(map.width, map.height);
+    for j in 0..map.height {
+        for i in 0..map.width {
+            let (u, v) = ((i as f64 + 0.5) / mw, (j as f64 + 0.5) / mh);
+            let Some((x, y)) = h.apply(u, v) else {
+                continue;
+            };
+            let l = light.sample(shaped, x, y);
+            if l <= 0.0 {
+                continue;
+            }
+            let s = if mean > 0.0 {
+                map.get(i, j) as f64 / mean
+            } else {
+                1.0
+            };
+            out.set(i, j, l * ((1.0 - tau) + tau * s).max(0.0) as f32);
+        }
+    }
+    Ok(out)
+}

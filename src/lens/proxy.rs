@@ -1,0 +1,187 @@
+//! A glass body from the silhouette: a solid of revolution about a vertical axis, one radius
+//! per image row, standing on the floor.
+//!
+//! Glass objects are mostly turned (glasses, bottles, bowls, vases, spheres); a body of
+//! revolution is the simplest one whose refraction gives their cores and crescents. Its
+//! radius at each height is half the mask's width on the matching row; its axis follows the
+//! row's centre. Heights are image rows divided by cos(tilt) (an orthographic camera tilted
+//! down by `tilt`); the foot of the axis lies `r_bottom · sin(tilt)` above the mask's lowest
+//! row, because the lowest silhouette point is the front of the base's ellipse.
+
+use crate::raster::Plane;
+
+/// The number of radius samples along the height.
+const PROFILE_SAMPLES: usize = 128;
+
+/// The body, in full-resolution image pixels: x right, depth away from the camera, z up.
+#[derive(Clone, Debug)]
+pub struct Body {
+    /// Radius at height `i · height / (n − 1)`.
+    pub radius: Vec<f64>,
+    /// The axis's x at the same heights.
+    pub axis_x: Vec<f64>,
+    pub height: f64,
+    pub max_radius: f64,
+    /// Image point of the axis's foot on the floor.
+    pub foot: [f64; 2],
+    /// cos and sin of the camera's tilt.
+    pub cos_t: f64,
+    pub sin_t: f64,
+}
+
+impl Body {
+    /// The body of `mask` (pixels > 0.5), or `None` for an empty mask.
+    pub fn from_mask(mask: &Plane, tilt: f64) -> Option<Body> {
+        let (w, h) = (mask.width, mask.height);
+        let mut rows: Vec<(usize, f64, f64)> = Vec::new();
+        for y in 0..h {
+            let row = &mask.data[y * w..(y + 1) * w];
+            let first = row.iter().position(|&v| v > 0.5);
+            let last = row.iter().rposition(|&v| v > 0.5);
+            if let (Some(a), Some(b)) = (first, last) {
+                rows.push((y, a as f64, b as f64 + 1.0));
+            }
+        }
+        let (&(top, ..), &(bottom, ..)) = (rows.first()?, rows.last()?);
+        let (cos_t, sin_t) = (tilt.cos(), tilt.sin());
+        let rows_span = (bottom - top + 1) as f64;
+        // The base's radius: the widest of the lowest 3 % of rows (a round bottom gives ~0).
+        let low = ((rows.len() as f64 * 0.03).ceil() as usize).max(1);
+        let (mut r_bottom, mut x_bottom) = (0.0f64, 0.0);
+        for &(_, a, b) in rows.iter().rev().take(low) {
+            if (b - a) / 2.0 >= r_bottom {
+                r_bottom = (b - a) / 2.0;
+                x_bottom = (a + b) / 2.0;
+            }
+        }
+        let foot_y = bottom as f64 + 1.0 - r_bottom * sin_t;
+        let height = (foot_y - top as f64).max(1.0) / cos_t;
+        let mut radius = vec![0.0; PROFILE_SAMPLES];
+        let mut axis_x = vec![x_bottom; PROFILE_SAMPLES];
+        for i in 0..PROFILE_SAMPLES {
+            let z = height * i as f64 / (PROFILE_SAMPLES - 1) as f64;
+            let y = foot_y - z * cos_t;
+            // The row whose silhouette this height gives; rows without mask leave a gap.
+            let k = ((y - top as f64) / rows_span * rows.len() as f64)
+                .clamp(0.0, (rows.len() - 1) as f64) as usize;
+            let near = rows
+                .iter()
+                .skip(k.saturating_sub(2))
+                .take(5)
+                .min_by(|p, q| {
+                    (p.0 as f64 - y)
+                        .abs()
+                        .partial_cmp(&(q.0 as f64 - y).abs())
+                        .unwrap()
+                })
+                .copied();
+            if let Some((_, a, b)) = near {
+                radius[i] = (b - a) / 2.0;
+                axis_x[i] = (a + b) / 2.0;
+            }
+        }
+        let max_radius = radius.iter().cloned().fold(0.0, f64::max);
+        if max_radius <= 0.0 {
+            return None;
+        }
+        Some(Body {
+            radius,
+            axis_x,
+            height,
+            max_radius,
+            foot: [x_bottom, foot_y],
+            cos_t,
+            sin_t,
+        })
+    }
+
+    /// Radius and axis x at height z (linear between samples; 0 outside the body).
+    #[inline]
+    pub fn at(&self, z: f64) -> (f64, f64) {
+        if !(0.0..=self.height).contains(&z) {
+            return (0.0, self.foot[0]);
+        }
+        let t = z / self.height * (PROFILE_SAMPLES - 1) as f64;
+        let i = (t.floor() as usize).min(PROFILE_SAMPLES - 2);
+        let f = t - i as f64;
+        (
+            self.radius[i] * (1.0 - f) + self.radius[i + 1] * f,
+            self.axis_x[i] * (1.0 - f) + self.axis_x[i + 1] * f,
+        )
+    }
+
+    /// A signed distance estimate: negative inside. Lateral distance to the surface, with
+    /// the caps at z = 0 and z = height.
+    #[inline]
+    pub fn sdf(&self, p: [f64; 3]) -> f64 {
+        let z = p[2].clamp(0.0, self.height);
+        let (r, ax) = self.at(z);
+        let dx = p[0] - ax;
+        let rho = (dx * dx + p[1] * p[1]).sqrt();
+        let side = rho - r;
+        let cap = (-p[2]).max(p[2] - self.height);
+        side.max(cap)
+    }
+
+    /// Outward unit normal at p, from the distance estimate's gradient.
+    pub fn normal(&self, p: [f64; 3]) -> [f64; 3] {
+        let e = (self.max_radius * 1e-3).max(0.05);
+        let mut g = [0.0; 3];
+        for (k, gk) in g.iter_mut().enumerate() {
+            let mut a = p;
+            let mut b = p;
+            a[k] += e;
+            b[k] -= e;
+            *gk = self.sdf(a) - self.sdf(b);
+        }
+        let n = (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt();
+        if n > 0.0 {
+            [g[0] / n, g[1] / n, g[2] / n]
+        } else {
+            [0.0, 0.0, 1.0]
+        }
+    }
+
+    /// Image point of a floor point (x, depth).
+    #[inline]
+    pub fn floor_to_image(&self, x: f64, depth: f64) -> [f64; 2] {
+        [x, self.foot[1] - depth * self.sin_t]
+    }
+
+    /// Floor point (x, depth) seen at image point p.
+    #[inline]
+    pub fn image_to_floor(&self, p: [f64; 2]) -> [f64; 2] {
+        [p[0], (self.foot[1] - p[1]) / self.sin_t]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn disc(w: usize, h: usize, cx: f64, cy: f64, r: f64) -> Plane {
+        Plane::from_fn(w, h, |x, y| {
+            let (dx, dy) = (x as f64 + 0.5 - cx, y as f64 + 0.5 - cy);
+            ((dx * dx + dy * dy).sqrt() < r) as u8 as f32
+        })
+    }
+
+    #[test]
+    fn a_disc_gives_a_round_body_standing_at_its_lowest_point() {
+        let b = Body::from_mask(&disc(200, 200, 100.0, 100.0, 50.0), 0.0).unwrap();
+        assert!((b.max_radius - 50.0).abs() < 1.5, "{}", b.max_radius);
+        assert!((b.height - 100.0).abs() < 1.5);
+        assert!((b.foot[1] - 150.0).abs() < 1.0);
+        let (r, ax) = b.at(50.0);
+        assert!((r - 50.0).abs() < 1.5 && (ax - 100.0).abs() < 0.5);
+        assert!(b.sdf([100.0, 0.0, 50.0]) < -49.0);
+        assert!(b.sdf([160.0, 0.0, 50.0]) > 9.0);
+        let n = b.normal([150.0, 0.0, 50.0]);
+        assert!(n[0] > 0.99, "{n:?}");
+    }
+
+    #[test]
+    fn the_empty_mask_has_no_body() {
+        assert!(Body::from_mask(&Plane::new(10, 10), 0.3).is_none());
+    }
+}

@@ -1,0 +1,81 @@
+//! The focused mode's stages ([`crate::lens`]): the light gathered through the glass body,
+//! then each symmetry map turned into that light's texture in the map's own frame.
+//!
+//! ```text
+//! mask, image, quad, ior ─► lens (proxy, shadow, light fit, trace) ─┐
+//! map i ─────────────────────────────────────────────────────────────┴► focused map i
+//! ```
+//!
+//! The gathering is keyed by what the rays depend on (the mask, the image, the quad, the
+//! index of refraction, the grid's cell), so focus, texture and glow only re-blur and
+//! resample, and strength (a composite weight) recomputes nothing.
+
+use super::cache::{key_of, Json};
+use super::{Inputs, Pipeline, RunStats};
+use crate::control::Control;
+use crate::edit::EditParams;
+use crate::lens::{self, FocusedLight};
+use crate::pipeline::FrameGeometry;
+use crate::symmetry::SymmetryMap;
+use crate::Result;
+use std::sync::Arc;
+
+impl Pipeline {
+    /// The focused maps of the enabled maps (replacing `maps` and their keys in place), and
+    /// the gathered light; `None` without a quad (nothing to place the light by yet).
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn focus(
+        &mut self,
+        inputs: &Inputs,
+        params: &EditParams,
+        geom: &FrameGeometry,
+        maps: &mut [Option<Arc<SymmetryMap>>; 2],
+        map_keys: &mut [Option<u64>; 2],
+        stats: &mut RunStats,
+        ctl: &Control,
+    ) -> Result<Option<Arc<FocusedLight>>> {
+        let Some(quad) = params.projection.quad else {
+            return Ok(None);
+        };
+        // One grid cell per pixel of this pipe's frame: the focused map is sampled there.
+        let cell = geom.factor as f64;
+        let quad_bits: Vec<u64> = quad.iter().flatten().map(|v| v.to_bits()).collect();
+        let lens_key = key_of(&[
+            &"lens",
+            &inputs.image_key,
+            &inputs.mask_key,
+            &Json(&quad_bits),
+            &params.lens.ior.to_bits(),
+            &cell.to_bits(),
+        ]);
+        let light = self.cache.lens.run(lens_key, "lens", stats, || {
+            ctl.progress("lens", 0.0);
+            lens::gather(&inputs.image, &inputs.mask, &quad, &params.lens, cell, ctl)
+        })?;
+        ctl.check()?;
+        let full_size = geom.object_size * geom.factor as f64;
+        let shape = (params.lens.focus, params.lens.glow);
+        let shaped_key = key_of(&[&lens_key, &Json(&shape)]);
+        let shaped = self.cache.shaped.run(shaped_key, "focus", stats, || {
+            Ok(light.shaped(&params.lens, full_size))
+        })?;
+        for i in 0..2 {
+            let (Some(m), Some(k)) = (maps[i].clone(), map_keys[i]) else {
+                continue;
+            };
+            let key = key_of(&[&"focused", &k, &shaped_key, &params.lens.texture.to_bits()]);
+            let name = format!("focused{}", i + 1);
+            let f = self.cache.maps.run(key, &name, stats, || {
+                let plane = lens::focused_map(&m.map, &light, &shaped, &quad, params.lens.texture)?;
+                Ok(SymmetryMap {
+                    map: plane,
+                    fft_count: 0,
+                    ..(*m).clone()
+                })
+            })?;
+            maps[i] = Some(f);
+            map_keys[i] = Some(key);
+        }
+        Ok(Some(light))
+    }
+}
