@@ -12,6 +12,7 @@ use caustics::control::Control;
 use caustics::depth::{self, DepthParams};
 use caustics::edit::{EditParams, MapParams};
 use caustics::io::{self, ExportOptions, Highlights};
+use caustics::lens::Mode;
 use caustics::pipeline::{self, Inputs, Pipeline, RenderOutput};
 use caustics::projection::{self, validate_quad, PlacedPlane, Quad};
 use caustics::raster::luminance;
@@ -56,23 +57,43 @@ fn inputs(image: Image, mask: Plane) -> Inputs {
     Inputs::new(Arc::new(image), None, Arc::new(mask)).unwrap()
 }
 
-/// Renders twice with fresh pipelines (same bits) and checks the output is finite.
+/// Renders twice with fresh pipelines (same bits) and checks the output is finite: the
+/// maps within [0, 1] in the paper's mode, finite and ≥ 0 (light) in the focused one. The
+/// other mode is rendered and checked too, so every extreme meets both looks.
 fn render_checked(inp: &Inputs, p: &EditParams) -> RenderOutput {
-    let a = Pipeline::new().render(inp, p, &Control::default()).unwrap();
-    let b = Pipeline::new().render(inp, p, &Control::default()).unwrap();
-    assert!(same_bits(&a.image, &b.image), "render is not deterministic");
-    assert!(
-        a.image.pixels.iter().flatten().all(|v| v.is_finite()),
-        "non-finite output"
-    );
-    for m in a.maps.maps.iter().flatten() {
-        assert!(m
-            .map
-            .data
-            .iter()
-            .all(|v| v.is_finite() && (0.0..=1.0).contains(v)));
-    }
-    a
+    let check = |p: &EditParams| {
+        let a = Pipeline::new().render(inp, p, &Control::default()).unwrap();
+        let b = Pipeline::new().render(inp, p, &Control::default()).unwrap();
+        assert!(
+            same_bits(&a.image, &b.image),
+            "render is not deterministic ({:?})",
+            p.mode
+        );
+        assert!(
+            a.image.pixels.iter().flatten().all(|v| v.is_finite()),
+            "non-finite output ({:?})",
+            p.mode
+        );
+        let range = match p.mode {
+            Mode::Paper => 0.0..=1.0,
+            Mode::Focused => 0.0..=f32::MAX,
+        };
+        for m in a.maps.maps.iter().flatten() {
+            assert!(m
+                .map
+                .data
+                .iter()
+                .all(|v| v.is_finite() && range.contains(v)));
+        }
+        a
+    };
+    let mut other = p.clone();
+    other.mode = match p.mode {
+        Mode::Paper => Mode::Focused,
+        Mode::Focused => Mode::Paper,
+    };
+    check(&other);
+    check(p)
 }
 
 fn base_params(quad: Quad) -> EditParams {
@@ -318,6 +339,9 @@ fn a_threshold_that_empties_the_map_says_so_and_why() {
     let (image, mask) = ball_scene(96, 80, 40.0, 36.0, 20.0);
     let mut ep = base_params([[10.0, 60.0], [90.0, 60.0], [90.0, 78.0], [10.0, 78.0]]);
     ep.filter.noise_threshold = Some(50.0);
+    // Eq. 1's own warning and its empty map (the focused mode lights the shadow without
+    // a texture then).
+    ep.mode = Mode::Paper;
     let r = render_checked(&inputs(image.clone(), mask), &ep);
     let w = r.maps.warnings.join("\n");
     assert!(

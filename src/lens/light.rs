@@ -26,8 +26,8 @@ pub struct LightFit {
     pub azimuth: f64,
     /// The light's elevation above the floor, radians.
     pub elevation: f64,
-    /// Intersection over union of the straight shadow and the shadow found, outside the
-    /// object.
+    /// Intersection over union of the straight shadow and the shadow found, inside the
+    /// quad and outside the object (beyond the quad the shadow was not looked for).
     pub iou: f64,
 }
 
@@ -78,10 +78,10 @@ fn footprint(body: &Body, sh: &ShadowEstimate, azimuth: f64, elevation: f64, out
     }
 }
 
-fn iou(a: &[bool], b: &[bool], object: &[bool]) -> f64 {
+fn iou(a: &[bool], b: &[bool], object: &[bool], region: &[bool]) -> f64 {
     let (mut inter, mut union) = (0usize, 0usize);
     for k in 0..a.len() {
-        if object[k] {
+        if object[k] || !region[k] {
             continue;
         }
         inter += (a[k] && b[k]) as usize;
@@ -99,7 +99,7 @@ pub fn fit(body: &Body, sh: &ShadowEstimate, _quad: &Quad, _tilt: f64) -> LightF
     let mut buf = vec![false; sh.shadow.len()];
     let mut score = |az: f64, el: f64| {
         footprint(body, sh, az, el, &mut buf);
-        iou(&buf, &sh.shadow, &sh.object)
+        iou(&buf, &sh.shadow, &sh.object, &sh.in_quad)
     };
     let mut best = LightFit {
         azimuth: std::f64::consts::FRAC_PI_2,

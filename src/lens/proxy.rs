@@ -30,14 +30,15 @@ pub struct Body {
 }
 
 impl Body {
-    /// The body of `mask` (pixels > 0.5), or `None` for an empty mask.
+    /// The body of `mask` (pixels > 0, as the pipeline's frame counts them), or `None` for
+    /// an empty mask.
     pub fn from_mask(mask: &Plane, tilt: f64) -> Option<Body> {
         let (w, h) = (mask.width, mask.height);
         let mut rows: Vec<(usize, f64, f64)> = Vec::new();
         for y in 0..h {
             let row = &mask.data[y * w..(y + 1) * w];
-            let first = row.iter().position(|&v| v > 0.5);
-            let last = row.iter().rposition(|&v| v > 0.5);
+            let first = row.iter().position(|&v| v > 0.0);
+            let last = row.iter().rposition(|&v| v > 0.0);
             if let (Some(a), Some(b)) = (first, last) {
                 rows.push((y, a as f64, b as f64 + 1.0));
             }

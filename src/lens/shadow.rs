@@ -46,6 +46,8 @@ pub struct ShadowEstimate {
     pub shadow: Vec<bool>,
     /// Per cell: covered by the object.
     pub object: Vec<bool>,
+    /// Per cell: inside the quad (where the shadow was looked for).
+    pub in_quad: Vec<bool>,
     /// The lit floor's median luminance.
     pub lit: f64,
     /// Luminance withheld per shadowed pixel (lit − shadow median), > 0.
@@ -175,6 +177,7 @@ pub fn estimate(image: &Image, mask: &Plane, quad: &Quad) -> Result<ShadowEstima
         grid,
         shadow,
         object,
+        in_quad,
         lit,
         withheld,
         warning,

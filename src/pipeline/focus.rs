@@ -40,9 +40,12 @@ impl Pipeline {
         // One grid cell per pixel of this pipe's frame: the focused map is sampled there.
         let cell = geom.factor as f64;
         let quad_bits: Vec<u64> = quad.iter().flatten().map(|v| v.to_bits()).collect();
+        // The shadow is read where the depth is: a depth source is the opaque original,
+        // whose shadow is the one the object really casts (a glass photo's is already lit).
+        let (photo, photo_key) = inputs.depth_image();
         let lens_key = key_of(&[
             &"lens",
-            &inputs.image_key,
+            &photo_key,
             &inputs.mask_key,
             &Json(&quad_bits),
             &params.lens.ior.to_bits(),
@@ -50,7 +53,7 @@ impl Pipeline {
         ]);
         let light = self.cache.lens.run(lens_key, "lens", stats, || {
             ctl.progress("lens", 0.0);
-            lens::gather(&inputs.image, &inputs.mask, &quad, &params.lens, cell, ctl)
+            lens::gather(photo, &inputs.mask, &quad, &params.lens, cell, ctl)
         })?;
         ctl.check()?;
         let full_size = geom.object_size * geom.factor as f64;

@@ -4,10 +4,13 @@
 //!
 //! - [`scenes`]: the demo scene and the synthetic photographs;
 //! - [`export`]: the export's stage table, the preview table, the interactive edits;
+//! - [`focused`]: the focused look's export and preview against the paper mode's;
+//! - [`plausibility`]: each mode against the particle-traced reference scenes;
 //! - [`theta`]: the θ* search variants;
 //! - [`kernels`]: one map and the θ* search on fixed frames, and phasepack for comparison.
 
 mod export;
+mod focused;
 mod kernels;
 pub mod plausibility;
 mod scenes;
@@ -127,6 +130,7 @@ pub fn run(c: &BenchCmd) -> Result<()> {
         pipeline::DEFAULT_PREVIEW_FACTOR
     );
     export::interactive_table(&demo, pipeline::DEFAULT_PREVIEW_FACTOR)?;
+    focused::focused_table(&demo, pipeline::DEFAULT_PREVIEW_FACTOR)?;
     theta::theta_table(&demo, !c.quick)?;
     kernels::kernel_table(c.quick)?;
     if !c.quick {
@@ -134,6 +138,7 @@ pub fn run(c: &BenchCmd) -> Result<()> {
         let (exact, _) = export::stage_table(&big)?;
         export::preview_table(&big, &exact)?;
         export::interactive_table(&big, pipeline::DEFAULT_PREVIEW_FACTOR)?;
+        focused::focused_table(&big, pipeline::DEFAULT_PREVIEW_FACTOR)?;
         theta::theta_table(&big, false)?;
         drop(exact);
         drop(big);

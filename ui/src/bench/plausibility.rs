@@ -552,3 +552,89 @@ pub fn run(dir: &Path, images: Option<&Path>) -> Result<()> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn shadow(w: usize, h: usize) -> Plane {
+        Plane::filled(w, h, 1.0)
+    }
+
+    #[test]
+    fn concentration_of_a_point_is_1_and_of_a_flat_light_is_the_top_share() {
+        let s = shadow(20, 10);
+        let mut p = Plane::new(20, 10);
+        p.set(3, 4, 2.0);
+        assert!((concentration(&p, &s) - 1.0).abs() < 1e-12);
+        let flat = Plane::filled(20, 10, 0.3);
+        // 5 % of 200 pixels: 10 of them hold 10/200 of the light.
+        assert!((concentration(&flat, &s) - 0.05).abs() < 1e-9);
+        // Light outside the shadow does not count.
+        let mut half = Plane::new(20, 10);
+        for x in 0..10 {
+            half.set(x, 0, 1.0);
+        }
+        assert_eq!(concentration(&p, &half), 0.0);
+    }
+
+    #[test]
+    fn pearson_and_peak_offset_have_their_known_values() {
+        let s = shadow(30, 20);
+        let a = Plane::from_fn(30, 20, |x, y| (x + 2 * y) as f32);
+        let neg = Plane::from_fn(30, 20, |x, y| -((x + 2 * y) as f32));
+        assert!((pearson(&a, &a, &s) - 1.0).abs() < 1e-9);
+        assert!((pearson(&a, &neg, &s) + 1.0).abs() < 1e-9);
+        assert_eq!(pearson(&a, &Plane::filled(30, 20, 1.0), &s), 0.0);
+        let mut p = Plane::new(30, 20);
+        p.set(5, 5, 1.0);
+        let mut q = Plane::new(30, 20);
+        q.set(8, 9, 1.0);
+        assert_eq!(peak_offset(&p, &p, &s), 0.0);
+        let diag = (30.0f64 * 30.0 + 20.0 * 20.0).sqrt();
+        assert!((peak_offset(&p, &q, &s) - 5.0 / diag).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_traced_caustic_is_floored_above_its_shadow_median() {
+        let s = shadow(40, 40);
+        let mut c = Plane::filled(40, 40, 0.5);
+        c.set(20, 20, 100.0);
+        let t = traced_caustic(&c, &s);
+        assert!(t.get(0, 0).abs() < 1e-6);
+        assert!(t.get(20, 20) > 5.0);
+        assert!(t.data.iter().all(|v| *v >= 0.0));
+    }
+
+    #[test]
+    fn the_silhouette_share_is_1_on_the_carried_outline_and_0_far_from_it() {
+        // A square object; the quad is the frame itself, so the projection is the identity.
+        let (w, h) = (200, 200);
+        let mask = Plane::from_fn(w, h, |x, y| {
+            ((60..140).contains(&x) && (60..140).contains(&y)) as u8 as f32
+        });
+        let mut params = EditParams::default();
+        params.frame.margin = 0.25;
+        let g = frame_geometry(&mask, &params, 1).unwrap().frame;
+        let (x0, y0) = (g.x as f64, g.y as f64);
+        let (x1, y1) = (x0 + g.width as f64, y0 + g.height as f64);
+        let quad = [[x0, y0], [x1, y0], [x1, y1], [x0, y1]];
+        let mut on = Plane::new(w, h);
+        for y in 60..140 {
+            on.set(60, y, 1.0);
+        }
+        assert!((silhouette_share(&on, &mask, &quad, &params).unwrap() - 1.0).abs() < 1e-9);
+        let mut off = Plane::new(w, h);
+        off.set(100, 100, 1.0);
+        assert_eq!(silhouette_share(&off, &mask, &quad, &params).unwrap(), 0.0);
+    }
+
+    #[test]
+    fn quads_parse_in_the_reference_format() {
+        assert_eq!(
+            parse_quad("1,2 3,4 5.5,6 7,8\n"),
+            Some([[1.0, 2.0], [3.0, 4.0], [5.5, 6.0], [7.0, 8.0]])
+        );
+        assert_eq!(parse_quad("1,2 3,4"), None);
+    }
+}

@@ -1,0 +1,94 @@
+//! The focused look's cost: a full-resolution export, and the preview after each of its
+//! controls on a warm pipeline, against the paper mode in the same run.
+
+use super::ms;
+use super::scenes::Scene;
+use caustics::control::Control;
+use caustics::lens::Mode;
+use caustics::pipeline::Pipeline;
+use caustics::Result;
+use std::time::Instant;
+
+/// Prints the focused mode's export and preview times on `scene`.
+pub(super) fn focused_table(scene: &Scene, preview_factor: usize) -> Result<()> {
+    println!("\n### {}: the focused look\n", scene.name);
+    println!(
+        "| edit | paper (ms) | focused (ms) | stages computed (focused) |\n|---|---:|---:|---|"
+    );
+    let time_export = |mode: Mode| -> Result<(f64, Vec<String>)> {
+        let mut p = scene.params.clone();
+        p.mode = mode;
+        let t = Instant::now();
+        let r = Pipeline::new().render(&scene.inputs, &p, &Control::default())?;
+        Ok((
+            ms(t.elapsed()),
+            r.maps
+                .stats
+                .computed
+                .iter()
+                .map(|(n, _)| n.clone())
+                .collect(),
+        ))
+    };
+    let (paper, _) = time_export(Mode::Paper)?;
+    let (focused, stages) = time_export(Mode::Focused)?;
+    println!(
+        "| export, full resolution (cold) | {paper:.0} | {focused:.0} | {} |",
+        stages.join(", ")
+    );
+    // The preview pipe, warm, after one change of each kind.
+    let mut pipes = [Pipeline::new(), Pipeline::new()];
+    let base = |mode: Mode| {
+        let mut p = scene.params.clone();
+        p.mode = mode;
+        p
+    };
+    for (k, mode) in [Mode::Paper, Mode::Focused].into_iter().enumerate() {
+        pipes[k].maps(
+            &scene.inputs,
+            &base(mode),
+            preview_factor,
+            &Control::default(),
+        )?;
+    }
+    type Change = fn(&mut caustics::edit::EditParams, usize);
+    let changes: [(&str, Change); 4] = [
+        ("focus", |p, i| p.lens.focus = [0.5, 0.9][i % 2]),
+        ("strength", |p, i| p.lens.strength = [0.7, 1.0][i % 2]),
+        ("quad corner", |p, i| {
+            if let Some(q) = p.projection.quad.as_mut() {
+                q[2][0] += [6.0, -6.0][i % 2];
+            }
+        }),
+        ("map d", |p, i| p.maps[0].d = [5, 4][i % 2]),
+    ];
+    for (name, change) in changes {
+        let mut row = [0.0f64; 2];
+        let mut stages = String::new();
+        for (k, mode) in [Mode::Paper, Mode::Focused].into_iter().enumerate() {
+            let mut best = f64::INFINITY;
+            for i in 0..4 {
+                let mut p = base(mode);
+                change(&mut p, i);
+                let t = Instant::now();
+                let m = pipes[k].maps(&scene.inputs, &p, preview_factor, &Control::default())?;
+                best = best.min(ms(t.elapsed()));
+                if k == 1 {
+                    stages = m
+                        .stats
+                        .computed
+                        .iter()
+                        .map(|(n, _)| n.clone())
+                        .collect::<Vec<_>>()
+                        .join(", ");
+                }
+            }
+            row[k] = best;
+        }
+        println!(
+            "| preview 1/{preview_factor} after a {name} change (warm) | {:.1} | {:.1} | {stages} |",
+            row[0], row[1]
+        );
+    }
+    Ok(())
+}
