@@ -211,8 +211,10 @@ mod tests {
 
     #[test]
     fn focused_weights_mix_the_maps_and_sum_to_the_strength() {
-        let mut p = EditParams::default();
-        p.mode = Mode::Paper;
+        let mut p = EditParams {
+            mode: Mode::Paper,
+            ..EditParams::default()
+        };
         p.maps[1].enabled = true;
         assert_eq!(p.composite_alphas(), [0.5, 0.3]);
         p.mode = Mode::Focused;

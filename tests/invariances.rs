@@ -18,6 +18,15 @@ use caustics::{Image, Plane, Rect};
 use common::*;
 use std::sync::Arc;
 
+/// The invariances of eq. 1's pipeline: the paper's mode (the focused mode has its own in
+/// `tests/lens.rs`).
+fn paper_params() -> EditParams {
+    EditParams {
+        mode: caustics::lens::Mode::Paper,
+        ..EditParams::default()
+    }
+}
+
 fn inputs(image: Image, mask: Plane) -> Inputs {
     Inputs::new(Arc::new(image), None, Arc::new(mask)).unwrap()
 }
@@ -143,7 +152,7 @@ fn pipeline_translation_moves_the_caustic_with_the_object_and_quad() {
     let (ib, mb) = make(60.0 + dx as f64, 50.0 + dy as f64);
     let qa: Quad = [[85.0, 60.0], [150.0, 64.0], [160.0, 115.0], [80.0, 110.0]];
     let qb: Quad = qa.map(|[x, y]| [x + dx as f64, y + dy as f64]);
-    let mut p = EditParams::default();
+    let mut p = paper_params();
     p.theta = Some(20.0);
     p.maps[1].enabled = true;
     p.maps[1].d = 12;
@@ -195,7 +204,7 @@ fn pipeline_translation_moves_the_caustic_with_the_object_and_quad() {
 
 fn scene_and_params() -> (Inputs, EditParams, Image) {
     let (image, mask) = ball_scene(160, 120, 55.0, 48.0, 24.0);
-    let mut p = EditParams::default();
+    let mut p = paper_params();
     p.theta = Some(35.0);
     p.maps[1].enabled = true;
     p.maps[1].d = 20;
@@ -388,7 +397,7 @@ fn preview_at_a_quarter_agrees_with_full_resolution() {
     // same quad at full resolution, the preview's bilinearly upsampled by the projection).
     let (image, mask) = ball_scene(360, 320, 170.0, 150.0, 132.0);
     let inp = inputs(image, mask);
-    let mut p = EditParams::default();
+    let mut p = paper_params();
     p.theta = Some(15.0);
     p.maps[1].enabled = true;
     p.maps[1].d = 12;

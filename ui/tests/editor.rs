@@ -5,6 +5,7 @@ mod common;
 
 use caustics::control::Control;
 use caustics::edit::EditParams;
+use caustics::lens::Mode;
 use caustics::pipeline::{Inputs, MapsOutput, RenderOutput};
 use caustics_editor::app::AppOptions;
 use caustics_editor::document::Edit;
@@ -370,16 +371,43 @@ fn real_worker_previews_then_refines_and_recomputes_only_what_changed() {
     settle(&mut h, LONG);
     let s = &h.state().preview.maps.as_ref().unwrap().stats;
     assert!(s.ran("depth") && s.ran("map1"), "{s:?}");
-    // α and quad corner: no job at all.
+    // In the focused mode (the default) α and strength only weight the composite: no job.
+    // The quad places the light, so moving a corner sends one.
+    let set = |h: &mut egui_kittest::Harness<'static, caustics_editor::EditorApp>,
+               change: &dyn Fn(&mut EditParams)| {
+        let mut p = h.state().doc.as_ref().unwrap().params.clone();
+        change(&mut p);
+        h.state_mut().apply(Edit::SetParams {
+            params: Box::new(p),
+            merge: None,
+        });
+        h.step();
+    };
+    assert_eq!(h.state().doc.as_ref().unwrap().params.mode, Mode::Focused);
     let g = h.state().sent_generation;
-    let mut p = h.state().doc.as_ref().unwrap().params.clone();
-    p.maps[0].alpha = 2.0;
-    p.projection.quad.as_mut().unwrap()[1] = [475.0, 215.0];
-    h.state_mut().apply(Edit::SetParams {
-        params: Box::new(p),
-        merge: None,
+    set(&mut h, &|p| {
+        p.maps[0].alpha = 2.0;
+        p.lens.strength = 0.7;
     });
-    h.step();
+    assert_eq!(h.state().sent_generation, g);
+    set(&mut h, &|p| {
+        p.projection.quad.as_mut().unwrap()[1] = [470.0, 212.0]
+    });
+    assert_eq!(h.state().sent_generation, g + 1);
+    settle(&mut h, LONG);
+    let s = &h.state().preview.maps.as_ref().unwrap().stats;
+    assert!(
+        s.ran("lens") && !s.ran("depth") && s.fft_count == 0,
+        "{s:?}"
+    );
+    // In the paper mode, α and a quad corner send no job at all.
+    set(&mut h, &|p| p.mode = Mode::Paper);
+    settle(&mut h, LONG);
+    let g = h.state().sent_generation;
+    set(&mut h, &|p| {
+        p.maps[0].alpha = 1.0;
+        p.projection.quad.as_mut().unwrap()[1] = [475.0, 215.0];
+    });
     assert_eq!(h.state().sent_generation, g);
 }
 

@@ -38,7 +38,7 @@ pub struct BenchCmd {
     /// Folder of the reference scenes (scenes.txt and its files); default assets/references.
     #[arg(long, value_name = "DIR")]
     pub references: Option<PathBuf>,
-    /// With --plausibility: write each scene's pictures (TAG.png, TAG_heat.png) here.
+    /// With --plausibility: write each scene's pictures (TAG.jpg, TAG_heat.png) here.
     #[arg(long, value_name = "DIR")]
     pub images: Option<PathBuf>,
 }

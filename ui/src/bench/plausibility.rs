@@ -398,7 +398,7 @@ fn heat(p: &Plane, rect: caustics::Rect, shadow: &Plane) -> Vec<[f32; 4]> {
     out
 }
 
-/// `TAG.png`: the traced caustic, the paper's and the focused edit, tone-mapped alike;
+/// `TAG.jpg`: the traced caustic, the paper's and the focused edit, tone-mapped alike;
 /// `TAG_heat.png`: C, A(paper), A(focused) around the shadow, each to its own maximum.
 fn write_pictures(dir: &Path, r: &Reference, renders: &[(Image, Plane)]) -> Result<()> {
     std::fs::create_dir_all(dir).map_err(|e| Error::Io {
@@ -435,7 +435,7 @@ fn write_pictures(dir: &Path, r: &Reference, renders: &[(Image, Plane)]) -> Resu
         put(&mut row, k + 1, img);
     }
     io::save_image(
-        &dir.join(format!("{}.png", r.tag)),
+        &dir.join(format!("{}.jpg", r.tag)),
         &row,
         &io::ExportOptions::default(),
     )?;

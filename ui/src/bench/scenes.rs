@@ -13,8 +13,10 @@ use std::sync::Arc;
 /// The benchmark's edit: the two maps, d = 4 and d = 20, in the paper's mode (the
 /// stage tables measure eq. 1's pipeline; the focused mode has rows of its own).
 pub fn two_map_edit(quad: Quad) -> EditParams {
-    let mut params = EditParams::default();
-    params.mode = caustics::lens::Mode::Paper;
+    let mut params = EditParams {
+        mode: caustics::lens::Mode::Paper,
+        ..EditParams::default()
+    };
     params.projection.quad = Some(quad);
     params.maps[0].d = 4;
     params.maps[0].alpha = 0.6;
