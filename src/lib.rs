@@ -12,7 +12,8 @@
 //! 4. [`composite`] (eq. 2, 3): `Lc = L + Σ αᵢ S'ᵢ` on linear luminance.
 //!
 //! Images are kept as linear-light `f32` throughout ([`raster`]); [`io`] decodes and encodes
-//! files, [`project`] is the versioned `.caustics` project format.
+//! files, [`project`] is the versioned `.caustics` project format, and [`shadow`] proposes
+//! the quad from the object's cast shadow.
 
 pub mod composite;
 pub mod control;
@@ -25,6 +26,7 @@ pub mod pipeline;
 pub mod project;
 pub mod projection;
 pub mod raster;
+pub mod shadow;
 pub mod symmetry;
 
 pub use error::{Error, Result};

@@ -109,3 +109,86 @@ pub fn inside_convex(q: &[[f64; 2]; 4], x: f64, y: f64, margin: f64) -> bool {
         c >= margin
     })
 }
+
+/// A scene with a known cast shadow (see [`shadow_scene`]).
+pub struct ShadowScene {
+    pub image: caustics::Image,
+    pub mask: caustics::Plane,
+    /// The visible shadow: the shadow's ellipse less the ball's pixels.
+    pub shadow: Vec<bool>,
+    /// The ball's base (lowest point), image pixels.
+    pub base: [f64; 2],
+}
+
+/// A shaded ball (radius `r`, centre `(cx, cy)`, lit from the side opposite its shadow) on a
+/// textured floor (smooth waves of ±`texture` of the albedo over a soft light gradient), and
+/// an elliptic cast shadow from the ball's base, `length` px long towards `direction_deg`
+/// (anticlockwise from +x as displayed) and `width` px across, in which the floor keeps
+/// `darkness` of its light and turns a little bluer (ambient light). Linear RGB.
+#[allow(clippy::too_many_arguments)]
+pub fn shadow_scene(
+    w: usize,
+    h: usize,
+    cx: f64,
+    cy: f64,
+    r: f64,
+    direction_deg: f64,
+    length: f64,
+    width: f64,
+    darkness: f64,
+    texture: f64,
+) -> ShadowScene {
+    let (s, c) = direction_deg.to_radians().sin_cos();
+    let u = [c, -s]; // image axes, y down
+    let base = [cx, cy + r];
+    let centre = [base[0] + u[0] * length / 2.0, base[1] + u[1] * length / 2.0];
+    let in_ball = |x: f64, y: f64| (x - cx).powi(2) + (y - cy).powi(2) < r * r;
+    let in_shadow = |x: f64, y: f64| {
+        let (dx, dy) = (x - centre[0], y - centre[1]);
+        let a = dx * u[0] + dy * u[1];
+        let b = -dx * u[1] + dy * u[0];
+        (a / (length / 2.0)).powi(2) + (b / (width / 2.0)).powi(2) < 1.0
+    };
+    let image = caustics::Image::from_fn(w, h, |x, y| {
+        let (px, py) = (x as f64 + 0.5, y as f64 + 0.5);
+        if in_ball(px, py) {
+            let (dx, dy) = ((px - cx) / r, (py - cy) / r);
+            let z = (1.0 - dx * dx - dy * dy).max(0.0).sqrt();
+            // Lambert with the light opposite the shadow, a little above.
+            let lit = (-u[0] * dx - u[1] * dy) * 0.7 + z * 0.7;
+            let v = (0.08 + 0.6 * lit.max(0.0)) as f32;
+            return [v * 0.7, v * 0.8, v, 1.0];
+        }
+        let tex = 1.0
+            + texture
+                * ((px * 0.23 + 2.0 * (py * 0.031).sin()).sin() * (py * 0.19).cos()
+                    + 0.5 * (px * 0.061 - py * 0.047).sin())
+                / 1.5;
+        let light = 0.55 + 0.25 * py / h as f64 - 0.1 * px / w as f64;
+        let mut rgb = [0.62 * tex * light, 0.55 * tex * light, 0.45 * tex * light];
+        if in_shadow(px, py) {
+            rgb = [
+                rgb[0] * darkness,
+                rgb[1] * darkness,
+                rgb[2] * darkness * 1.15,
+            ];
+        }
+        [rgb[0] as f32, rgb[1] as f32, rgb[2] as f32, 1.0]
+    });
+    let mask = caustics::Plane::from_fn(w, h, |x, y| {
+        in_ball(x as f64 + 0.5, y as f64 + 0.5) as u8 as f32
+    });
+    let mut shadow = vec![false; w * h];
+    for y in 0..h {
+        for x in 0..w {
+            let (px, py) = (x as f64 + 0.5, y as f64 + 0.5);
+            shadow[y * w + x] = in_shadow(px, py) && !in_ball(px, py);
+        }
+    }
+    ShadowScene {
+        image,
+        mask,
+        shadow,
+        base,
+    }
+}
