@@ -181,19 +181,11 @@ impl Object {
     }
 }
 
-/// Per cell: luminance over the local lit floor's, and the distance of its
-/// log-chromaticity from that floor's. Cells near the object have ratio 1 (never shadow).
+/// Per cell: luminance over the lit floor's there, and the distance of its
+/// log-chromaticity from the lit floor's. Cells near the object have ratio 1 (never shadow).
 pub struct FloorCues {
     pub ratio: Vec<f32>,
     pub chroma_dist: Vec<f32>,
-}
-
-/// A block's lit floor: its 80th luminance percentile and the mean log-chromaticity of its
-/// brighter half.
-#[derive(Clone, Copy)]
-struct BlockFloor {
-    lum: f32,
-    chroma: [f32; 2],
 }
 
 fn log_chroma(rgb: [f32; 3], e: f32) -> [f32; 2] {
@@ -201,124 +193,167 @@ fn log_chroma(rgb: [f32; 3], e: f32) -> [f32; 2] {
     [((rgb[0] + e) / g).ln(), ((rgb[2] + e) / g).ln()]
 }
 
+/// Monomials of degree ≤ 3 in (x, y): the lit floor's log-luminance is smooth (a light's
+/// fall-off and angle, vignetting), a cubic follows a point light's hot spot.
+const TERMS: usize = 10;
+
+fn monomials(x: f64, y: f64) -> [f64; TERMS] {
+    [
+        1.0,
+        x,
+        y,
+        x * x,
+        x * y,
+        y * y,
+        x * x * x,
+        x * x * y,
+        x * y * y,
+        y * y * y,
+    ]
+}
+
+/// Solves the symmetric system `a c = b` (Gaussian elimination, partial pivoting); `None`
+/// when singular.
+fn solve(mut a: [[f64; TERMS]; TERMS], mut b: [f64; TERMS]) -> Option<[f64; TERMS]> {
+    for k in 0..TERMS {
+        let p = (k..TERMS).max_by(|&i, &j| a[i][k].abs().total_cmp(&a[j][k].abs()))?;
+        if a[p][k].abs() < 1e-12 {
+            return None;
+        }
+        a.swap(k, p);
+        b.swap(k, p);
+        for i in k + 1..TERMS {
+            let f = a[i][k] / a[k][k];
+            for j in k..TERMS {
+                a[i][j] -= f * a[k][j];
+            }
+            b[i] -= f * b[k];
+        }
+    }
+    let mut c = [0.0; TERMS];
+    for k in (0..TERMS).rev() {
+        let s: f64 = (k + 1..TERMS).map(|j| a[k][j] * c[j]).sum();
+        c[k] = (b[k] - s) / a[k][k];
+    }
+    Some(c)
+}
+
+/// Residuals below this (natural log: 70 % of the fit) are left out of the next fit: the
+/// fit is of the lit floor, and shadows and dark texture are its outliers.
+const OUTLIER_LOG: f64 = -0.36;
+
 impl FloorCues {
     /// `None` when too little floor is left around the object to estimate it.
+    ///
+    /// The lit floor is a cubic in log-luminance fitted by weighted least squares to the
+    /// floor's cells, weighted by closeness to the object (Gaussian, σ = 2.5 object sizes:
+    /// what matters is the floor around it), refitted four times without the cells far
+    /// below it. Its chromaticity is the weighted mean over the same cells.
     pub fn estimate(grid: &Grid, object: &Object) -> Result<Option<FloorCues>> {
         let (w, h) = (grid.width, grid.height);
         let floor_cells = object.near.iter().filter(|&&n| !n).count();
         if floor_cells < 64 || floor_cells * 20 < w * h {
             return Ok(None);
         }
-        // Blocks of about 1/16 of the longest side: small enough to follow light fall-off,
-        // large enough to hold lit floor between dark texture.
-        let b = (w.max(h) / 16).max(4);
-        let (bw, bh) = (w.div_ceil(b), h.div_ceil(b));
-        let mut blocks: Vec<Option<BlockFloor>> = try_buffer(bw * bh, None)?;
-        let mut lums: Vec<f32> = Vec::with_capacity(b * b);
-        let mut cells: Vec<usize> = Vec::with_capacity(b * b);
-        for by in 0..bh {
-            for bx in 0..bw {
-                lums.clear();
-                cells.clear();
-                for y in by * b..((by + 1) * b).min(h) {
-                    for x in bx * b..((bx + 1) * b).min(w) {
-                        let i = y * w + x;
-                        if !object.near[i] {
-                            lums.push(grid.lum(i));
-                            cells.push(i);
-                        }
-                    }
-                }
-                if lums.len() < (b * b / 8).max(4) {
+        let [cx, cy] = object.centroid;
+        let scale = 2.0 * object.size();
+        let sigma = 2.5 * object.size();
+        let coords = |i: usize| {
+            (
+                ((i % w) as f64 + 0.5 - cx) / scale,
+                ((i / w) as f64 + 0.5 - cy) / scale,
+            )
+        };
+        // Every other cell in each direction is plenty for ten coefficients.
+        let step = if w * h > 40_000 { 2 } else { 1 };
+        let mut samples: Vec<(usize, f64, f64)> = Vec::new();
+        samples
+            .try_reserve_exact((w / step + 1) * (h / step + 1))
+            .map_err(|_| crate::Error::Stage {
+                stage: "shadow",
+                reason: "cannot allocate the floor's samples".into(),
+            })?;
+        for y in (0..h).step_by(step) {
+            for x in (0..w).step_by(step) {
+                let i = y * w + x;
+                let l = grid.lum(i) as f64;
+                if object.near[i] || l <= 0.0 {
                     continue;
                 }
-                let mut sorted = lums.clone();
-                sorted.sort_unstable_by(f32::total_cmp);
-                let p80 = sorted[(sorted.len() * 4 / 5).min(sorted.len() - 1)];
-                let p50 = sorted[sorted.len() / 2];
-                let e = 0.02 * p80 + 1e-6;
-                let (mut c, mut n) = ([0.0f32; 2], 0.0f32);
-                for (&i, &l) in cells.iter().zip(&lums) {
-                    if l >= p50 {
-                        let lc = log_chroma(grid.rgb[i], e);
-                        c[0] += lc[0];
-                        c[1] += lc[1];
-                        n += 1.0;
-                    }
-                }
-                blocks[by * bw + bx] = Some(BlockFloor {
-                    lum: p80,
-                    chroma: [c[0] / n, c[1] / n],
-                });
+                let d2 = ((x as f64 + 0.5 - cx).powi(2) + (y as f64 + 0.5 - cy).powi(2))
+                    / (sigma * sigma);
+                samples.push((i, l.ln(), (-0.5 * d2).exp()));
             }
         }
-        // The lit floor at a block: the brightest block within about an object's size, so a
-        // shadow as wide as the object still has lit floor in reach.
-        let r = (object.size() / b as f64).ceil() as usize;
-        let r = r.clamp(1, bw.max(bh));
-        let mut local: Vec<Option<BlockFloor>> = try_buffer(bw * bh, None)?;
-        for by in 0..bh {
-            for bx in 0..bw {
-                let mut best: Option<BlockFloor> = None;
-                for ny in by.saturating_sub(r)..(by + r + 1).min(bh) {
-                    for nx in bx.saturating_sub(r)..(bx + r + 1).min(bw) {
-                        if let Some(f) = blocks[ny * bw + nx] {
-                            if best.is_none_or(|bf| f.lum > bf.lum) {
-                                best = Some(f);
-                            }
-                        }
+        if samples.len() < 4 * TERMS {
+            return Ok(None);
+        }
+        let mut coef: Option<[f64; TERMS]> = None;
+        for _ in 0..5 {
+            let (mut a, mut b) = ([[0.0f64; TERMS]; TERMS], [0.0f64; TERMS]);
+            let mut used = 0usize;
+            for &(i, ll, wt) in &samples {
+                let (x, y) = coords(i);
+                let m = monomials(x, y);
+                if let Some(c) = &coef {
+                    let fit: f64 = m.iter().zip(c).map(|(m, c)| m * c).sum();
+                    if ll - fit < OUTLIER_LOG {
+                        continue;
                     }
                 }
-                local[by * bw + bx] = best;
+                used += 1;
+                for r in 0..TERMS {
+                    b[r] += wt * m[r] * ll;
+                    for (s, mv) in m.iter().enumerate() {
+                        a[r][s] += wt * m[r] * mv;
+                    }
+                }
+            }
+            if used < 4 * TERMS {
+                break;
+            }
+            // A touch of ridge keeps a fit over a narrow strip of floor from blowing up.
+            for (r, row) in a.iter_mut().enumerate() {
+                row[r] += 1e-6 * (1.0 + row[r]);
+            }
+            match solve(a, b) {
+                Some(c) => coef = Some(c),
+                None => break,
             }
         }
-        // Blocks with no floor in reach take the brightest block anywhere.
-        let global = blocks
-            .iter()
-            .flatten()
-            .copied()
-            .max_by(|a, b| a.lum.total_cmp(&b.lum));
-        let Some(global) = global else {
+        let Some(coef) = coef else {
             return Ok(None);
         };
-        let local: Vec<BlockFloor> = local.into_iter().map(|f| f.unwrap_or(global)).collect();
-
+        let fit_at = |i: usize| {
+            let (x, y) = coords(i);
+            let m = monomials(x, y);
+            m.iter().zip(&coef).map(|(m, c)| m * c).sum::<f64>()
+        };
+        // The lit floor's chromaticity over the inliers.
+        let (mut fc, mut fw) = ([0.0f64; 2], 0.0f64);
+        for &(i, ll, wt) in &samples {
+            let fit = fit_at(i);
+            if ll - fit >= OUTLIER_LOG {
+                let c = log_chroma(grid.rgb[i], (0.02 * fit.exp()) as f32 + 1e-6);
+                fc[0] += wt * c[0] as f64;
+                fc[1] += wt * c[1] as f64;
+                fw += wt;
+            }
+        }
+        if fw <= 0.0 {
+            return Ok(None);
+        }
+        let fc = [(fc[0] / fw) as f32, (fc[1] / fw) as f32];
         let mut ratio = try_buffer(w * h, 1.0f32)?;
         let mut chroma_dist = try_buffer(w * h, f32::INFINITY)?;
-        for y in 0..h {
-            // Bilinear between block centres, clamped at the border blocks.
-            let fy = ((y as f32 + 0.5) / b as f32 - 0.5).clamp(0.0, (bh - 1) as f32);
-            let y0 = fy.floor() as usize;
-            let y1 = (y0 + 1).min(bh - 1);
-            let ty = fy - y0 as f32;
-            for x in 0..w {
-                let i = y * w + x;
-                if object.near[i] {
-                    continue;
-                }
-                let fx = ((x as f32 + 0.5) / b as f32 - 0.5).clamp(0.0, (bw - 1) as f32);
-                let x0 = fx.floor() as usize;
-                let x1 = (x0 + 1).min(bw - 1);
-                let tx = fx - x0 as f32;
-                let corners = [
-                    (local[y0 * bw + x0], (1.0 - tx) * (1.0 - ty)),
-                    (local[y0 * bw + x1], tx * (1.0 - ty)),
-                    (local[y1 * bw + x0], (1.0 - tx) * ty),
-                    (local[y1 * bw + x1], tx * ty),
-                ];
-                let (mut fl, mut fc) = (0.0f32, [0.0f32; 2]);
-                for (f, wgt) in corners {
-                    fl += wgt * f.lum;
-                    fc[0] += wgt * f.chroma[0];
-                    fc[1] += wgt * f.chroma[1];
-                }
-                if fl <= 1e-9 {
-                    continue;
-                }
-                ratio[i] = grid.lum(i) / fl;
-                let c = log_chroma(grid.rgb[i], 0.02 * fl + 1e-6);
-                chroma_dist[i] = (c[0] - fc[0]).hypot(c[1] - fc[1]);
+        for i in 0..w * h {
+            if object.near[i] {
+                continue;
             }
+            let fl = fit_at(i).exp() as f32;
+            ratio[i] = grid.lum(i) / fl;
+            let c = log_chroma(grid.rgb[i], 0.02 * fl + 1e-6);
+            chroma_dist[i] = (c[0] - fc[0]).hypot(c[1] - fc[1]);
         }
         Ok(Some(FloorCues { ratio, chroma_dist }))
     }

@@ -10,13 +10,14 @@
 //!    the direct light but not the surface's albedo, so against the lit floor next to it the
 //!    ratio of luminances drops while the log-chromaticity `(ln R/G, ln B/G)` stays close (a
 //!    little bluer under sky or ambient light, hence a tolerance, not equality). The lit
-//!    floor is estimated locally, as the brightest block percentile within an object's size
-//!    around each place, so light fall-off across the image and a checkered or textured
-//!    floor whose dark patches are still lit are not taken for shadow. A dark object of
-//!    another colour fails the chromaticity test.
+//!    floor is a smooth surface (a cubic in log-luminance) fitted around the object and
+//!    refitted without what lies far below it, so a light's fall-off and hot spot are not
+//!    taken for shadow, and a checkered or textured floor's darker patches, still lit, stay
+//!    near the fit. A dark object of another colour fails the chromaticity test.
 //! 2. **It touches the object's base** ([`region`]). Seeds are the clearly dark cells within
-//!    a contact distance of the mask's outline: a shadow on the floor meets the object where
-//!    it stands, or, running away from the camera, emerges from behind it.
+//!    a contact distance of the mask's outline beside its lower 60 %: a shadow on the floor
+//!    meets the object where it stands or, running away from the camera, emerges from
+//!    behind it; what touches the top of the object in the image lies behind it.
 //! 3. **It is one connected region grown from there** ([`region`]): hysteresis region
 //!    growing, a strict ratio for seeds and a looser one for growth (penumbrae), so dark
 //!    texture or another object's shadow that does not touch the base is left out.

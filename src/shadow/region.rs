@@ -27,15 +27,18 @@ pub fn grow(
     let can_grow = |i: usize| is_floor_like(i) && floor.ratio[i] < params.grow_ratio as f32;
 
     // Contact: within `contact` of the object's size of its cells (a square dilation,
-    // separable), anywhere along the outline: a shadow running behind the object emerges
-    // beside or above it in the image.
+    // separable), beside the lower 60 % of the object: a shadow on the floor meets the
+    // object where it stands or, running behind it, emerges beside it; what touches the
+    // object's top in the image is what lies behind it (a wall, the far floor, the sky).
     let reach = (params.contact * object.size()).ceil().max(2.0) as usize;
     let contact = dilate(&object.inside, w, h, reach + 1)?;
+    let [_, oy0, _, oy1] = object.bbox;
+    let top = oy0 + 2 * (oy1 - oy0 + 1) / 5;
     let mut darkest = f32::INFINITY;
     let mut label: Vec<u32> = try_buffer(w * h, 0)?;
     let mut sizes: Vec<(usize, f64)> = Vec::new();
     let mut queue = VecDeque::new();
-    for y in 0..h {
+    for y in top..h {
         for x in 0..w {
             let i = y * w + x;
             if !contact[i] || object.near[i] || label[i] != 0 {
