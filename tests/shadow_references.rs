@@ -278,4 +278,8 @@ fn the_demo_shadow_quad() {
     );
     assert!(err <= 20.0);
     assert!(oriented(&e.quad, base));
+    // The demo quad is the table rectangle 1.4 object widths across, wider than the shadow,
+    // so the found quad covers less of it than of a visible shadow: 0.66 when measured.
+    assert!(iou >= 0.45, "IoU with the demo quad {iou}");
+    assert!(cov >= 0.6, "coverage of the demo quad {cov}");
 }

@@ -69,7 +69,7 @@ impl Default for ShadowParams {
         ShadowParams {
             max_side: 512,
             seed_ratio: 0.55,
-            grow_ratio: 0.75,
+            grow_ratio: 0.65,
             chroma_tolerance: 0.45,
             contact: 0.06,
             min_area: 0.02,

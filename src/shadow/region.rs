@@ -29,7 +29,9 @@ pub fn grow(
     // Contact: within `contact` of the object's size of its cells (a square dilation,
     // separable), beside the lower 60 % of the object: a shadow on the floor meets the
     // object where it stands or, running behind it, emerges beside it; what touches the
-    // object's top in the image is what lies behind it (a wall, the far floor, the sky).
+    // object's top in the image is mostly what lies behind it (a wall, the far floor), so
+    // the upper part is searched only when the lower finds nothing (a shadow running
+    // straight away from the camera emerges above the object).
     let reach = (params.contact * object.size()).ceil().max(2.0) as usize;
     let contact = dilate(&object.inside, w, h, reach + 1)?;
     let [_, oy0, _, oy1] = object.bbox;
@@ -38,47 +40,52 @@ pub fn grow(
     let mut label: Vec<u32> = try_buffer(w * h, 0)?;
     let mut sizes: Vec<(usize, f64)> = Vec::new();
     let mut queue = VecDeque::new();
-    for y in top..h {
-        for x in 0..w {
-            let i = y * w + x;
-            if !contact[i] || object.near[i] || label[i] != 0 {
-                continue;
-            }
-            if is_floor_like(i) {
-                darkest = darkest.min(floor.ratio[i]);
-            }
-            if !(is_floor_like(i) && floor.ratio[i] < params.seed_ratio as f32) {
-                continue;
-            }
-            // A new component: 4-connected flood through growable cells.
-            let id = sizes.len() as u32 + 1;
-            label[i] = id;
-            queue.push_back(i);
-            let (mut n, mut dark) = (0usize, 0.0f64);
-            while let Some(c) = queue.pop_front() {
-                n += 1;
-                dark += (1.0 - floor.ratio[c].clamp(0.0, 1.0)) as f64;
-                let (cx, cy) = (c % w, c / w);
-                let mut visit = |j: usize| {
-                    if label[j] == 0 && can_grow(j) {
-                        label[j] = id;
-                        queue.push_back(j);
+    for (y0, y1) in [(top, h), (0, top)] {
+        if !sizes.is_empty() {
+            break;
+        }
+        for y in y0..y1 {
+            for x in 0..w {
+                let i = y * w + x;
+                if !contact[i] || object.near[i] || label[i] != 0 {
+                    continue;
+                }
+                if is_floor_like(i) {
+                    darkest = darkest.min(floor.ratio[i]);
+                }
+                if !(is_floor_like(i) && floor.ratio[i] < params.seed_ratio as f32) {
+                    continue;
+                }
+                // A new component: 4-connected flood through growable cells.
+                let id = sizes.len() as u32 + 1;
+                label[i] = id;
+                queue.push_back(i);
+                let (mut n, mut dark) = (0usize, 0.0f64);
+                while let Some(c) = queue.pop_front() {
+                    n += 1;
+                    dark += (1.0 - floor.ratio[c].clamp(0.0, 1.0)) as f64;
+                    let (cx, cy) = (c % w, c / w);
+                    let mut visit = |j: usize| {
+                        if label[j] == 0 && can_grow(j) {
+                            label[j] = id;
+                            queue.push_back(j);
+                        }
+                    };
+                    if cx > 0 {
+                        visit(c - 1);
                     }
-                };
-                if cx > 0 {
-                    visit(c - 1);
+                    if cx + 1 < w {
+                        visit(c + 1);
+                    }
+                    if cy > 0 {
+                        visit(c - w);
+                    }
+                    if cy + 1 < h {
+                        visit(c + w);
+                    }
                 }
-                if cx + 1 < w {
-                    visit(c + 1);
-                }
-                if cy > 0 {
-                    visit(c - w);
-                }
-                if cy + 1 < h {
-                    visit(c + w);
-                }
+                sizes.push((n, dark));
             }
-            sizes.push((n, dark));
         }
     }
     if sizes.is_empty() {
