@@ -222,10 +222,11 @@ fn solve(mut a: [[f64; TERMS]; TERMS], mut b: [f64; TERMS]) -> Option<[f64; TERM
         }
         a.swap(k, p);
         b.swap(k, p);
+        let pivot = a[k];
         for i in k + 1..TERMS {
-            let f = a[i][k] / a[k][k];
-            for j in k..TERMS {
-                a[i][j] -= f * a[k][j];
+            let f = a[i][k] / pivot[k];
+            for (aij, pj) in a[i][k..].iter_mut().zip(&pivot[k..]) {
+                *aij -= f * pj;
             }
             b[i] -= f * b[k];
         }

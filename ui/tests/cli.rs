@@ -594,3 +594,107 @@ fn project_save_load_save_is_byte_identical() {
     assert_eq!(std::fs::read(&f3).unwrap(), std::fs::read(&f4).unwrap());
     assert_eq!(Project::load(&f4).unwrap(), loaded);
 }
+
+/// A 320×240 ball whose shadow runs towards 30° (display convention), as an 8-bit PNG and
+/// its mask; with `darkness` 1 there is no shadow.
+fn write_shadow_scene(dir: &Path, darkness: f64) -> (PathBuf, PathBuf) {
+    let sc = shadow_scene(
+        320, 240, 160.0, 100.0, 30.0, 30.0, 100.0, 35.0, darkness, 0.2,
+    );
+    let ip = dir.join("shadowed.png");
+    let mp = dir.join("shadowed.mask.png");
+    io::save_image(&ip, &sc.image, &ExportOptions::default()).unwrap();
+    io::save_mask_png(&mp, &sc.mask).unwrap();
+    (ip, mp)
+}
+
+#[test]
+fn suggest_quad_prints_a_quad_render_accepts_and_the_shadow_direction() {
+    let d = tempfile::tempdir().unwrap();
+    let (ip, mp) = write_shadow_scene(d.path(), 0.3);
+    let o = run(&["suggest-quad", s(&ip), "--mask", s(&mp)]);
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    let lines: Vec<&str> = o.stdout.lines().collect();
+    assert_eq!(lines.len(), 2, "{:?}", o.stdout);
+    let quad = lines[0].strip_prefix("quad: ").expect("a quad line");
+    // Exactly the --quad format: four "x,y" corners.
+    assert_eq!(quad.split(' ').count(), 4, "{quad}");
+    let shadow: Vec<&str> = lines[1]
+        .strip_prefix("shadow: ")
+        .expect("a shadow line")
+        .split(' ')
+        .collect();
+    assert_eq!(shadow[1], "confidence", "{shadow:?}");
+    assert!(shadow.len() == 3 || (shadow.len() == 5 && shadow[3] == "elevation"));
+    let dir: f64 = shadow[0].parse().unwrap();
+    assert!((dir - 30.0).abs() < 10.0, "direction {dir}");
+    let conf: f64 = shadow[2].parse().unwrap();
+    assert!((0.0..=1.0).contains(&conf));
+    // The printed quad renders as --quad, and --auto-quad gives the same picture.
+    let a = d.path().join("a.png");
+    let b = d.path().join("b.png");
+    let o = run(&[
+        "render",
+        s(&ip),
+        "--mask",
+        s(&mp),
+        "--quad",
+        quad,
+        "-o",
+        s(&a),
+    ]);
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    let o = run(&[
+        "render",
+        s(&ip),
+        "--mask",
+        s(&mp),
+        "--auto-quad",
+        "-o",
+        s(&b),
+    ]);
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    assert!(o.stdout.contains(&format!("quad: {quad}")), "{}", o.stdout);
+    let (ia, _) = io::load_image(&a).unwrap();
+    let (ib, _) = io::load_image(&b).unwrap();
+    assert!(same_bits(&ia, &ib));
+}
+
+#[test]
+fn suggest_quad_without_a_shadow_says_why_and_fails() {
+    let d = tempfile::tempdir().unwrap();
+    let (ip, mp) = write_shadow_scene(d.path(), 1.0);
+    let o = run(&["suggest-quad", s(&ip), "--mask", s(&mp)]);
+    assert_eq!(o.code, 1);
+    assert!(o.stdout.is_empty(), "{}", o.stdout);
+    assert!(o.stderr.contains("no shadow found"), "{}", o.stderr);
+    // render --auto-quad fails the same way and writes nothing.
+    let out = d.path().join("out.png");
+    assert_fails_cleanly(
+        d.path(),
+        &[
+            "render",
+            s(&ip),
+            "--mask",
+            s(&mp),
+            "--auto-quad",
+            "-o",
+            s(&out),
+        ],
+        &["no shadow found"],
+    );
+    // Both --quad and --auto-quad is a usage error.
+    let o = run(&[
+        "render",
+        s(&ip),
+        "--mask",
+        s(&mp),
+        "--quad",
+        QUAD,
+        "--auto-quad",
+        "-o",
+        s(&out),
+    ]);
+    assert_eq!(o.code, 2, "{}", o.stderr);
+    assert!(!out.exists());
+}

@@ -4,12 +4,14 @@
 //! - [`symmetry`]: the phase symmetry of a depth map;
 //! - [`depth`]: the depth recovered from an image and its mask;
 //! - [`render`]: the whole edit, from flags or a project;
+//! - [`suggest`]: the draft quad from the object's cast shadow;
 //! - [`crate::bench`]: the benchmark;
 //! - [`args`]: the flags the subcommands share, and the terminal's progress bar.
 
 pub mod args;
 pub mod depth;
 pub mod render;
+pub mod suggest;
 pub mod symmetry;
 
 use crate::app::{AppOptions, EditorApp};
@@ -19,7 +21,14 @@ use std::ffi::OsString;
 use std::path::PathBuf;
 
 /// The subcommands, so the binary knows what to hand to the command line.
-pub const SUBCOMMANDS: &[&str] = &["symmetry", "depth", "render", "bench", "help"];
+pub const SUBCOMMANDS: &[&str] = &[
+    "symmetry",
+    "depth",
+    "render",
+    "suggest-quad",
+    "bench",
+    "help",
+];
 
 #[derive(Parser, Debug)]
 #[command(
@@ -45,6 +54,9 @@ pub enum Command {
     Depth(depth::DepthCmd),
     /// The whole edit: depth, maps, projection, composite.
     Render(render::RenderCmd),
+    /// The quad proposed from the object's cast shadow, and the light's direction.
+    #[command(name = "suggest-quad")]
+    SuggestQuad(suggest::SuggestCmd),
     /// Benchmarks each stage and the speed/accuracy trade of the preview.
     Bench(crate::bench::BenchCmd),
 }
@@ -55,6 +67,7 @@ pub fn run(cli: &Cli) -> caustics::Result<()> {
         Command::Symmetry(c) => symmetry::run(c),
         Command::Depth(c) => depth::run(c),
         Command::Render(c) => render::run(c),
+        Command::SuggestQuad(c) => suggest::run(c),
         Command::Bench(c) => crate::bench::run(c),
     }
 }

@@ -17,14 +17,22 @@ pub struct RenderCmd {
     #[arg(required_unless_present = "project")]
     pub image: Option<PathBuf>,
     /// A project file holding the whole edit.
-    #[arg(long, conflicts_with_all = ["image", "mask", "quad", "depth_source"])]
+    #[arg(long, conflicts_with_all = ["image", "mask", "quad", "auto_quad", "depth_source"])]
     pub project: Option<PathBuf>,
     #[arg(long, required_unless_present = "project")]
     pub mask: Option<PathBuf>,
     /// Corners "x1,y1 x2,y2 x3,y3 x4,y4" in image pixels: top-left, top-right,
     /// bottom-right, bottom-left of the map.
-    #[arg(long, required_unless_present = "project", allow_hyphen_values = true)]
+    #[arg(
+        long,
+        required_unless_present_any = ["project", "auto_quad"],
+        allow_hyphen_values = true
+    )]
     pub quad: Option<String>,
+    /// The quad proposed from the object's cast shadow (as `caustics suggest-quad` prints
+    /// it) instead of --quad.
+    #[arg(long = "auto-quad", conflicts_with = "quad")]
+    pub auto_quad: bool,
     /// Directions of map 1.
     #[arg(long)]
     pub d1: Option<u32>,
@@ -152,6 +160,13 @@ pub fn run(c: &RenderCmd) -> Result<()> {
         None => None,
     };
     let mask = io::load_mask(&project.mask, Some(image.size()))?;
+    if c.auto_quad {
+        let e = super::suggest::estimate(&image, &mask)?;
+        println!("{}", super::suggest::report(&e));
+        // The quad as printed (0.1 px), so `--auto-quad` renders what `--quad` with
+        // `suggest-quad`'s line renders, bit for bit.
+        project.params.projection.quad = Some(parse_quad(&super::suggest::format_quad(&e.quad))?);
+    }
     let inputs = Inputs::new(Arc::new(image), depth_source, Arc::new(mask))?;
     if let (Some(p), None) = (&c.save_project, &c.output) {
         project.save(p)?;
