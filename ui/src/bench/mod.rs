@@ -5,11 +5,13 @@
 //! - [`scenes`]: the demo scene and the synthetic photographs;
 //! - [`export`]: the export's stage table, the preview table, the interactive edits;
 //! - [`theta`]: the θ* search variants;
-//! - [`kernels`]: one map and the θ* search on fixed frames, and phasepack for comparison.
+//! - [`kernels`]: one map and the θ* search on fixed frames, and phasepack for comparison;
+//! - [`shadow`]: the draft quad from the shadow on the demo and at 12 MP.
 
 mod export;
 mod kernels;
 mod scenes;
+mod shadow;
 mod theta;
 
 use caustics::control::Control;
@@ -102,6 +104,13 @@ pub fn run(c: &BenchCmd) -> Result<()> {
     export::interactive_table(&demo, pipeline::DEFAULT_PREVIEW_FACTOR)?;
     theta::theta_table(&demo, !c.quick)?;
     kernels::kernel_table(c.quick)?;
+    // The shadow is looked for in the opaque photograph, as the editor would.
+    let photo = demo
+        .inputs
+        .depth_source
+        .as_deref()
+        .unwrap_or(&demo.inputs.image);
+    shadow::shadow_table(Some((photo, &demo.inputs.mask)))?;
     if !c.quick {
         let big = scenes::synthetic(4000, 3000)?;
         let (exact, _) = export::stage_table(&big)?;
