@@ -73,6 +73,9 @@ pub enum Edit {
         quad: Option<Quad>,
         merge: Option<&'static str>,
     },
+    /// The quad proposed from the shadow ("Find shadow"): set like `SetQuad`, and
+    /// remembered as the draft (see [`Document::quad_is_draft`]).
+    SetDraftQuad(Quad),
     /// Starts a stroke at `at` (image pixel coordinates, pixel centres at +0.5).
     StrokeBegin {
         brush: Brush,
@@ -143,6 +146,9 @@ pub struct Document {
     pub params: EditParams,
     /// Where the project was last saved or opened from.
     pub project_path: Option<PathBuf>,
+    /// The quad "Find shadow" proposed last. Not part of the history: the quad is a draft
+    /// exactly while it equals this one, so undo, redo and a dragged corner settle it.
+    draft_quad: Option<Quad>,
     undo: Vec<Entry>,
     redo: Vec<Entry>,
     revision: u64,
@@ -167,6 +173,7 @@ impl Document {
             mask_damage: None,
             params: EditParams::default(),
             project_path: None,
+            draft_quad: None,
             undo: Vec::new(),
             redo: Vec::new(),
             revision: 0,
@@ -195,6 +202,12 @@ impl Document {
 
     fn full_rect(&self) -> Rect {
         Rect::new(0, 0, self.image.width, self.image.height)
+    }
+
+    /// Whether the quad is still the draft "Find shadow" proposed (no corner moved since,
+    /// nor undone): then it follows the mask when the mask changes.
+    pub fn quad_is_draft(&self) -> bool {
+        self.params.projection.quad.is_some() && self.params.projection.quad == self.draft_quad
     }
 
     /// Unsaved changes?
@@ -266,6 +279,13 @@ impl Document {
     /// Applies one edit. Returns whether anything changed.
     pub fn apply(&mut self, edit: Edit) -> bool {
         match edit {
+            Edit::SetDraftQuad(quad) => {
+                self.draft_quad = Some(quad);
+                self.apply(Edit::SetQuad {
+                    quad: Some(quad),
+                    merge: None,
+                })
+            }
             Edit::SetQuad { quad, merge } => {
                 let mut p = self.params.clone();
                 p.projection.quad = quad;

@@ -55,6 +55,8 @@ pub enum Intent {
     OneToOne,
     /// Drops the quad corners placed so far.
     CancelPlacing,
+    /// Proposes the quad from the object's cast shadow, as a draft (undoable).
+    FindShadow,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -2,6 +2,8 @@
 //! sliders through accessibility actions, keyboard shortcuts, and the worker thread.
 
 mod common;
+#[path = "../../tests/common/scenes.rs"]
+mod scenes;
 
 use caustics::control::Control;
 use caustics::edit::EditParams;
@@ -1162,4 +1164,83 @@ fn the_demo_is_a_template_saving_asks_where_and_never_writes_over_it() {
         "the demo opened from the menu has no project path"
     );
     save_asks(&mut h, &setup.dir.path().join("other.caustics"));
+}
+
+#[test]
+fn find_shadow_proposes_a_draft_quad_that_follows_the_mask_until_a_corner_moves() {
+    use caustics_editor::document::Brush;
+    let setup = Setup::new();
+    // A ball whose shadow runs towards 20° (display convention) from its base.
+    let sc = scenes::shadow_scene(480, 360, 200.0, 140.0, 50.0, 20.0, 160.0, 60.0, 0.3, 0.2);
+    let path = setup.dir.path().join("shadowed.png");
+    caustics::io::save_image(&path, &sc.image, &Default::default()).unwrap();
+    let mut h = harness(setup.options());
+    h.state_mut().open_path(&path).unwrap();
+    h.step();
+    h.step();
+    h.state_mut()
+        .doc
+        .as_mut()
+        .unwrap()
+        .set_mask(sc.mask.clone());
+    h.key_press(Key::Q);
+    h.step();
+    h.get_by_label("Find shadow").click();
+    h.step();
+    h.step();
+    let quad = |h: &egui_kittest::Harness<'_, caustics_editor::app::EditorApp>| {
+        h.state().doc.as_ref().unwrap().params.projection.quad
+    };
+    let draft = |h: &egui_kittest::Harness<'_, caustics_editor::app::EditorApp>| {
+        h.state().doc.as_ref().unwrap().quad_is_draft()
+    };
+    let q = quad(&h).expect("a quad proposed");
+    caustics::projection::validate_quad(&q).unwrap();
+    assert!(draft(&h));
+    // Edge 4-3 at the base, 1-2 towards 20°.
+    let axis = [
+        (q[0][0] + q[1][0] - q[2][0] - q[3][0]) / 2.0,
+        (q[0][1] + q[1][1] - q[2][1] - q[3][1]) / 2.0,
+    ];
+    let angle = (-axis[1]).atan2(axis[0]).to_degrees();
+    assert!((angle - 20.0).abs() < 15.0, "axis at {angle}°");
+    assert!(h.query_by_label_contains("draft from the shadow").is_some());
+    // Undoable, and redo brings the draft back.
+    h.state_mut().apply(Intent::Undo);
+    h.step();
+    assert_eq!(quad(&h), None);
+    assert!(!draft(&h));
+    h.state_mut().apply(Intent::Redo);
+    h.step();
+    assert_eq!(quad(&h), Some(q));
+    assert!(draft(&h));
+    // A stroke widening the object's foot: the draft follows the new mask.
+    let stroke = |h: &mut egui_kittest::Harness<'_, caustics_editor::app::EditorApp>,
+                  at: [f32; 2]| {
+        let brush = Brush {
+            radius: 25.0,
+            hardness: 1.0,
+            erase: false,
+        };
+        h.state_mut().apply(Edit::StrokeBegin { brush, at });
+        h.state_mut().apply(Edit::StrokeTo([at[0] + 10.0, at[1]]));
+        h.state_mut().apply(Edit::StrokeEnd);
+        h.step();
+    };
+    stroke(&mut h, [150.0, 180.0]);
+    let followed = quad(&h).expect("still a quad");
+    assert_ne!(followed, q, "the draft follows the mask");
+    assert!(draft(&h));
+    caustics::projection::validate_quad(&followed).unwrap();
+    // A corner moved by hand: no longer a draft, and the next stroke leaves it alone.
+    let mut moved = followed;
+    moved[0][0] += 12.0;
+    h.state_mut().apply(Edit::SetQuad {
+        quad: Some(moved),
+        merge: None,
+    });
+    h.step();
+    assert!(!draft(&h));
+    stroke(&mut h, [260.0, 185.0]);
+    assert_eq!(quad(&h), Some(moved));
 }

@@ -1,6 +1,7 @@
 //! The one place the views' intents change the state.
 
 use super::EditorApp;
+use crate::document::Edit;
 use crate::intent::{Intent, UnsavedChoice};
 use crate::settings;
 use crate::state::{Action, Level, Modal};
@@ -13,10 +14,15 @@ impl EditorApp {
     pub fn apply(&mut self, intent: impl Into<Intent>) {
         match intent.into() {
             Intent::Edit(e) => {
+                let mask_edit = matches!(e, Edit::StrokeEnd | Edit::ClearMask | Edit::InvertMask);
                 if let Some(d) = self.doc.as_mut() {
-                    d.apply(e);
+                    // A draft quad follows the mask it was found from.
+                    if d.apply(e) && mask_edit && d.quad_is_draft() {
+                        self.find_shadow(true);
+                    }
                 }
             }
+            Intent::FindShadow => self.find_shadow(false),
             Intent::Seal => {
                 if let Some(d) = self.doc.as_mut() {
                     d.seal();

@@ -20,6 +20,7 @@ mod open;
 mod paths;
 mod recovery;
 mod save;
+mod shadow;
 mod shortcuts;
 mod sync;
 

@@ -28,7 +28,8 @@ pub fn show(
         .resizable(true)
         .show(ui, |ui| {
             egui::ScrollArea::vertical().show(ui, |ui| {
-                tools(ui, &mut u, placing, &mut intents);
+                let draft = doc.is_some_and(|d| d.quad_is_draft());
+                tools(ui, &mut u, placing, draft, &mut intents);
                 ui.separator();
                 if let Some(doc) = doc {
                     intents.extend(params::show(ui, &doc.params, preview));
@@ -71,7 +72,13 @@ pub fn session_changes(before: &UiState, after: &UiState) -> Vec<Intent> {
     intents
 }
 
-fn tools(ui: &mut egui::Ui, u: &mut UiState, placing: usize, intents: &mut Vec<Intent>) {
+fn tools(
+    ui: &mut egui::Ui,
+    u: &mut UiState,
+    placing: usize,
+    draft: bool,
+    intents: &mut Vec<Intent>,
+) {
     ui.heading("Tools");
     ui.horizontal_wrapped(|ui| {
         for t in Tool::ALL {
@@ -95,6 +102,22 @@ fn tools(ui: &mut egui::Ui, u: &mut UiState, placing: usize, intents: &mut Vec<I
         ui.label(match placing {
             0 => "Click four corners (1 TL, 2 TR, 3 BR, 4 BL), or drag a corner.".to_string(),
             n => format!("{n} of 4 corners placed — Esc cancels"),
+        });
+        ui.horizontal(|ui| {
+            if ui
+                .button("Find shadow")
+                .on_hover_text(
+                    "Propose the quad from the object's cast shadow: edge 1–2 at the \
+                     shadow's far end, 4–3 at the object's base. A draft: it follows the \
+                     mask until a corner is moved.",
+                )
+                .clicked()
+            {
+                intents.push(Intent::FindShadow);
+            }
+            if draft {
+                ui.label(RichText::new("draft from the shadow").weak());
+            }
         });
     }
 }
