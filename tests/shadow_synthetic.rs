@@ -206,6 +206,17 @@ fn bad_input_is_an_error_not_a_panic() {
         ..Default::default()
     };
     assert!(find_shadow(&scene.image, &scene.mask, &bad).is_err());
+    // Non-finite pixels (an EXR loaded without sanitising) on the object and in the
+    // shadow: a refusal or finite numbers, no panic.
+    let mut odd = shadow_scene(640, 480, 320.0, 200.0, 60.0, 30.0, 200.0, 70.0, 0.3, 0.2);
+    odd.image.pixels[200 * 640 + 320] = [f32::INFINITY, f32::NAN, 1.0, 1.0];
+    odd.image.pixels[230 * 640 + 420] = [f32::NAN, f32::INFINITY, f32::NEG_INFINITY, 1.0];
+    // Two bad pixels do not hide a clear shadow: the floor's fit skips them.
+    let e = find_shadow(&odd.image, &odd.mask, &ShadowParams::default())
+        .unwrap()
+        .expect("the shadow is still found");
+    validate_quad(&e.quad).unwrap();
+    assert!(e.confidence.is_finite() && angle_diff(e.direction_deg, 30.0) < 10.0);
     // A one-pixel image with a one-pixel object.
     let one = caustics::Image::new(1, 1);
     let m = caustics::Plane::filled(1, 1, 1.0);

@@ -78,9 +78,12 @@ impl Grid {
     }
 
     /// The object's cells, `None` when the mask selects none.
-    pub fn object(&self) -> Option<Object> {
+    pub fn object(&self) -> Result<Option<Object>> {
         let (w, h) = (self.width, self.height);
-        let inside: Vec<bool> = self.cover.iter().map(|&c| c > 0.5).collect();
+        let mut inside = try_buffer(w * h, false)?;
+        for (i, &c) in inside.iter_mut().zip(&self.cover) {
+            *i = c > 0.5;
+        }
         let (mut x0, mut y0, mut x1, mut y1) = (usize::MAX, usize::MAX, 0, 0);
         let (mut area, mut cx, mut cy, mut lsum, mut lx, mut ly) =
             (0usize, 0.0, 0.0, 0.0, 0.0, 0.0);
@@ -102,7 +105,7 @@ impl Grid {
             }
         }
         if area == 0 {
-            return None;
+            return Ok(None);
         }
         // The base: the middle of the object's lowest rows, at the bottom of the mask.
         let band = ((y1 - y0 + 1) / 10).max(1);
@@ -119,7 +122,7 @@ impl Grid {
         }
         // Near the object: any share of it in the cell, and one cell around (the outline's
         // anti-aliased pixels mix the object's colour with the floor's).
-        let mut near = vec![false; w * h];
+        let mut near = try_buffer(w * h, false)?;
         for y in 0..h {
             for x in 0..w {
                 if self.cover[y * w + x] > 0.0 {
@@ -132,12 +135,13 @@ impl Grid {
             }
         }
         let a = area as f64;
-        let lit = if lsum > 0.0 {
+        // A non-finite pixel (an unsanitised EXR) says nothing about the lit side.
+        let lit = if lsum > 0.0 && lx.is_finite() && ly.is_finite() {
             [lx / lsum, ly / lsum]
         } else {
             [cx / a, cy / a]
         };
-        Some(Object {
+        Ok(Some(Object {
             inside,
             near,
             bbox: [x0, y0, x1, y1],
@@ -146,7 +150,7 @@ impl Grid {
             base_span: [bx0 as f64, (bx1 + 1) as f64],
             centroid: [cx / a, cy / a],
             lit_centroid: lit,
-        })
+        }))
     }
 }
 
@@ -278,7 +282,7 @@ impl FloorCues {
             for x in (0..w).step_by(step) {
                 let i = y * w + x;
                 let l = grid.lum(i) as f64;
-                if object.near[i] || l <= 0.0 {
+                if object.near[i] || !(l > 0.0 && l.is_finite()) {
                     continue;
                 }
                 let d2 = ((x as f64 + 0.5 - cx).powi(2) + (y as f64 + 0.5 - cy).powi(2))

@@ -253,7 +253,7 @@ pub fn find_shadow(
         });
     }
     let grid = cues::Grid::reduce(image, mask, params.max_side)?;
-    let Some(object) = grid.object() else {
+    let Some(object) = grid.object()? else {
         return Err(Error::EmptyMask);
     };
     let floor = match cues::FloorCues::estimate(&grid, &object)? {
