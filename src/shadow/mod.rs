@@ -139,6 +139,35 @@ impl ShadowMask {
         self.cells[(y / self.factor) * self.cells_w + x / self.factor]
     }
 
+    /// The shadow as rectangles of image pixels `[x0, y0, x1, y1)`, one per run of cells
+    /// along a row of cells, clipped to the image: a few hundred at most, what an overlay
+    /// draws.
+    pub fn runs(&self) -> Vec<[usize; 4]> {
+        let mut out = Vec::new();
+        for j in 0..self.cells_h {
+            let row = &self.cells[j * self.cells_w..(j + 1) * self.cells_w];
+            let mut i = 0;
+            while i < row.len() {
+                if !row[i] {
+                    i += 1;
+                    continue;
+                }
+                let start = i;
+                while i < row.len() && row[i] {
+                    i += 1;
+                }
+                let f = self.factor;
+                out.push([
+                    start * f,
+                    j * f,
+                    (i * f).min(self.width),
+                    ((j + 1) * f).min(self.height),
+                ]);
+            }
+        }
+        out
+    }
+
     /// Number of cells in the shadow.
     pub fn cell_count(&self) -> usize {
         self.cells.iter().filter(|&&c| c).count()
@@ -162,6 +191,35 @@ impl ShadowMask {
             height: self.height,
             data,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::ShadowMask;
+
+    #[test]
+    fn runs_cover_exactly_the_shadow_pixels() {
+        // 3 × 2 cells of 4 pixels over a 10 × 7 image (the last cells are partial).
+        let m = ShadowMask {
+            width: 10,
+            height: 7,
+            factor: 4,
+            cells_w: 3,
+            cells_h: 2,
+            cells: vec![true, false, true, true, true, true],
+        };
+        let runs = m.runs();
+        assert_eq!(runs, vec![[0, 0, 4, 4], [8, 0, 10, 4], [0, 4, 10, 7]]);
+        for y in 0..7 {
+            for x in 0..10 {
+                let inside = runs
+                    .iter()
+                    .any(|r| (r[0]..r[2]).contains(&x) && (r[1]..r[3]).contains(&y));
+                assert_eq!(inside, m.contains(x, y), "({x}, {y})");
+            }
+        }
+        assert_eq!(m.to_plane().unwrap().sum(), 16.0 + 8.0 + 30.0);
     }
 }
 

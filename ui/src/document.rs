@@ -8,6 +8,7 @@ use caustics::edit::EditParams;
 use caustics::io::ImageInfo;
 use caustics::projection::Quad;
 use caustics::raster::{Image, Plane, Rect};
+use caustics::shadow::ShadowMask;
 use std::collections::HashMap;
 use std::hash::{Hash, Hasher};
 use std::path::PathBuf;
@@ -74,8 +75,11 @@ pub enum Edit {
         merge: Option<&'static str>,
     },
     /// The quad proposed from the shadow ("Find shadow"): set like `SetQuad`, and
-    /// remembered as the draft (see [`Document::quad_is_draft`]).
-    SetDraftQuad(Quad),
+    /// remembered as the draft (see [`Document::quad_is_draft`]) with the shadow found.
+    SetDraftQuad {
+        quad: Quad,
+        shadow: Option<Arc<ShadowMask>>,
+    },
     /// Starts a stroke at `at` (image pixel coordinates, pixel centres at +0.5).
     StrokeBegin {
         brush: Brush,
@@ -149,6 +153,8 @@ pub struct Document {
     /// The quad "Find shadow" proposed last. Not part of the history: the quad is a draft
     /// exactly while it equals this one, so undo, redo and a dragged corner settle it.
     draft_quad: Option<Quad>,
+    /// The shadow the draft was found from, for the overlay.
+    draft_shadow: Option<Arc<ShadowMask>>,
     undo: Vec<Entry>,
     redo: Vec<Entry>,
     revision: u64,
@@ -174,6 +180,7 @@ impl Document {
             params: EditParams::default(),
             project_path: None,
             draft_quad: None,
+            draft_shadow: None,
             undo: Vec::new(),
             redo: Vec::new(),
             revision: 0,
@@ -208,6 +215,13 @@ impl Document {
     /// nor undone): then it follows the mask when the mask changes.
     pub fn quad_is_draft(&self) -> bool {
         self.params.projection.quad.is_some() && self.params.projection.quad == self.draft_quad
+    }
+
+    /// The shadow the draft quad was found from, while the quad is still that draft.
+    pub fn draft_shadow(&self) -> Option<&ShadowMask> {
+        self.draft_shadow
+            .as_deref()
+            .filter(|_| self.quad_is_draft())
     }
 
     /// Unsaved changes?
@@ -279,8 +293,9 @@ impl Document {
     /// Applies one edit. Returns whether anything changed.
     pub fn apply(&mut self, edit: Edit) -> bool {
         match edit {
-            Edit::SetDraftQuad(quad) => {
+            Edit::SetDraftQuad { quad, shadow } => {
                 self.draft_quad = Some(quad);
+                self.draft_shadow = shadow;
                 self.apply(Edit::SetQuad {
                     quad: Some(quad),
                     merge: None,

@@ -11,6 +11,8 @@ pub const ERROR: Color32 = Color32::from_rgb(255, 120, 100);
 
 /// The quad, its corners and their labels.
 pub const QUAD: Color32 = Color32::from_rgb(255, 210, 60);
+/// The shadow a draft quad was found from (premultiplied blue, a third opaque).
+pub const SHADOW_OVERLAY: Color32 = Color32::from_rgba_premultiplied(20, 40, 90, 90);
 /// Fill of a quad corner's handle.
 pub const HANDLE_FILL: Color32 = Color32::from_black_alpha(160);
 /// Corners placed so far and the rubber band to the cursor.

@@ -1205,6 +1205,21 @@ fn find_shadow_proposes_a_draft_quad_that_follows_the_mask_until_a_corner_moves(
     let angle = (-axis[1]).atan2(axis[0]).to_degrees();
     assert!((angle - 20.0).abs() < 15.0, "axis at {angle}°");
     assert!(h.query_by_label_contains("draft from the shadow").is_some());
+    // The shadow it came from is kept for the overlay, and lies mostly in the true one.
+    {
+        let doc = h.state().doc.as_ref().unwrap();
+        let m = doc.draft_shadow().expect("the draft's shadow");
+        let (mut n, mut hit) = (0usize, 0usize);
+        for y in 0..360 {
+            for x in 0..480 {
+                if m.contains(x, y) {
+                    n += 1;
+                    hit += sc.shadow[y * 480 + x] as usize;
+                }
+            }
+        }
+        assert!(n > 0 && hit as f64 >= 0.8 * n as f64, "{hit} of {n}");
+    }
     // Undoable, and redo brings the draft back.
     h.state_mut().apply(Intent::Undo);
     h.step();
@@ -1241,6 +1256,7 @@ fn find_shadow_proposes_a_draft_quad_that_follows_the_mask_until_a_corner_moves(
     });
     h.step();
     assert!(!draft(&h));
+    assert!(h.state().doc.as_ref().unwrap().draft_shadow().is_none());
     stroke(&mut h, [260.0, 185.0]);
     assert_eq!(quad(&h), Some(moved));
 }

@@ -5,6 +5,7 @@ use super::EditorApp;
 use crate::document::Edit;
 use crate::state::Level;
 use caustics::shadow::{find_shadow, ShadowParams};
+use std::sync::Arc;
 
 impl EditorApp {
     /// Looks for the shadow in the opaque photograph (the depth source when there is one)
@@ -18,7 +19,10 @@ impl EditorApp {
         let photo = d.depth_source.clone().unwrap_or_else(|| d.image.clone());
         match find_shadow(&photo, &d.mask, &ShadowParams::default()) {
             Ok(Ok(found)) => {
-                d.apply(Edit::SetDraftQuad(found.quad));
+                d.apply(Edit::SetDraftQuad {
+                    quad: found.quad,
+                    shadow: Some(Arc::new(found.mask.clone())),
+                });
                 if !follow {
                     self.notify(
                         Level::Info,

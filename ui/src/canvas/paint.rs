@@ -1,6 +1,6 @@
 //! Drawing the canvas: the image through the GPU composite (or an egui texture without a
-//! GPU), the depth and map views, and the overlays (quad with its corner order, corners
-//! being placed, brush outline). Everything here reads state; nothing changes it.
+//! GPU), the depth and map views, and the overlays (quad with its corner order, the shadow
+//! a draft quad came from, corners being placed, brush outline). Everything here reads state; nothing changes it.
 
 use super::view::ViewTransform;
 use crate::document::Document;
@@ -196,6 +196,14 @@ pub fn overlays(
     let painter = ui.painter().with_clip_rect(rect);
     let to_s = |p: [f64; 2]| view.to_screen(rect, [p[0] as f32, p[1] as f32]);
     let show_quad = look.tool == Tool::Quad || look.show_overlay;
+    // The shadow a draft quad was found from, under the quad, while the quad tool is on.
+    if let (Some(m), Tool::Quad) = (doc.draft_shadow(), look.tool) {
+        for r in m.runs() {
+            let a = view.to_screen(rect, [r[0] as f32, r[1] as f32]);
+            let b = view.to_screen(rect, [r[2] as f32, r[3] as f32]);
+            painter.rect_filled(Rect::from_two_pos(a, b), 0.0, palette::SHADOW_OVERLAY);
+        }
+    }
     if let (Some(q), true) = (doc.params.projection.quad, show_quad) {
         let pts: Vec<Pos2> = q.iter().map(|c| to_s(*c)).collect();
         painter.add(Shape::closed_line(
