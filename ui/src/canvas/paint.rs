@@ -197,12 +197,16 @@ pub fn overlays(
     let to_s = |p: [f64; 2]| view.to_screen(rect, [p[0] as f32, p[1] as f32]);
     let show_quad = look.tool == Tool::Quad || look.show_overlay;
     // The shadow a draft quad was found from, under the quad, while the quad tool is on.
+    // One mesh, not anti-aliased rectangles: their feathered edges would leave seams
+    // between the rows.
     if let (Some(m), Tool::Quad) = (doc.draft_shadow(), look.tool) {
+        let mut mesh = egui::Mesh::default();
         for r in m.runs() {
             let a = view.to_screen(rect, [r[0] as f32, r[1] as f32]);
             let b = view.to_screen(rect, [r[2] as f32, r[3] as f32]);
-            painter.rect_filled(Rect::from_two_pos(a, b), 0.0, palette::SHADOW_OVERLAY);
+            mesh.add_colored_rect(Rect::from_two_pos(a, b), palette::SHADOW_OVERLAY);
         }
+        painter.add(Shape::mesh(mesh));
     }
     if let (Some(q), true) = (doc.params.projection.quad, show_quad) {
         let pts: Vec<Pos2> = q.iter().map(|c| to_s(*c)).collect();
