@@ -115,6 +115,10 @@ fn a_faint_shadow_above_the_margin_is_refused_and_a_clear_one_found() {
 fn accepted_or_refused(scene: &ShadowScene, what: &str) -> Option<ShadowEstimate> {
     match run(scene) {
         Ok(est) => {
+            eprintln!(
+                "{what}: found {:.1}°, confidence {:.2}",
+                est.direction_deg, est.confidence
+            );
             validate_quad(&est.quad).unwrap_or_else(|e| panic!("{what}: invalid quad: {e}"));
             assert!(est.direction_deg.is_finite() && est.confidence.is_finite());
             Some(est)
@@ -175,10 +179,15 @@ fn dark_texture_next_to_the_base_does_not_break_the_quad() {
     };
     let mut alone = shadow_scene(w, h, 320.0, 200.0, 60.0, 30.0, 200.0, 70.0, 1.0, 0.2);
     patch(&mut alone);
-    accepted_or_refused(&alone, "patch alone");
+    // Taken for a shadow, the patch runs towards the ball's lit side: the shading cue
+    // disagrees and the confidence drops (0.55 when measured, against 1.00 for the shadows).
+    if let Some(est) = accepted_or_refused(&alone, "patch alone") {
+        assert!(est.confidence < 0.7, "confidence {}", est.confidence);
+    }
     let mut beside = shadow_scene(w, h, 320.0, 200.0, 60.0, 20.0, 220.0, 80.0, 0.25, 0.2);
     patch(&mut beside);
     let est = accepted_or_refused(&beside, "patch beside").expect("the shadow is in view");
+    assert!(est.confidence > 0.9, "confidence {}", est.confidence);
     assert!(
         angle_diff(est.direction_deg, 20.0) < 20.0,
         "{}",
