@@ -218,7 +218,20 @@ fn reference_scenes_shadow_quads() {
         ori * 100.0,
         dir * 100.0
     );
+    let el: Vec<f64> = rows
+        .iter()
+        .filter_map(|r| r.elevation.map(|e| (e - r.true_elevation).abs()))
+        .collect();
+    let el_mean = el.iter().sum::<f64>() / el.len().max(1) as f64;
+    let el_max = el.iter().copied().fold(0.0f64, f64::max);
+    println!(
+        "elevation given on {} scenes: mean error {el_mean:.1}°, worst {el_max:.1}°",
+        el.len()
+    );
     assert_eq!(n, 16.0);
+    // Elevation from image lengths alone is rough; this bounds it where it was measured
+    // (mean 10.5°, worst 23°).
+    assert!(el_mean <= 15.0, "mean elevation error {el_mean}");
     // The targets: each on at least 90 % of the scenes.
     assert!(cov >= 0.9, "coverage ≥ 0.7 on {cov}");
     assert!(iou >= 0.9, "IoU ≥ 0.45 on {iou}");
