@@ -7,13 +7,15 @@
 //! - [`focused`]: the focused look's export and preview against the paper mode's;
 //! - [`plausibility`]: each mode against the particle-traced reference scenes;
 //! - [`theta`]: the θ* search variants;
-//! - [`kernels`]: one map and the θ* search on fixed frames, and phasepack for comparison.
+//! - [`kernels`]: one map and the θ* search on fixed frames, and phasepack for comparison;
+//! - [`shadow`]: the draft quad from the shadow on the demo and at 12 MP.
 
 mod export;
 mod focused;
 mod kernels;
 pub mod plausibility;
 mod scenes;
+mod shadow;
 mod theta;
 
 use caustics::control::Control;
@@ -133,6 +135,13 @@ pub fn run(c: &BenchCmd) -> Result<()> {
     focused::focused_table(&demo, pipeline::DEFAULT_PREVIEW_FACTOR)?;
     theta::theta_table(&demo, !c.quick)?;
     kernels::kernel_table(c.quick)?;
+    // The shadow is looked for in the opaque photograph, as the editor would.
+    let photo = demo
+        .inputs
+        .depth_source
+        .as_deref()
+        .unwrap_or(&demo.inputs.image);
+    shadow::shadow_table(Some((photo, &demo.inputs.mask)))?;
     if !c.quick {
         let big = scenes::synthetic(4000, 3000)?;
         let (exact, _) = export::stage_table(&big)?;
