@@ -15,6 +15,8 @@ use crate::projection::Quad;
 
 /// The slices rasterised per candidate light.
 const SLICES: usize = 48;
+/// How far from the cast shadow's direction the azimuth is searched, degrees.
+const PRIOR_SPAN_DEG: f64 = 30.0;
 /// The searched elevations, degrees.
 const ELEVATION_RANGE: (f64, f64) = (12.0, 78.0);
 
@@ -117,8 +119,19 @@ pub fn fit(body: &Body, sh: &ShadowEstimate, _quad: &Quad, _tilt: f64) -> LightF
         }
     };
     let (lo, hi) = ELEVATION_RANGE;
-    for a in 0..36 {
-        let az = (a as f64 * 10.0).to_radians();
+    // With the cast shadow's direction in the image, the floor azimuth is searched within
+    // ±PRIOR_SPAN of the one the camera's tilt maps it to; else all round.
+    let azimuths: Vec<f64> = match sh.direction_deg {
+        Some(d) => {
+            let d = d.to_radians();
+            let centre = (d.sin() / body.sin_t.max(1e-3)).atan2(d.cos());
+            (-6..=6)
+                .map(|k| centre + (k as f64 * PRIOR_SPAN_DEG / 6.0).to_radians())
+                .collect()
+        }
+        None => (0..36).map(|a| (a as f64 * 10.0).to_radians()).collect(),
+    };
+    for az in azimuths {
         let mut e = lo;
         while e <= hi + 1e-9 {
             consider(az, e.to_radians(), &mut best);

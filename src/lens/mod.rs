@@ -8,8 +8,9 @@
 //!
 //! 1. [`proxy`]: a glass body of revolution from the mask (one radius per image row about a
 //!    vertical axis), standing on the floor at the mask's lowest point;
-//! 2. [`shadow`]: the visible shadow inside the quad and the light it withholds (lit floor
-//!    against shadowed floor, so the strength reads as transmittance at any exposure);
+//! 2. [`shadow`]: the visible shadow (the cast shadow [`crate::shadow`] finds, else the dark
+//!    part of the quad) and the light it withholds (lit floor against shadowed floor, so the
+//!    strength reads as transmittance at any exposure);
 //! 3. [`light`]: the light's azimuth and elevation, chosen so the body's straight shadow
 //!    covers that shadow (intersection over union on a coarse raster);
 //! 4. [`trace`]: parallel rays refracted in and out of the body (Snell, Fresnel, total
@@ -71,7 +72,8 @@ impl Mode {
 pub struct LensParams {
     /// 0 soft … 1 sharp: the blur of the gathered light, from 12 % of the object's size
     /// down to the tracing's own resolution. The default 0.8 was chosen on the tune half of
-    /// the reference scenes (0.6, 0.8, 0.9 tried; 0.8 and 0.9 alike, 0.6 too soft).
+    /// the reference scenes (0.6, 0.8, 0.9, 0.95 tried: 0.6 too soft; 0.95 concentrates the
+    /// solids of revolution a little more but halves the torus and cube's concentration).
     pub focus: f64,
     /// The share of the withheld light that comes back focused (transmittance): 1 returns
     /// all of it. Multiplies the maps' α's, which in this mode only mix the two textures.
@@ -79,6 +81,7 @@ pub struct LensParams {
     /// The glass's index of refraction.
     pub ior: f64,
     /// τ: how much the symmetry map modulates the light (0 plain light, 1 fully textured).
+    /// 0.5 on the tune half: 0.25 correlates a little better but concentrates less.
     pub texture: f64,
     /// How much of the broad, dim transmitted light is kept beside the focused cores
     /// (0 cores only, 1 all of it): see [`trace::suppress_glow`].
@@ -179,7 +182,13 @@ pub fn gather(
     let tilt = CAMERA_TILT_DEG.to_radians();
     let body = proxy::Body::from_mask(mask, tilt).ok_or(Error::EmptyMask)?;
     let mut warnings = Vec::new();
-    let sh = shadow::estimate(image, mask, quad)?;
+    // The cast shadow where it can be found (its region and direction guide the light's
+    // fit); a photo without one still gets its light placed from the quad.
+    let found = match crate::shadow::find_shadow(image, mask, &Default::default()) {
+        Ok(Ok(f)) => Some(f),
+        _ => None,
+    };
+    let sh = shadow::estimate(image, mask, quad, found.as_ref())?;
     if let Some(w) = &sh.warning {
         warnings.push(w.clone());
     }

@@ -1,6 +1,8 @@
 //! The visible shadow inside the quad and the light the object withholds from it.
 //!
-//! The artist's quad lies over the shadow at the object's base, so the shadow is what is
+//! Where [`crate::shadow::find_shadow`] found the object's cast shadow (grown from the base
+//! with the floor's chromaticity), that region is the shadow, over the whole raster. Else
+//! the artist's quad lies over the shadow at the object's base, so the shadow is what is
 //! markedly darker inside the quad than the floor around it: cells under
 //! [`SHADOW_RATIO`] of the lit floor's median luminance, the lit floor being a ring just
 //! outside the quad. Floor textures rarely vary by more than 2:1 while a cast shadow keeps
@@ -46,8 +48,11 @@ pub struct ShadowEstimate {
     pub shadow: Vec<bool>,
     /// Per cell: covered by the object.
     pub object: Vec<bool>,
-    /// Per cell: inside the quad (where the shadow was looked for).
+    /// Per cell: where the shadow was looked for (the quad; everywhere when the cast
+    /// shadow was found), the region the light's fit compares over.
     pub in_quad: Vec<bool>,
+    /// The cast shadow's direction in the image (degrees, the convention of θ), when found.
+    pub direction_deg: Option<f64>,
     /// The lit floor's median luminance.
     pub lit: f64,
     /// Luminance withheld per shadowed pixel (lit − shadow median), > 0.
@@ -81,8 +86,14 @@ fn median(v: &mut [f64]) -> Option<f64> {
     Some(v[k])
 }
 
-/// The shadow inside `quad` on a raster over the quad, its ring and the object.
-pub fn estimate(image: &Image, mask: &Plane, quad: &Quad) -> Result<ShadowEstimate> {
+/// The shadow on a raster over the quad, its ring and the object: `found` (the cast shadow)
+/// where given, else the dark part of the quad.
+pub fn estimate(
+    image: &Image,
+    mask: &Plane,
+    quad: &Quad,
+    found: Option<&crate::shadow::ShadowEstimate>,
+) -> Result<ShadowEstimate> {
     let c = quad
         .iter()
         .fold([0.0, 0.0], |s, p| [s[0] + p[0] / 4.0, s[1] + p[1] / 4.0]);
@@ -144,9 +155,27 @@ pub fn estimate(image: &Image, mask: &Plane, quad: &Quad) -> Result<ShadowEstima
         .map(|k| lum[k])
         .collect();
     let lit = median(&mut lit).unwrap_or(0.0);
-    let shadow: Vec<bool> = (0..n)
-        .map(|k| in_quad[k] && !object[k] && lum[k] < SHADOW_RATIO * lit)
-        .collect();
+    let mut in_quad = in_quad;
+    let shadow: Vec<bool> = match found {
+        Some(f) => {
+            let mut cells = vec![false; n];
+            for j in 0..height {
+                for i in 0..width {
+                    let p = grid.centre(i, j);
+                    let k = j * width + i;
+                    if p[0] >= 0.0 && p[1] >= 0.0 {
+                        cells[k] = !object[k] && f.mask.contains(p[0] as usize, p[1] as usize);
+                    }
+                }
+            }
+            // The cast shadow was looked for everywhere, so the fit compares everywhere.
+            in_quad.iter_mut().for_each(|v| *v = true);
+            cells
+        }
+        None => (0..n)
+            .map(|k| in_quad[k] && !object[k] && lum[k] < SHADOW_RATIO * lit)
+            .collect(),
+    };
     let quad_cells = (0..n).filter(|&k| in_quad[k] && !object[k]).count();
     let mut dark: Vec<f64> = (0..n).filter(|&k| shadow[k]).map(|k| lum[k]).collect();
     let count = dark.len();
@@ -178,6 +207,7 @@ pub fn estimate(image: &Image, mask: &Plane, quad: &Quad) -> Result<ShadowEstima
         shadow,
         object,
         in_quad,
+        direction_deg: found.map(|f| f.direction_deg),
         lit,
         withheld,
         warning,
