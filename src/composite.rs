@@ -151,6 +151,13 @@ pub fn composite(image: &Image, layers: &[Layer], p: &CompositeParams) -> Image 
     out
 }
 
+/// [`composite`] with the output image reserved fallibly (the pipeline's path).
+pub fn try_composite(image: &Image, layers: &[Layer], p: &CompositeParams) -> crate::Result<Image> {
+    let mut out = image.try_clone("composite")?;
+    composite_in_place(&mut out, layers, p);
+    Ok(out)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

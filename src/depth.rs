@@ -12,6 +12,7 @@
 //!    darkest point to `lift` (the object stands in front of the background), and fall to 0
 //!    at the silhouette over `edge_falloff` of the object's size, times the mask's coverage.
 
+use crate::error::{try_vec, try_with_capacity};
 use crate::raster::Plane;
 use crate::{Error, Result};
 use serde::{Deserialize, Serialize};
@@ -93,13 +94,12 @@ pub fn recover_depth(
         });
     }
     let mask = if p.feather * scale >= 0.5 {
-        feather_mask(mask, (p.feather * scale).round() as usize)
+        feather_mask(mask, (p.feather * scale).round() as usize)?
     } else {
-        mask.clone()
+        mask.try_clone("depth")?
     };
-    let inside: Vec<usize> = (0..mask.data.len())
-        .filter(|&i| mask.data[i] > 0.0)
-        .collect();
+    let mut inside: Vec<usize> = try_with_capacity("depth", mask.data.len())?;
+    inside.extend((0..mask.data.len()).filter(|&i| mask.data[i] > 0.0));
     if inside.is_empty() {
         return Err(Error::EmptyMask);
     }
@@ -132,28 +132,30 @@ pub fn recover_depth(
             l / log_avg.max(1e-30)
         }
     };
-    let mut comp = Plane::new(lum.width, lum.height);
+    let mut comp = Plane::try_new("depth", lum.width, lum.height)?;
     for &i in &inside {
-        comp.data[i] = compress(clean(lum.data[i])) as f32;
+        // Uncompressed, L/σ of an f32 can pass f32's range (1e38 over a log-average of
+        // 1e-12): kept finite so every statistic below is.
+        comp.data[i] = compress(clean(lum.data[i])).min(f32::MAX as f64) as f32;
     }
-    let (lo, hi) = percentiles(&comp, &inside, 0.02, 0.98);
+    let (lo, hi) = percentiles(&comp, &inside, 0.02, 0.98)?;
     let spread = (hi - lo).max(0.0);
     // 3. Bilateral filter.
     let sigma_s = (p.spatial_sigma * object_size).max(0.0);
     let sigma_r = (p.range_sigma * spread).max(1e-12);
     let filtered = if sigma_s < 0.5 || spread <= 0.0 {
-        comp.clone()
+        comp.try_clone("depth")?
     } else if sigma_s <= 2.5 {
-        bilateral_direct(&comp, &mask, sigma_s, sigma_r)
+        bilateral_direct(&comp, &mask, sigma_s, sigma_r)?
     } else {
-        bilateral_grid(&comp, &mask, sigma_s, sigma_r)
+        bilateral_grid(&comp, &mask, sigma_s, sigma_r)?
     };
     // 4. Reshape.
-    let (flo, fhi) = percentiles(&filtered, &inside, 0.01, 0.99);
+    let (flo, fhi) = percentiles(&filtered, &inside, 0.01, 0.99)?;
     let range = fhi - flo;
-    let dist = distance_inside(&mask);
+    let dist = distance_inside(&mask)?;
     let falloff_px = p.edge_falloff * object_size;
-    let mut depth = Plane::new(lum.width, lum.height);
+    let mut depth = Plane::try_new("depth", lum.width, lum.height)?;
     for &i in &inside {
         let mut t = if range > 1e-12 * fhi.abs().max(1e-30) && range > 0.0 {
             ((filtered.data[i] as f64 - flo) / range).clamp(0.0, 1.0)
@@ -179,9 +181,15 @@ fn smoothstep(t: f64) -> f64 {
     t * t * (3.0 - 2.0 * t)
 }
 
-/// Percentiles `a`, `b` (fractions) of `plane` over the indices `idx`.
-fn percentiles(plane: &Plane, idx: &[usize], a: f64, b: f64) -> (f64, f64) {
-    let mut v: Vec<f32> = idx.iter().map(|&i| plane.data[i]).collect();
+/// Percentiles `a`, `b` (fractions) of `plane` over the indices `idx` (not empty).
+fn percentiles(plane: &Plane, idx: &[usize], a: f64, b: f64) -> Result<(f64, f64)> {
+    let mut v: Vec<f32> = try_with_capacity("depth", idx.len())?;
+    v.extend(idx.iter().map(|&i| plane.data[i]));
+    Ok(percentiles_of(&mut v, (a, b)))
+}
+
+/// Percentiles `(a, b)` (fractions) of `v` (not empty), which is reordered.
+fn percentiles_of(v: &mut [f32], (a, b): (f64, f64)) -> (f64, f64) {
     let n = v.len();
     let ia = ((n - 1) as f64 * a).round() as usize;
     let ib = ((n - 1) as f64 * b).round() as usize;
@@ -192,11 +200,11 @@ fn percentiles(plane: &Plane, idx: &[usize], a: f64, b: f64) -> (f64, f64) {
 
 /// Direct masked bilateral filter: the definition, used for small kernels and as the
 /// tests' reference for the grid.
-pub fn bilateral_direct(l: &Plane, mask: &Plane, sigma_s: f64, sigma_r: f64) -> Plane {
+pub fn bilateral_direct(l: &Plane, mask: &Plane, sigma_s: f64, sigma_r: f64) -> Result<Plane> {
     use rayon::prelude::*;
     let r = (3.0 * sigma_s).ceil() as i64;
     let (w, h) = (l.width, l.height);
-    let mut out = Plane::new(w, h);
+    let mut out = Plane::try_new("depth", w, h)?;
     out.data.par_chunks_mut(w).enumerate().for_each(|(y, row)| {
         for (x, o) in row.iter_mut().enumerate() {
             if mask.get(x, y) <= 0.0 {
@@ -225,34 +233,87 @@ pub fn bilateral_direct(l: &Plane, mask: &Plane, sigma_s: f64, sigma_r: f64) -> 
             };
         }
     });
-    out
+    Ok(out)
 }
+
+/// The most cells [`bilateral_grid`] holds for a `w` × `h` frame: 2 per pixel, plus room for
+/// thin frames (`2¹⁶ + 64(w + h)`). With two f64 buffers that is 32 bytes per frame pixel
+/// plus about 1 MiB. Without a bound the range axis, (max − min)/σr cells, is unbounded: a
+/// uniform object with one highlight asks for terabytes.
+pub fn max_grid_cells(w: usize, h: usize) -> usize {
+    w.saturating_mul(h)
+        .saturating_mul(2)
+        .saturating_add(1 << 16)
+        .saturating_add(w.saturating_add(h).saturating_mul(64))
+}
+
+/// The percentiles of the object's values that the grid's range axis always spans (each
+/// widened by [`GRID_AXIS_MARGIN`] range σ's); values beyond are clamped onto the axis.
+/// They lie outside the reshape's 1–99 % (see [`recover_depth`]): a value clamped here is
+/// one the reshape clamps to 0 or 1 anyway, and a value more than 3σr from all of the
+/// central 99 % has a range weight below e^(−4.5) = 1.1 % with each of them, so clamping it
+/// leaves their filtered values almost unchanged. The data's extremes cannot size the axis:
+/// one hot pixel 10⁴ above a uniform object is 10⁹ range σ's away.
+const GRID_AXIS_PERCENTILES: (f64, f64) = (0.005, 0.995);
+
+/// Range σ's beyond [`GRID_AXIS_PERCENTILES`] that the grid's range axis still holds.
+const GRID_AXIS_MARGIN: f64 = 3.0;
 
 /// Bilateral grid: splat (m·L, m) into cells of σs × σs × σr, blur each axis with the
 /// binomial [1 4 6 4 1]/16 (a Gaussian of σ = 1 cell), slice trilinearly.
-pub fn bilateral_grid(l: &Plane, mask: &Plane, sigma_s: f64, sigma_r: f64) -> Plane {
+///
+/// Bounded: the range axis spans the object's central values (see
+/// [`GRID_AXIS_PERCENTILES`]; values beyond are clamped to its ends, for the splat and the
+/// slice alike), and the grid holds at most [`max_grid_cells`]. Where σr-sized range cells
+/// would exceed that, the range cells grow to fit, which widens the effective range σ to one
+/// cell: weaker edge-stopping, never a larger grid.
+pub fn bilateral_grid(l: &Plane, mask: &Plane, sigma_s: f64, sigma_r: f64) -> Result<Plane> {
+    const STAGE: &str = "depth (bilateral grid)";
     let (w, h) = (l.width, l.height);
-    let mut lmin = f64::INFINITY;
-    let mut lmax = f64::NEG_INFINITY;
-    for i in 0..l.data.len() {
-        if mask.data[i] > 0.0 {
-            lmin = lmin.min(l.data[i] as f64);
-            lmax = lmax.max(l.data[i] as f64);
-        }
+    let mut values: Vec<f32> = try_with_capacity(STAGE, l.data.len())?;
+    values.extend(
+        (0..l.data.len())
+            .filter(|&i| mask.data[i] > 0.0)
+            .map(|i| l.data[i]),
+    );
+    let mut out = Plane::try_new(STAGE, w, h)?;
+    if values.is_empty() {
+        return Ok(out);
     }
+    let (lmin, lmax) = values
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+            (a.min(v as f64), b.max(v as f64))
+        });
+    let (plo, phi) = percentiles_of(&mut values, GRID_AXIS_PERCENTILES);
+    drop(values);
+    let lo = lmin.max(plo - GRID_AXIS_MARGIN * sigma_r);
+    let hi = lmax.min(phi + GRID_AXIS_MARGIN * sigma_r).max(lo);
+    let span = hi - lo;
     let pad = 2usize;
     let gw = (w as f64 / sigma_s).ceil() as usize + 1 + 2 * pad;
     let gh = (h as f64 / sigma_s).ceil() as usize + 1 + 2 * pad;
-    let gr = ((lmax - lmin) / sigma_r).ceil() as usize + 1 + 2 * pad;
-    let mut num = vec![0.0f64; gw * gh * gr];
-    let mut den = vec![0.0f64; gw * gh * gr];
-    // The eight cells around pixel (x, y) of value v, with their trilinear weights: the
-    // splat and the slice use the same ones.
+    // Range cells between the axis's ends: σr each where the bound allows, else as many as
+    // it allows (at least 3: the bound leaves 8 per spatial cell, see `max_grid_cells`).
+    let most = (max_grid_cells(w, h) / (gw * gh)).max(8) - 1 - 2 * pad;
+    let wanted = (span / sigma_r).ceil();
+    let (cells, cell) = if wanted <= most as f64 {
+        (wanted as usize, sigma_r)
+    } else {
+        (most, span / most as f64)
+    };
+    let gr = cells + 1 + 2 * pad;
+    let total = gw * gh * gr;
+    let mut num = try_vec(STAGE, total, 0.0f64)?;
+    let mut den = try_vec(STAGE, total, 0.0f64)?;
+    let axis = |v: f64| v.clamp(lo, hi);
+    // The eight cells around pixel (x, y) of (clamped) value v, with their trilinear
+    // weights: the splat and the slice use the same ones.
     let corners = |x: usize, y: usize, v: f64| {
         let (gx, gy, gz) = (
             (x as f64 + 0.5) / sigma_s + pad as f64,
             (y as f64 + 0.5) / sigma_s + pad as f64,
-            (v - lmin) / sigma_r + pad as f64,
+            ((v - lo) / cell).clamp(0.0, cells as f64) + pad as f64,
         );
         let (x0, y0, z0) = (gx.floor(), gy.floor(), gz.floor());
         let (tx, ty, tz) = (gx - x0, gy - y0, gz - z0);
@@ -275,7 +336,7 @@ pub fn bilateral_grid(l: &Plane, mask: &Plane, sigma_s: f64, sigma_r: f64) -> Pl
             if m <= 0.0 {
                 continue;
             }
-            let v = l.get(x, y) as f64;
+            let v = axis(l.get(x, y) as f64);
             for (i, wgt) in corners(x, y, v) {
                 let wgt = wgt * m;
                 num[i] += wgt * v;
@@ -288,13 +349,12 @@ pub fn bilateral_grid(l: &Plane, mask: &Plane, sigma_s: f64, sigma_r: f64) -> Pl
         blur_axis(buf, gw, gh, gr, gw);
         blur_axis(buf, gw, gh, gr, gw * gh);
     }
-    let mut out = Plane::new(w, h);
     for y in 0..h {
         for x in 0..w {
             if mask.get(x, y) <= 0.0 {
                 continue;
             }
-            let v = l.get(x, y) as f64;
+            let v = axis(l.get(x, y) as f64);
             let (mut n, mut d) = (0.0, 0.0);
             for (i, wgt) in corners(x, y, v) {
                 n += wgt * num[i];
@@ -303,7 +363,7 @@ pub fn bilateral_grid(l: &Plane, mask: &Plane, sigma_s: f64, sigma_r: f64) -> Pl
             out.set(x, y, if d > 1e-300 { (n / d) as f32 } else { v as f32 });
         }
     }
-    out
+    Ok(out)
 }
 
 /// Blurs a 3-D grid along the axis with element stride `stride` by [1 4 6 4 1]/16.
@@ -343,14 +403,11 @@ fn blur_axis(buf: &mut [f64], gw: usize, gh: usize, gr: usize, stride: usize) {
 /// Euclidean distance from each inside pixel (mask ≥ 0.5) to the nearest outside pixel
 /// (or the frame's border: the frame holds the object with a margin), exact
 /// (Felzenszwalb & Huttenlocher's lower envelope of parabolas, one pass per axis).
-pub fn distance_inside(mask: &Plane) -> Plane {
+pub fn distance_inside(mask: &Plane) -> Result<Plane> {
     let (w, h) = (mask.width, mask.height);
     let inf = 1e20f64;
-    let mut f: Vec<f64> = mask
-        .data
-        .iter()
-        .map(|&m| if m >= 0.5 { inf } else { 0.0 })
-        .collect();
+    let mut f: Vec<f64> = try_with_capacity("depth", mask.data.len())?;
+    f.extend(mask.data.iter().map(|&m| if m >= 0.5 { inf } else { 0.0 }));
     let mut col = vec![0.0; h.max(w)];
     let mut out = vec![0.0; h.max(w)];
     for x in 0..w {
@@ -367,11 +424,11 @@ pub fn distance_inside(mask: &Plane) -> Plane {
         edt_1d(&col[..w], &mut out[..w]);
         f[y * w..(y + 1) * w].copy_from_slice(&out[..w]);
     }
-    Plane {
-        width: w,
-        height: h,
-        data: f.iter().map(|&v| v.sqrt().min(1e9) as f32).collect(),
+    let mut out = Plane::try_new("depth", w, h)?;
+    for (o, &v) in out.data.iter_mut().zip(&f) {
+        *o = v.sqrt().min(1e9) as f32;
     }
+    Ok(out)
 }
 
 /// 1-D squared distance transform with an implicit 0 just beyond both ends. Samples at
@@ -421,17 +478,17 @@ fn edt_1d(f: &[f64], d: &mut [f64]) {
 }
 
 /// Three box blurs of radius `r` (≈ a Gaussian of σ = r), the mask's feather.
-pub fn feather_mask(mask: &Plane, r: usize) -> Plane {
-    let mut p = mask.clone();
+pub fn feather_mask(mask: &Plane, r: usize) -> Result<Plane> {
+    let mut p = mask.try_clone("depth")?;
     for _ in 0..3 {
-        p = box_blur_h(&p, r);
-        p = transpose(&box_blur_h(&transpose(&p), r));
+        p = box_blur_h(&p, r)?;
+        p = transpose(&box_blur_h(&transpose(&p)?, r)?)?;
     }
-    p
+    Ok(p)
 }
 
-fn box_blur_h(p: &Plane, r: usize) -> Plane {
-    let mut out = Plane::new(p.width, p.height);
+fn box_blur_h(p: &Plane, r: usize) -> Result<Plane> {
+    let mut out = Plane::try_new("depth", p.width, p.height)?;
     let norm = 1.0 / (2 * r + 1) as f64;
     for y in 0..p.height {
         let row = &p.data[y * p.width..(y + 1) * p.width];
@@ -451,11 +508,11 @@ fn box_blur_h(p: &Plane, r: usize) -> Plane {
             acc += at(x as i64 + r as i64 + 1) - at(x as i64 - r as i64);
         }
     }
-    out
+    Ok(out)
 }
 
-fn transpose(p: &Plane) -> Plane {
-    Plane::from_fn(p.height, p.width, |x, y| p.get(y, x))
+fn transpose(p: &Plane) -> Result<Plane> {
+    Plane::try_from_fn("depth", p.height, p.width, |x, y| p.get(y, x))
 }
 
 #[cfg(test)]
@@ -473,7 +530,7 @@ mod tests {
     #[test]
     fn distance_transform_matches_brute_force() {
         let m = disc(23, 17, 7.0);
-        let d = distance_inside(&m);
+        let d = distance_inside(&m).unwrap();
         for y in 0..17 {
             for x in 0..23 {
                 if m.get(x, y) < 0.5 {
@@ -501,8 +558,8 @@ mod tests {
             let base = if x < 32 { 0.2 } else { 0.8 };
             base + 0.05 * (((x * 7 + y * 13) % 5) as f32 / 5.0)
         });
-        let a = bilateral_direct(&l, &m, 4.0, 0.1);
-        let b = bilateral_grid(&l, &m, 4.0, 0.1);
+        let a = bilateral_direct(&l, &m, 4.0, 0.1).unwrap();
+        let b = bilateral_grid(&l, &m, 4.0, 0.1).unwrap();
         let mut worst = 0.0f32;
         for i in 0..l.data.len() {
             if m.data[i] > 0.0 {

@@ -77,6 +77,49 @@ pub enum Error {
     /// Anything else from a stage, with the stage named.
     #[error("{stage}: {reason}")]
     Stage { stage: &'static str, reason: String },
+    /// The system refused a working buffer (see [`try_vec`]): the stage, and how much it asked.
+    #[error("{stage}: out of memory: a working buffer of {} MB could not be allocated; close other programs or use a smaller image", bytes.div_ceil(1 << 20))]
+    OutOfMemory { stage: &'static str, bytes: u64 },
+}
+
+/// A vector of `len` copies of `value` for stage `stage`, reserved fallibly: where the system
+/// refuses the memory this is [`Error::OutOfMemory`] naming the stage, not an abort (an
+/// infallible allocation that fails aborts the process, which no `catch_unwind` catches).
+/// Every working buffer whose size an image or a parameter controls goes through here or
+/// [`try_with_capacity`].
+pub fn try_vec<T: Clone>(stage: &'static str, len: usize, value: T) -> Result<Vec<T>> {
+    let mut v = try_with_capacity(stage, len)?;
+    v.resize(len, value);
+    Ok(v)
+}
+
+/// `v.resize(len, value)` with any growth reserved fallibly as [`try_vec`] does (for the
+/// scratch buffers a stage keeps between calls).
+pub fn try_resize<T: Clone>(
+    stage: &'static str,
+    v: &mut Vec<T>,
+    len: usize,
+    value: T,
+) -> Result<()> {
+    if len > v.len() {
+        v.try_reserve_exact(len - v.len())
+            .map_err(|_| Error::OutOfMemory {
+                stage,
+                bytes: (len as u64).saturating_mul(std::mem::size_of::<T>() as u64),
+            })?;
+    }
+    v.resize(len, value);
+    Ok(())
+}
+
+/// An empty vector with room for `cap` elements, reserved fallibly as [`try_vec`] does.
+pub fn try_with_capacity<T>(stage: &'static str, cap: usize) -> Result<Vec<T>> {
+    let mut v = Vec::new();
+    v.try_reserve_exact(cap).map_err(|_| Error::OutOfMemory {
+        stage,
+        bytes: (cap as u64).saturating_mul(std::mem::size_of::<T>() as u64),
+    })?;
+    Ok(v)
 }
 
 impl Error {
@@ -119,7 +162,7 @@ pub fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
 
 #[cfg(test)]
 mod tests {
-    use super::panic_message;
+    use super::{panic_message, try_vec, Error};
     use std::panic::catch_unwind;
 
     #[test]
@@ -132,5 +175,18 @@ mod tests {
             "a formatted message is a String payload"
         );
         assert_eq!(caught(|| std::panic::panic_any(7u32)), "unknown panic");
+    }
+
+    #[test]
+    fn an_impossible_buffer_is_an_error_naming_the_stage() {
+        // 2⁶² f64 is past any address space: the reservation fails, nothing aborts.
+        let err = try_vec("depth", 1usize << 62, 0.0f64).unwrap_err();
+        assert!(
+            matches!(err, Error::OutOfMemory { stage: "depth", .. }),
+            "{err}"
+        );
+        let msg = err.to_string();
+        assert!(msg.starts_with("depth: out of memory"), "{msg}");
+        assert_eq!(try_vec("depth", 3, 1u8).unwrap(), vec![1, 1, 1]);
     }
 }

@@ -176,9 +176,19 @@ impl Fft2d {
     /// by Hermitian symmetry (`A[k] = (Z[k] + Z̄[−k]) / 2`, `B[k] = (Z[k] − Z̄[−k]) / 2i`),
     /// so it runs half the row transforms a complex input would.
     pub fn forward_real(&self, data: &[f32]) -> Vec<Complex32> {
+        self.try_forward_real("fft", data)
+            .unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    /// [`Fft2d::forward_real`] with its two frame-sized buffers reserved fallibly for `stage`.
+    pub fn try_forward_real(
+        &self,
+        stage: &'static str,
+        data: &[f32],
+    ) -> crate::Result<Vec<Complex32>> {
         assert_eq!(data.len(), self.len());
         let w = self.width;
-        let mut buf = vec![Complex32::default(); self.len()];
+        let mut buf = crate::error::try_vec(stage, self.len(), Complex32::default())?;
         buf.par_chunks_mut(2 * w)
             .zip(data.par_chunks(2 * w))
             .for_each(|(out, rows)| {
@@ -211,10 +221,10 @@ impl Fft2d {
                     }
                 }
             });
-        let mut t = vec![Complex32::default(); self.len()];
+        let mut t = crate::error::try_vec(stage, self.len(), Complex32::default())?;
         transpose(&buf, &mut t, self.width, self.height);
         rows(&self.col_fwd, &mut t, self.height);
-        t
+        Ok(t)
     }
 
     /// Inverse transform of a transposed spectrum held in `spec_t` (destroyed), written in

@@ -239,7 +239,8 @@ pub fn project(
     let bx1 = x1.ceil().max(0.0).min(width as f64) as usize;
     let by1 = y1.ceil().max(0.0).min(height as f64) as usize;
     let rect = Rect::new(bx0 as i64, by0 as i64, bx1 - bx0, by1 - by0);
-    let mut out = Plane::new(rect.width, rect.height);
+    // At most the image's size: the box is clipped to it above.
+    let mut out = Plane::try_new("projection", rect.width, rect.height)?;
     let (mw, mh) = (map.width as f32, map.height as f32);
     if rect.width > 0 {
         out.data

@@ -38,6 +38,20 @@ impl Plane {
         }
     }
 
+    /// A zero plane for stage `stage`, reserved fallibly: a size the system refuses (or
+    /// whose pixel count overflows) is [`crate::Error::OutOfMemory`] naming the stage.
+    pub fn try_new(stage: &'static str, width: usize, height: usize) -> crate::Result<Self> {
+        let n = width.checked_mul(height).ok_or(crate::Error::OutOfMemory {
+            stage,
+            bytes: u64::MAX,
+        })?;
+        Ok(Plane {
+            width,
+            height,
+            data: crate::error::try_vec(stage, n, 0.0)?,
+        })
+    }
+
     pub fn from_fn(width: usize, height: usize, mut f: impl FnMut(usize, usize) -> f32) -> Self {
         let mut data = Vec::with_capacity(width * height);
         for y in 0..height {
@@ -50,6 +64,54 @@ impl Plane {
             height,
             data,
         }
+    }
+
+    /// [`Plane::from_fn`] reserved fallibly for `stage` (see [`Plane::try_new`]).
+    pub fn try_from_fn(
+        stage: &'static str,
+        width: usize,
+        height: usize,
+        mut f: impl FnMut(usize, usize) -> f32,
+    ) -> crate::Result<Self> {
+        let n = width.checked_mul(height).ok_or(crate::Error::OutOfMemory {
+            stage,
+            bytes: u64::MAX,
+        })?;
+        let mut data = crate::error::try_with_capacity(stage, n)?;
+        for y in 0..height {
+            for x in 0..width {
+                data.push(f(x, y));
+            }
+        }
+        Ok(Plane {
+            width,
+            height,
+            data,
+        })
+    }
+
+    /// A copy, reserved fallibly for `stage`.
+    pub fn try_clone(&self, stage: &'static str) -> crate::Result<Plane> {
+        let mut data = crate::error::try_with_capacity(stage, self.data.len())?;
+        data.extend_from_slice(&self.data);
+        Ok(Plane { data, ..*self })
+    }
+
+    /// [`Plane::crop`] reserved fallibly for `stage`.
+    pub fn try_crop(&self, stage: &'static str, rect: Rect) -> crate::Result<Plane> {
+        Plane::try_from_fn(stage, rect.width, rect.height, |x, y| {
+            self.get_or_zero(rect.x + x as i64, rect.y + y as i64)
+        })
+    }
+
+    /// [`Plane::downscale`] reserved fallibly for `stage`; a factor of 1 moves `self` through.
+    pub fn try_downscale(self, stage: &'static str, factor: usize) -> crate::Result<Plane> {
+        if factor <= 1 {
+            return Ok(self);
+        }
+        let w = self.width.div_ceil(factor);
+        let h = self.height.div_ceil(factor);
+        Plane::try_from_fn(stage, w, h, |x, y| self.block_mean(factor, x, y))
     }
 
     #[inline]
@@ -201,7 +263,13 @@ impl Image {
 
     /// Luminance of the sub-rectangle `rect`, zero outside the image.
     pub fn luminance_in(&self, rect: Rect) -> Plane {
-        Plane::from_fn(rect.width, rect.height, |x, y| {
+        self.try_luminance_in("luminance", rect)
+            .unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    /// [`Image::luminance_in`] reserved fallibly for `stage`.
+    pub fn try_luminance_in(&self, stage: &'static str, rect: Rect) -> crate::Result<Plane> {
+        Plane::try_from_fn(stage, rect.width, rect.height, |x, y| {
             let (ix, iy) = (rect.x + x as i64, rect.y + y as i64);
             if ix < 0 || iy < 0 || ix >= self.width as i64 || iy >= self.height as i64 {
                 0.0
@@ -214,6 +282,13 @@ impl Image {
 
     pub fn size(&self) -> (usize, usize) {
         (self.width, self.height)
+    }
+
+    /// A copy, reserved fallibly for `stage`.
+    pub fn try_clone(&self, stage: &'static str) -> crate::Result<Image> {
+        let mut pixels = crate::error::try_with_capacity(stage, self.pixels.len())?;
+        pixels.extend_from_slice(&self.pixels);
+        Ok(Image { pixels, ..*self })
     }
 
     /// Replaces non-finite values (see below); returns how many pixels were changed so the

@@ -11,7 +11,7 @@ use crate::raster::{Image, Plane};
 /// Loads a photo as linear-light RGBA (see the [module documentation](crate::io) for the rules).
 pub fn load_image(path: &Path) -> Result<(Image, ImageInfo)> {
     let raw = decode_raw(path)?;
-    Ok(raw_to_image(raw))
+    raw_to_image(raw)
 }
 
 /// Loads a mask: white (1) = object, anti-aliased edges allowed, values in [0, 1].
@@ -47,7 +47,7 @@ pub fn load_mask(path: &Path, expected: Option<(usize, usize)>) -> Result<Plane>
             luma_of(px)
         };
         unit(v)
-    });
+    })?;
     sanitize_plane(&mut plane);
     Ok(plane)
 }
@@ -61,7 +61,7 @@ pub fn load_mask(path: &Path, expected: Option<(usize, usize)>) -> Result<Plane>
 /// largest finite value, −Inf 0.
 pub fn load_plane(path: &Path) -> Result<Plane> {
     let raw = decode_raw(path)?;
-    let mut plane = raw_to_plane(&raw, luma_of);
+    let mut plane = raw_to_plane(&raw, luma_of)?;
     sanitize_plane(&mut plane);
     Ok(plane)
 }

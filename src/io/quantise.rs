@@ -35,14 +35,17 @@ pub(super) fn q16(v: f32) -> u16 {
     (v * 65535.0 + 0.5) as u16
 }
 
+/// The stage named when an output file's samples cannot be reserved.
+const STAGE: &str = "encode";
+
 /// Quantises the image row by row (in parallel) into `channels` (3 or 4) samples per pixel.
 pub(super) fn quantise<T: Copy + Default + Send>(
     image: &Image,
     channels: usize,
     colour: impl Fn(f32) -> T + Sync,
     alpha: impl Fn(f32) -> T + Sync,
-) -> Vec<T> {
-    let mut out = vec![T::default(); image.pixels.len() * channels];
+) -> crate::Result<Vec<T>> {
+    let mut out = crate::error::try_vec(STAGE, image.pixels.len() * channels, T::default())?;
     out.par_chunks_mut(image.width.max(1) * channels)
         .zip(image.pixels.par_chunks(image.width.max(1)))
         .for_each(|(o, row)| {
@@ -55,15 +58,15 @@ pub(super) fn quantise<T: Copy + Default + Send>(
                 }
             }
         });
-    out
+    Ok(out)
 }
 
 /// One sample per value of `plane`, in parallel.
 pub(super) fn quantise_plane<T: Copy + Default + Send>(
     plane: &Plane,
     f: impl Fn(f32) -> T + Sync,
-) -> Vec<T> {
-    let mut out = vec![T::default(); plane.data.len()];
+) -> crate::Result<Vec<T>> {
+    let mut out = crate::error::try_vec(STAGE, plane.data.len(), T::default())?;
     out.par_chunks_mut(1 << 16)
         .zip(plane.data.par_chunks(1 << 16))
         .for_each(|(o, s)| {
@@ -71,7 +74,7 @@ pub(super) fn quantise_plane<T: Copy + Default + Send>(
                 *o = f(v);
             }
         });
-    out
+    Ok(out)
 }
 
 #[cfg(test)]

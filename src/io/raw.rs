@@ -5,7 +5,12 @@ use rayon::prelude::*;
 
 use super::decode::{ImageInfo, Raw, Samples};
 use super::srgb::{srgb16_lut, srgb8_lut};
+use crate::error::try_vec;
 use crate::raster::{Image, Plane, LUMA};
+use crate::Result;
+
+/// The stage named when a decoded image's buffer cannot be reserved.
+const STAGE: &str = "decode";
 
 /// Fills `pixels` row by row (in parallel) from interleaved samples.
 fn expand_rows<T: Copy + Sync>(
@@ -14,8 +19,8 @@ fn expand_rows<T: Copy + Sync>(
     channels: usize,
     colour: impl Fn(T) -> f32 + Sync,
     alpha: impl Fn(T) -> f32 + Sync,
-) -> Vec<[f32; 4]> {
-    let mut pixels = vec![[0.0f32; 4]; raw.len() / channels];
+) -> Result<Vec<[f32; 4]>> {
+    let mut pixels = try_vec(STAGE, raw.len() / channels, [0.0f32; 4])?;
     pixels
         .par_chunks_mut(width.max(1))
         .zip(raw.par_chunks(width.max(1) * channels))
@@ -35,12 +40,12 @@ fn expand_rows<T: Copy + Sync>(
                 };
             }
         });
-    pixels
+    Ok(pixels)
 }
 
 /// A photo's samples as linear-light RGBA: integer colour through the sRGB tables, alpha
 /// normalised linearly, floats as they are (non-finite values sanitised and counted).
-pub(super) fn raw_to_image(raw: Raw) -> (Image, ImageInfo) {
+pub(super) fn raw_to_image(raw: Raw) -> Result<(Image, ImageInfo)> {
     let (w, c) = (raw.width, raw.channels);
     let pixels = match &raw.samples {
         Samples::U8(s) => {
@@ -52,7 +57,7 @@ pub(super) fn raw_to_image(raw: Raw) -> (Image, ImageInfo) {
             expand_rows(s, w, c, |v| lut[v as usize], |v| v as f32 / 65535.0)
         }
         Samples::F32(s) => expand_rows(s, w, c, |v| v, |v| v),
-    };
+    }?;
     let mut image = Image {
         width: raw.width,
         height: raw.height,
@@ -65,20 +70,20 @@ pub(super) fn raw_to_image(raw: Raw) -> (Image, ImageInfo) {
         0
     };
     let info = raw.info(non_finite);
-    (image, info)
+    Ok((image, info))
 }
 
 /// One value per pixel from interleaved samples: `f` sees the pixel's samples normalised
 /// (integers to [0, 1], no transfer curve; floats as they are).
-pub(super) fn raw_to_plane(raw: &Raw, f: impl Fn(&[f32]) -> f32 + Sync) -> Plane {
+pub(super) fn raw_to_plane(raw: &Raw, f: impl Fn(&[f32]) -> f32 + Sync) -> Result<Plane> {
     fn go<T: Copy + Sync>(
         s: &[T],
         width: usize,
         channels: usize,
         norm: impl Fn(T) -> f32 + Sync,
         f: impl Fn(&[f32]) -> f32 + Sync,
-    ) -> Vec<f32> {
-        let mut data = vec![0.0f32; s.len() / channels];
+    ) -> Result<Vec<f32>> {
+        let mut data = try_vec(STAGE, s.len() / channels, 0.0f32)?;
         data.par_chunks_mut(width.max(1))
             .zip(s.par_chunks(width.max(1) * channels))
             .for_each(|(out, src)| {
@@ -90,18 +95,18 @@ pub(super) fn raw_to_plane(raw: &Raw, f: impl Fn(&[f32]) -> f32 + Sync) -> Plane
                     *o = f(&px[..channels]);
                 }
             });
-        data
+        Ok(data)
     }
     let data = match &raw.samples {
         Samples::U8(s) => go(s, raw.width, raw.channels, |v| v as f32 / 255.0, f),
         Samples::U16(s) => go(s, raw.width, raw.channels, |v| v as f32 / 65535.0, f),
         Samples::F32(s) => go(s, raw.width, raw.channels, |v| v, f),
-    };
-    Plane {
+    }?;
+    Ok(Plane {
         width: raw.width,
         height: raw.height,
         data,
-    }
+    })
 }
 
 /// NaN → 0, +Inf → the largest finite value, −Inf → 0 (as [`Image::sanitize`]).

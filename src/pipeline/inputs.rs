@@ -106,9 +106,20 @@ pub struct Prepared {
 /// The prepare stage: the frame's luminance (of the depth source when there is one) and
 /// mask, downscaled by the pipe's factor.
 pub fn prepare(inputs: &Inputs, geom: &FrameGeometry) -> Prepared {
+    try_prepare(inputs, geom).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// [`prepare`] with its frame-sized planes reserved fallibly (the pipeline's path).
+pub fn try_prepare(inputs: &Inputs, geom: &FrameGeometry) -> Result<Prepared> {
+    const STAGE: &str = "prepare";
     let (src, _) = inputs.depth_image();
-    Prepared {
-        luminance: src.luminance_in(geom.frame).downscale(geom.factor),
-        mask: inputs.mask.crop(geom.frame).downscale(geom.factor),
-    }
+    Ok(Prepared {
+        luminance: src
+            .try_luminance_in(STAGE, geom.frame)?
+            .try_downscale(STAGE, geom.factor)?,
+        mask: inputs
+            .mask
+            .try_crop(STAGE, geom.frame)?
+            .try_downscale(STAGE, geom.factor)?,
+    })
 }

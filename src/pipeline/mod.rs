@@ -29,7 +29,7 @@ pub use geometry::{
     effective_factor, filter_in_pixels, frame_geometry, pad_pixels, theta_search_factor,
     FrameGeometry, FRAME_ALIGN, MIN_WAVELENGTH_PX, THETA_SEARCH_SIZE,
 };
-pub use inputs::{content_key, image_key, plane_key, prepare, Inputs, Prepared};
+pub use inputs::{content_key, image_key, plane_key, prepare, try_prepare, Inputs, Prepared};
 
 use crate::composite::{self, Layer};
 use crate::control::Control;
@@ -146,11 +146,17 @@ impl Pipeline {
     ) -> Result<(Arc<Prepared>, Arc<Plane>, u64, Arc<Spectrum>)> {
         let (_, src_key) = inputs.depth_image();
         let f = geom.factor;
+        let filter = filter_in_pixels(params, geom.object_size);
+        let pad = pad_pixels(&params.frame, &filter);
+        // The FFT frame's size, as `padded_side` rounds it, is checked before any
+        // frame-sized plane is cut out: a padding the spectrum would refuse allocates nothing.
+        let (fw, fh) = geom.size();
+        symmetry::fft_size(fw, fh, pad)?;
         let prep_key = key_of(&[&"prep", &src_key, &inputs.mask_key, &geom.frame, &f]);
         let prepared = self
             .cache
             .prepared
-            .run(prep_key, "prepare", stats, || Ok(prepare(inputs, geom)))?;
+            .run(prep_key, "prepare", stats, || try_prepare(inputs, geom))?;
         ctl.check()?;
         let depth_key = key_of(&[&prep_key, &Json(&params.depth)]);
         let depth = self.cache.depth.run(depth_key, "depth", stats, || {
@@ -164,8 +170,6 @@ impl Pipeline {
             )
         })?;
         ctl.check()?;
-        let filter = filter_in_pixels(params, geom.object_size);
-        let pad = pad_pixels(&params.frame, &filter);
         let spec_key = key_of(&[&depth_key, &pad]);
         let spectrum = self.cache.spectrum.run(spec_key, "spectrum", stats, || {
             Spectrum::try_new(&depth, pad)
@@ -321,7 +325,7 @@ impl Pipeline {
         ctl.check()?;
         // The composite is cheap next to its inputs and changes with every α: not cached.
         let image = stats.timed("composite", || {
-            Ok(composite_projected(&inputs.image, &projected, params))
+            try_composite_projected(&inputs.image, &projected, params)
         })?;
         maps.stats = stats;
         Ok(RenderOutput {
@@ -342,6 +346,15 @@ pub fn composite_projected(
     projected: &[Option<Arc<PlacedPlane>>; 2],
     params: &EditParams,
 ) -> Image {
+    try_composite_projected(image, projected, params).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// [`composite_projected`] with the output reserved fallibly (the pipeline's path).
+pub fn try_composite_projected(
+    image: &Image,
+    projected: &[Option<Arc<PlacedPlane>>; 2],
+    params: &EditParams,
+) -> Result<Image> {
     let layers: Vec<Layer> = projected
         .iter()
         .enumerate()
@@ -352,7 +365,7 @@ pub fn composite_projected(
             })
         })
         .collect();
-    composite::composite(image, &layers, &params.composite)
+    composite::try_composite(image, &layers, &params.composite)
 }
 
 #[cfg(test)]

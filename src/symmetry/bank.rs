@@ -3,7 +3,9 @@
 
 use super::params::FilterParams;
 use super::spread::peak;
+use crate::error::{try_vec, try_with_capacity};
 use crate::fft::bin_frequency;
+use crate::Result;
 use std::collections::VecDeque;
 use std::f64::consts::PI;
 use std::sync::{Arc, Mutex};
@@ -60,6 +62,11 @@ pub(super) fn clear_banks() {
 
 /// The cached radial bank for a padded size and filter.
 pub fn radial_bank(w: usize, h: usize, p: &FilterParams) -> Arc<RadialBank> {
+    try_radial_bank(w, h, p).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// [`radial_bank`] with the bank's planes reserved fallibly (the kernel's path).
+pub fn try_radial_bank(w: usize, h: usize, p: &FilterParams) -> Result<Arc<RadialBank>> {
     let key = BankKey {
         w,
         h,
@@ -74,19 +81,20 @@ pub fn radial_bank(w: usize, h: usize, p: &FilterParams) -> Arc<RadialBank> {
         .iter()
         .find(|(k, _)| *k == key)
     {
-        return b.clone();
+        return Ok(b.clone());
     }
-    let bank = Arc::new(build_radial_bank(w, h, p));
+    let bank = Arc::new(build_radial_bank(w, h, p)?);
     let mut c = BANKS.lock().unwrap_or_else(|e| e.into_inner());
     // A handful of frames (preview, full, θ search, two documents) is all a session needs.
     if c.len() >= 6 {
         c.pop_front();
     }
     c.push_back((key, bank.clone()));
-    bank
+    Ok(bank)
 }
 
-fn build_radial_bank(w: usize, h: usize, p: &FilterParams) -> RadialBank {
+fn build_radial_bank(w: usize, h: usize, p: &FilterParams) -> Result<RadialBank> {
+    const STAGE: &str = "symmetry (filter bank)";
     use rayon::prelude::*;
     let n = w * h;
     // Radius and angle depend on |fx| and |fy| up to signs, and bins k and n − k have the
@@ -95,7 +103,8 @@ fn build_radial_bank(w: usize, h: usize, p: &FilterParams) -> RadialBank {
     // evaluation; angles agree to f64 rounding). ln r and the low-pass serve every scale.
     let (qw, qh) = (w / 2 + 1, h / 2 + 1);
     let mirror = |k: usize, n: usize, q: usize| if k < q { k } else { n - k };
-    let quadrant: Vec<(f64, f64, f64)> = (0..qw * qh)
+    let mut quadrant: Vec<(f64, f64, f64)> = try_with_capacity(STAGE, qw * qh)?;
+    (0..qw * qh)
         .into_par_iter()
         .map(|i| {
             let (fx, fy) = (
@@ -106,8 +115,8 @@ fn build_radial_bank(w: usize, h: usize, p: &FilterParams) -> RadialBank {
             let ln_r = if r > 0.0 { r.ln() } else { f64::NAN };
             (ln_r, lowpass(r), fy.atan2(fx))
         })
-        .collect();
-    let mut angle = vec![0.0f32; n];
+        .collect_into_vec(&mut quadrant);
+    let mut angle = try_vec(STAGE, n, 0.0f32)?;
     angle.par_chunks_mut(h).enumerate().for_each(|(kx, a)| {
         let fx = bin_frequency(kx, w);
         let q = &quadrant[mirror(kx, w, qw) * qh..][..qh];
@@ -124,7 +133,7 @@ fn build_radial_bank(w: usize, h: usize, p: &FilterParams) -> RadialBank {
     let radial: Vec<Vec<f32>> = (0..p.nscale)
         .map(|s| {
             let ln_f0 = (1.0 / (p.min_wavelength * p.mult.powi(s as i32))).ln();
-            let mut plane = vec![0.0f32; n];
+            let mut plane = try_vec(STAGE, n, 0.0f32)?;
             let (left, right) = plane.split_at_mut(qw.min(w) * h);
             left.par_chunks_mut(h).enumerate().for_each(|(kx, col)| {
                 let q = &quadrant[kx * qh..(kx + 1) * qh];
@@ -147,9 +156,9 @@ fn build_radial_bank(w: usize, h: usize, p: &FilterParams) -> RadialBank {
                 let kx = qw + j;
                 col.copy_from_slice(&left[(w - kx) * h..(w - kx + 1) * h]);
             });
-            plane
+            Ok(plane)
         })
-        .collect();
+        .collect::<Result<_>>()?;
     use std::f32::consts::PI as PI32;
     let row_arc = angle
         .par_chunks(h)
@@ -171,12 +180,12 @@ fn build_radial_bank(w: usize, h: usize, p: &FilterParams) -> RadialBank {
         .iter()
         .map(|r| r.par_chunks(h).map(peak).collect())
         .collect();
-    RadialBank {
+    Ok(RadialBank {
         radial,
         angle,
         row_peak,
         row_arc,
-    }
+    })
 }
 
 #[cfg(test)]

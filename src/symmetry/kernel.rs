@@ -1,7 +1,7 @@
 //! The symmetry map of eq. 1: per orientation, both passes over every scale (full-size or
 //! decimated), the noise threshold, and the sum over orientations.
 
-use super::bank::radial_bank;
+use super::bank::try_radial_bank;
 use super::median::median;
 use super::multirate::{cubic_taps, decimated_response, decimation, Decimated};
 use super::params::{validate_d, FilterParams};
@@ -9,11 +9,15 @@ use super::passes::{filter_columns, RowPass, BLOCK_ROWS};
 use super::spectrum::Spectrum;
 use super::spread::SpreadFn;
 use crate::control::Control;
+use crate::error::{try_resize, try_vec};
 use crate::fft::C32;
 use crate::raster::Plane;
 use crate::Result;
 use std::f64::consts::PI;
 use std::sync::Mutex;
+
+/// The stage named by the kernel's errors.
+const STAGE: &str = "symmetry (map)";
 
 /// Why a map came out all zero.
 #[derive(Clone, Debug, PartialEq)]
@@ -91,7 +95,7 @@ fn phase_symmetry_within(
     validate_d(d)?;
     p.validate()?;
     let (w, h) = spec.padded_size();
-    let bank = radial_bank(w, h, p);
+    let bank = try_radial_bank(w, h, p)?;
     let (fw, fh) = (spec.frame_width, spec.frame_height);
     let m = fw * fh;
     let full: Vec<usize> = (0..p.nscale as usize)
@@ -118,18 +122,18 @@ fn phase_symmetry_within(
         full.chunks(per_group).collect()
     };
     let stride = per_group.min(full.len());
-    let mut prod = take_products(stride * plane);
-    let mut zero = vec![true; stride * w];
+    let mut prod = take_products(stride * plane)?;
+    let mut zero = try_vec(STAGE, stride * w, true)?;
     let mut scratch = (Vec::new(), Vec::new());
     // Only needed when an orientation's scales span several groups.
     let mut energy_o = if groups.len() > 1 {
-        vec![0.0f32; m]
+        try_vec(STAGE, m, 0.0f32)?
     } else {
         Vec::new()
     };
-    let mut a0 = vec![0.0f32; m];
-    let mut total_energy = vec![0.0f32; m];
-    let mut total_an = vec![0.0f32; m];
+    let mut a0 = try_vec(STAGE, m, 0.0f32)?;
+    let mut total_energy = try_vec(STAGE, m, 0.0f32)?;
+    let mut total_an = try_vec(STAGE, m, 0.0f32)?;
     let mut thresholds = Vec::with_capacity(d as usize);
     let mut orientations = Vec::with_capacity(d as usize);
     let mut max_energy = 0.0f64;
@@ -151,7 +155,7 @@ fn phase_symmetry_within(
                 &spread,
                 dec,
                 &mut scratch,
-            );
+            )?;
             step += 1.0;
         }
         for (gi, group) in groups.iter().enumerate() {
@@ -194,13 +198,14 @@ fn phase_symmetry_within(
     let eps = p.epsilon;
     let data: Vec<f32> = {
         use rayon::prelude::*;
+        // In place: the energies are not needed past this point.
         total_energy
-            .par_iter()
+            .par_iter_mut()
             .zip(&total_an)
-            .map(|(&e, &a)| {
-                (((e as f64 - t_sum).max(0.0) / (a as f64 + eps)) as f32).clamp(0.0, 1.0)
-            })
-            .collect()
+            .for_each(|(e, &a)| {
+                *e = (((*e as f64 - t_sum).max(0.0) / (a as f64 + eps)) as f32).clamp(0.0, 1.0)
+            });
+        total_energy
     };
     let map = Plane {
         width: fw,
@@ -244,10 +249,10 @@ pub(super) fn clear_spare_products() {
     *SPARE_PRODUCTS.lock().unwrap_or_else(|e| e.into_inner()) = Vec::new();
 }
 
-fn take_products(n: usize) -> Vec<C32> {
+fn take_products(n: usize) -> Result<Vec<C32>> {
     let mut v = std::mem::take(&mut *SPARE_PRODUCTS.lock().unwrap_or_else(|e| e.into_inner()));
-    v.resize(n, C32::default());
-    v
+    try_resize(STAGE, &mut v, n, C32::default())?;
+    Ok(v)
 }
 
 fn give_back_products(v: Vec<C32>) {

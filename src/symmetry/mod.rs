@@ -27,13 +27,13 @@ mod spectrum;
 mod spread;
 mod theta;
 
-pub use bank::{log_gabor, lowpass, radial_bank, RadialBank};
+pub use bank::{log_gabor, lowpass, radial_bank, try_radial_bank, RadialBank};
 pub use kernel::{phase_symmetry, EmptyReason, SymmetryMap, PRODUCT_BUDGET};
 pub use median::median;
 pub use multirate::{decimation, DECIMATED_MAX_F0, DECIMATION_DROP};
 pub use params::{validate_d, FilterParams, Spread, MAX_DIRECTIONS, MAX_SCALES};
 pub use passes::NEGLIGIBLE_FILTER;
-pub use spectrum::{padded_side, Spectrum, MAX_DECIMATION, MAX_FFT_PIXELS};
+pub use spectrum::{fft_size, padded_side, Spectrum, MAX_DECIMATION, MAX_FFT_PIXELS};
 pub use spread::{angle_difference, angular_spread, exp_neg};
 pub use theta::{search_theta, theta_score, ThetaResult, ThetaSearch};
 

@@ -5,7 +5,9 @@ use super::bank::{log_gabor, lowpass};
 use super::params::FilterParams;
 use super::spectrum::Spectrum;
 use super::spread::{filter_column, SpreadFn, COLUMN};
+use crate::error::try_resize;
 use crate::fft::{self, C32};
+use crate::Result;
 
 /// Highest centre frequency of a decimated scale, in cycles per decimated sample: the
 /// response is then sampled ≥ 40 times per period, where cubic interpolation errs by ~1e-5.
@@ -99,15 +101,16 @@ pub(super) fn decimated_response(
     spread: &SpreadFn,
     dec: &mut Decimated,
     scratch: &mut (Vec<C32>, Vec<C32>),
-) {
+) -> Result<()> {
+    const STAGE: &str = "symmetry (map, decimated scales)";
     use rayon::prelude::*;
     let (w, h) = spec.padded_size();
     let q = dec.q;
     let (wd, hd) = (w / q, h / q);
     let plan = fft::plan(wd, hd);
     let (a, b) = scratch;
-    a.resize(wd * hd, C32::default());
-    b.resize(wd * hd, C32::default());
+    try_resize(STAGE, a, wd * hd, C32::default())?;
+    try_resize(STAGE, b, wd * hd, C32::default())?;
     // Cropped product, transposed layout (wd rows of hd), inverse along ky.
     // Bins 0..c of a decimated column are the full column's first c, the rest its last
     // hd − c (see `full_bin`): two contiguous runs.
@@ -139,7 +142,7 @@ pub(super) fn decimated_response(
     fft::transpose(a, b, hd, wd);
     let fw = spec.frame_width;
     let xt = cubic_taps(spec.offset_x, fw, q, wd);
-    dec.x.resize(hd * fw, C32::default());
+    try_resize(STAGE, &mut dec.x, hd * fw, C32::default())?;
     dec.x
         .par_chunks_mut(fw)
         .zip(b.par_chunks_mut(wd))
@@ -152,6 +155,7 @@ pub(super) fn decimated_response(
                     + row[idx[3]] * wt[3];
             }
         });
+    Ok(())
 }
 
 #[cfg(test)]

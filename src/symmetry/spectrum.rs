@@ -1,6 +1,7 @@
 //! The forward transform of the padded depth frame, computed once per frame and shared by
 //! every map and by the θ* search.
 
+use crate::error::try_vec;
 use crate::fft::{self, Fft2d, C32};
 use crate::raster::Plane;
 use crate::{Error, Result};
@@ -24,6 +25,40 @@ pub fn padded_side(n: usize, pad: usize) -> usize {
 /// The largest padded frame analysed (8192² complex samples: 512 MiB per buffer).
 pub const MAX_FFT_PIXELS: u64 = 1 << 26;
 
+/// The stage named by the spectrum's errors.
+const STAGE: &str = "symmetry (spectrum)";
+
+/// The FFT frame's size for a `width` × `height` frame padded by `pad` on each side, after
+/// [`padded_side`] rounds it up; refused with an error naming `pad` where it would hold more
+/// than [`MAX_FFT_PIXELS`] samples. Checked arithmetic throughout; it allocates nothing, so
+/// the pipeline checks it before it cuts the frame out.
+pub fn fft_size(width: usize, height: usize, pad: usize) -> Result<(usize, usize)> {
+    let too_big = || {
+        Error::param(
+            "pad",
+            pad,
+            format!(
+                "the {width}×{height} frame padded by {pad} pixels on each side exceeds \
+                 {MAX_FFT_PIXELS} FFT samples; lower the wavelengths or the padding"
+            ),
+        )
+    };
+    // A side past the whole bound cannot fit; below it, the rounding up cannot overflow.
+    let side = |n: usize| {
+        n.checked_add(pad.checked_mul(2)?)
+            .filter(|&s| s as u64 <= MAX_FFT_PIXELS)
+            .map(|_| padded_side(n, pad))
+    };
+    let (w, h) = (
+        side(width).ok_or_else(too_big)?,
+        side(height).ok_or_else(too_big)?,
+    );
+    match w.checked_mul(h) {
+        Some(n) if n as u64 <= MAX_FFT_PIXELS => Ok((w, h)),
+        _ => Err(too_big()),
+    }
+}
+
 /// The forward transform of a zero-padded depth frame, shared by every map and by the θ*
 /// search.
 pub struct Spectrum {
@@ -41,58 +76,34 @@ impl Spectrum {
     /// [`Spectrum::new`] for sizes that come from users: a frame whose FFT frame
     /// ([`padded_side`] of each side) would hold more than [`MAX_FFT_PIXELS`] samples (a
     /// wavelength or padding too large for the machine) is refused with an error naming
-    /// `pad`, before anything is allocated.
+    /// `pad` (see [`fft_size`]), before anything is allocated; the buffers are reserved
+    /// fallibly.
     pub fn try_new(depth: &Plane, pad: usize) -> Result<Spectrum> {
-        let too_big = || {
-            Error::param(
-                "pad",
-                pad,
-                format!(
-                    "the {}×{} frame padded by {pad} pixels on each side exceeds \
-                     {MAX_FFT_PIXELS} FFT samples; lower the wavelengths or the padding",
-                    depth.width, depth.height
-                ),
-            )
-        };
-        // A side past the whole bound cannot fit; below it, the rounding up cannot overflow.
-        let side = |n: usize| {
-            n.checked_add(pad.checked_mul(2)?)
-                .filter(|&s| s as u64 <= MAX_FFT_PIXELS)
-                .map(|_| padded_side(n, pad))
-        };
-        let (w, h) = (
-            side(depth.width).ok_or_else(too_big)?,
-            side(depth.height).ok_or_else(too_big)?,
-        );
-        match w.checked_mul(h) {
-            Some(n) if n as u64 <= MAX_FFT_PIXELS => Ok(Spectrum::new(depth, pad)),
-            _ => Err(too_big()),
-        }
-    }
-
-    /// Pads `depth` by `pad` zero pixels on every side (zero = background depth, so the
-    /// FFT's periodic copies of the object stay `2·pad` apart), rounds the sides up as
-    /// [`padded_side`] does and transforms the frame. The size is not bounded here: use
-    /// [`Spectrum::try_new`] for sizes from users.
-    pub fn new(depth: &Plane, pad: usize) -> Spectrum {
-        let fw = padded_side(depth.width, pad);
-        let fh = padded_side(depth.height, pad);
-        let mut frame = vec![0.0f32; fw * fh];
+        let (fw, fh) = fft_size(depth.width, depth.height, pad)?;
+        let mut frame = try_vec(STAGE, fw * fh, 0.0f32)?;
         for y in 0..depth.height {
             let dst = (y + pad) * fw + pad;
             frame[dst..dst + depth.width]
                 .copy_from_slice(&depth.data[y * depth.width..(y + 1) * depth.width]);
         }
         let plan = fft::plan(fw, fh);
-        let data = plan.forward_real(&frame);
-        Spectrum {
+        let data = plan.try_forward_real(STAGE, &frame)?;
+        Ok(Spectrum {
             plan,
             data,
             frame_width: depth.width,
             frame_height: depth.height,
             offset_x: pad,
             offset_y: pad,
-        }
+        })
+    }
+
+    /// Pads `depth` by `pad` zero pixels on every side (zero = background depth, so the
+    /// FFT's periodic copies of the object stay `2·pad` apart), rounds the sides up as
+    /// [`padded_side`] does and transforms the frame. For sizes the caller controls (tests,
+    /// benches): it panics where [`Spectrum::try_new`] refuses.
+    pub fn new(depth: &Plane, pad: usize) -> Spectrum {
+        Spectrum::try_new(depth, pad).unwrap_or_else(|e| panic!("{e}"))
     }
 
     /// The size of the FFT frame, (width, height).

@@ -82,6 +82,35 @@ pub fn ball_scene(
     (image, mask)
 }
 
+/// Issue 10's abort: an `n` × `n` grey image holding a disc (radius 0.4 n, centred) of
+/// constant luminance 0.5 with Gaussian noise of σ = 1e-5, one pixel at 5000 (a specular
+/// highlight) and one at 0, on a background of 0.25; and the disc's mask. Linear values, for
+/// a float EXR: what a CG render of a plain object with a highlight looks like.
+pub fn highlight_disc(n: usize) -> (caustics::Image, caustics::Plane) {
+    let c = n as f64 / 2.0;
+    let r = 0.4 * n as f64;
+    let inside = |x: usize, y: usize| {
+        let (dx, dy) = (x as f64 + 0.5 - c, y as f64 + 0.5 - c);
+        dx * dx + dy * dy < r * r
+    };
+    let (hot, cold) = ((n / 2, n / 2), (n / 2 + n / 8, n / 2));
+    let mut rng = Rng(0x10);
+    let image = caustics::Image::from_fn(n, n, |x, y| {
+        let v = if (x, y) == hot {
+            5000.0
+        } else if (x, y) == cold {
+            0.0
+        } else if inside(x, y) {
+            (0.5 + 1e-5 * rng.normal()) as f32
+        } else {
+            0.25
+        };
+        [v, v, v, 1.0]
+    });
+    let mask = caustics::Plane::from_fn(n, n, |x, y| inside(x, y) as u8 as f32);
+    (image, mask)
+}
+
 /// Bit-level equality of two images' pixels.
 pub fn same_bits(a: &caustics::Image, b: &caustics::Image) -> bool {
     a.width == b.width

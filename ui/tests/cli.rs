@@ -594,3 +594,52 @@ fn project_save_load_save_is_byte_identical() {
     assert_eq!(std::fs::read(&f3).unwrap(), std::fs::read(&f4).unwrap());
     assert_eq!(Project::load(&f4).unwrap(), loaded);
 }
+
+/// Runs the binary, `caustics ARGS`, with its address space limited to `limit_mib` (the
+/// shell's `ulimit -v`): an allocation past it fails, which aborts unless it was fallible.
+fn run_limited(limit_mib: u64, args: &[&str]) -> Outcome {
+    let out = Command::new("sh")
+        .arg("-c")
+        .arg(format!(
+            "ulimit -v {}; exec \"$0\" \"$@\"",
+            limit_mib * 1024
+        ))
+        .arg(env!("CARGO_BIN_EXE_caustics"))
+        .args(args)
+        .output()
+        .unwrap();
+    Outcome {
+        code: out.status.code().unwrap_or(-1),
+        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
+        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+    }
+}
+
+#[test]
+fn depth_of_a_uniform_disc_with_one_highlight_runs_in_bounded_memory() {
+    // Issue 10: a 1200² float EXR of a uniform disc (0.5, noise 1e-5) with one pixel at 5000
+    // and one at 0 made `caustics depth --compression 0` allocate 12.5 TB and abort (signal
+    // 6), and the default compression take 9.5 GB. Now both finish within a 1 GiB address
+    // space (the binary's own mappings and thread arenas included).
+    let dir = tempfile::tempdir().unwrap();
+    let (img, mask) = highlight_disc(1200);
+    let ip = dir.path().join("disc.exr");
+    let mp = dir.path().join("disc.mask.png");
+    io::save_image(&ip, &img, &ExportOptions::default()).unwrap();
+    io::save_mask_png(&mp, &mask).unwrap();
+    let out = dir.path().join("depth.exr");
+    for extra in [&["--compression", "0"][..], &[]] {
+        let mut args = vec!["depth", s(&ip), "--mask", s(&mp), "-o", s(&out)];
+        args.extend_from_slice(extra);
+        let o = run_limited(1024, &args);
+        assert_eq!(o.code, 0, "{extra:?}: status {}: {}", o.code, o.stderr);
+        let d = io::load_plane(&out).unwrap();
+        assert_eq!((d.width, d.height), (1200, 1200));
+        assert!(d
+            .data
+            .iter()
+            .all(|v| v.is_finite() && (0.0..=1.0).contains(v)));
+        assert!(d.get(800, 800) > 0.0 && d.get(5, 5) == 0.0);
+        std::fs::remove_file(&out).unwrap();
+    }
+}

@@ -42,11 +42,22 @@ struct ExrBuf {
 }
 
 impl ExrBuf {
-    fn new(size: ::exr::math::Vec2<usize>, channels: usize) -> Self {
+    /// The reader's buffer for `size`: `reserved` when it was reserved beforehand for that
+    /// size (the reader's callback cannot return an error), else allocated here.
+    fn new(
+        size: ::exr::math::Vec2<usize>,
+        channels: usize,
+        reserved: &std::sync::Mutex<Option<Vec<f32>>>,
+    ) -> Self {
+        let n = size.width() * size.height() * channels;
+        let data = match reserved.lock().map(|mut r| r.take()) {
+            Ok(Some(v)) if v.len() == n => v,
+            _ => vec![0.0; n],
+        };
         ExrBuf {
             width: size.width(),
             channels,
-            data: vec![0.0; size.width() * size.height() * channels],
+            data,
         }
     }
 
@@ -115,6 +126,12 @@ pub(in crate::io) fn decode(path: &Path, file: File, file_len: u64) -> Result<Ra
     let n = names.len();
     let (width, height) = (header.layer_size.width(), header.layer_size.height());
 
+    // Reserved fallibly here, where a refusal can still be an error naming the stage.
+    let reserved = std::sync::Mutex::new(Some(crate::error::try_vec(
+        "decode",
+        width.saturating_mul(height).saturating_mul(n),
+        0.0f32,
+    )?));
     let base = read()
         .no_deep_data()
         .largest_resolution_level()
@@ -126,7 +143,7 @@ pub(in crate::io) fn decode(path: &Path, file: File, file_len: u64) -> Result<Ra
             .required(names[2].clone())
             .required(names[3].clone())
             .collect_pixels(
-                |size, _| ExrBuf::new(size, 4),
+                |size, _| ExrBuf::new(size, 4, &reserved),
                 |b: &mut ExrBuf, p, (r, g, bl, a): (f32, f32, f32, f32)| b.set(p, &[r, g, bl, a]),
             )
             .first_valid_layer()
@@ -138,7 +155,7 @@ pub(in crate::io) fn decode(path: &Path, file: File, file_len: u64) -> Result<Ra
             .required(names[1].clone())
             .required(names[2].clone())
             .collect_pixels(
-                |size, _| ExrBuf::new(size, 3),
+                |size, _| ExrBuf::new(size, 3, &reserved),
                 |b: &mut ExrBuf, p, (r, g, bl): (f32, f32, f32)| b.set(p, &[r, g, bl]),
             )
             .first_valid_layer()
@@ -149,7 +166,7 @@ pub(in crate::io) fn decode(path: &Path, file: File, file_len: u64) -> Result<Ra
             .required(names[0].clone())
             .required(names[1].clone())
             .collect_pixels(
-                |size, _| ExrBuf::new(size, 2),
+                |size, _| ExrBuf::new(size, 2, &reserved),
                 |b: &mut ExrBuf, p, (y, a): (f32, f32)| b.set(p, &[y, a]),
             )
             .first_valid_layer()
@@ -159,7 +176,7 @@ pub(in crate::io) fn decode(path: &Path, file: File, file_len: u64) -> Result<Ra
         _ => base
             .required(names[0].clone())
             .collect_pixels(
-                |size, _| ExrBuf::new(size, 1),
+                |size, _| ExrBuf::new(size, 1, &reserved),
                 |b: &mut ExrBuf, p, (y,): (f32,)| b.set(p, &[y]),
             )
             .first_valid_layer()

@@ -38,7 +38,7 @@ pub(in crate::io) fn save(
     opts: &ExportOptions,
 ) -> Result<()> {
     let hl = opts.highlights;
-    let buf = quantise(image, 3, |v| q8(encode_colour(v, hl)), |_| 0);
+    let buf = quantise(image, 3, |v| q8(encode_colour(v, hl)), |_| 0)?;
     write_atomic(path, |out| {
         image::codecs::jpeg::JpegEncoder::new_with_quality(out, opts.jpeg_quality)
             .write_image(&buf, w, h, image::ExtendedColorType::Rgb8)

@@ -54,7 +54,7 @@ pub(in crate::io) fn save(
     let alpha = image.has_alpha;
     let ch = if alpha { 4 } else { 3 };
     if bits == 8 {
-        let buf = quantise(image, ch, |v| q8(encode_colour(v, hl)), |a| q8(unit(a)));
+        let buf = quantise(image, ch, |v| q8(encode_colour(v, hl)), |a| q8(unit(a)))?;
         write(path, size, &buf, if alpha { C::Rgba8 } else { C::Rgb8 })
     } else {
         let buf = quantise(
@@ -62,7 +62,7 @@ pub(in crate::io) fn save(
             ch,
             |v| q16(encode_colour(v, hl)).to_ne_bytes(),
             |a| q16(unit(a)).to_ne_bytes(),
-        );
+        )?;
         write(
             path,
             size,
@@ -82,9 +82,9 @@ pub(in crate::io) fn save_gray(
 ) -> Result<()> {
     use image::ExtendedColorType as C;
     if bits == 8 {
-        write(path, size, &quantise_plane(plane, |v| q8(unit(v))), C::L8)
+        write(path, size, &quantise_plane(plane, |v| q8(unit(v)))?, C::L8)
     } else {
-        let buf = quantise_plane(plane, |v| q16(unit(v)).to_ne_bytes());
+        let buf = quantise_plane(plane, |v| q16(unit(v)).to_ne_bytes())?;
         write(path, size, buf.as_flattened(), C::L16)
     }
 }

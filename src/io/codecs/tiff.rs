@@ -58,9 +58,14 @@ pub(in crate::io) fn save(
     let c8 = |v| q8(encode_colour(v, hl));
     let c16 = |v| q16(encode_colour(v, hl));
     match (bits, image.has_alpha) {
-        (8, false) => write::<RGB8>(path, size, &quantise(image, 3, c8, |_| 0), false),
-        (8, true) => write::<RGBA8>(path, size, &quantise(image, 4, c8, |a| q8(unit(a))), true),
-        (_, false) => write::<RGB16>(path, size, &quantise(image, 3, c16, |_| 0), false),
-        (_, true) => write::<RGBA16>(path, size, &quantise(image, 4, c16, |a| q16(unit(a))), true),
+        (8, false) => write::<RGB8>(path, size, &quantise(image, 3, c8, |_| 0)?, false),
+        (8, true) => write::<RGBA8>(path, size, &quantise(image, 4, c8, |a| q8(unit(a)))?, true),
+        (_, false) => write::<RGB16>(path, size, &quantise(image, 3, c16, |_| 0)?, false),
+        (_, true) => write::<RGBA16>(
+            path,
+            size,
+            &quantise(image, 4, c16, |a| q16(unit(a)))?,
+            true,
+        ),
     }
 }

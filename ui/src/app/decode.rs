@@ -1,11 +1,11 @@
 //! The slow half of opening, off the UI thread: reading a project and decoding its image,
 //! mask and depth source, or an image; and the background thread that runs it.
 
-use caustics::project::PROJECT_EXTENSION;
 use crate::settings::FoundRecovery;
 use crate::state::Modal;
 use caustics::io::FileFormat;
 use caustics::project::Project;
+use caustics::project::PROJECT_EXTENSION;
 use std::path::{Path, PathBuf};
 use std::sync::mpsc::{Receiver, TryRecvError};
 

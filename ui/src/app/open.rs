@@ -5,8 +5,8 @@ use super::decode::{
     decode_for_open, decode_project_files, Decoded, OpenPurpose, Opening, ProjectFiles,
 };
 use super::paths::in_demo_dir;
-use crate::demo::{demo_dir, load_quad_json};
 use super::EditorApp;
+use crate::demo::{demo_dir, load_quad_json};
 use crate::document::Document;
 use crate::gpu::Display;
 use crate::state::{Level, Modal, Preview, Tool};

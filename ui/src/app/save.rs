@@ -2,11 +2,11 @@
 
 use super::paths::{default_dir, with_project_extension};
 use super::EditorApp;
-use caustics::project::PROJECT_EXTENSION;
 use crate::state::{Action, ExportState, Level, Modal, PathPurpose};
 use crate::worker::ExportJob;
 use caustics::io::FileFormat;
 use caustics::project::Project;
+use caustics::project::PROJECT_EXTENSION;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
