@@ -6,13 +6,15 @@
 
 mod common;
 
+use caustics::control::Control;
 use caustics::depth::{self, DepthParams};
 use caustics::edit::EditParams;
-use caustics::pipeline;
+use caustics::pipeline::{self, Inputs, Pipeline};
+use caustics::{Image, Plane};
 use common::*;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering::SeqCst};
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 /// Bytes allocated now, the most since the last [`Measure`] began, and the cap.
@@ -237,4 +239,221 @@ fn the_bilateral_grid_is_bounded_by_the_frame_not_the_values() {
             assert!((0.0..=1e30).contains(&out.data[i]), "{}", out.data[i]);
         }
     }
+}
+
+// ----------------------------------------------------------------------------------------
+// The whole render over random inputs and parameters, under the stated bound
+// ----------------------------------------------------------------------------------------
+
+/// A value of the image: ordinary, or one of the hazards (0, denormals, 1e30).
+fn hdr_value(rng: &mut Rng, kind: usize) -> f32 {
+    match kind {
+        // LDR texture.
+        0 => rng.uniform() as f32,
+        // HDR over 16 decades.
+        1 => 10f64.powf(-8.0 + 16.0 * rng.uniform()) as f32,
+        // Black with denormals.
+        2 => {
+            if rng.uniform() < 0.5 {
+                0.0
+            } else {
+                f32::from_bits(1 + (rng.next_u64() % 0x7f_ffff) as u32)
+            }
+        }
+        // Enormous.
+        3 => (1e30 * (0.5 + rng.uniform())) as f32,
+        // Uniform grey (a hot pixel is added by the caller).
+        _ => 0.5,
+    }
+}
+
+/// A random scene: image, mask and a convex quad; `kind` picks the values.
+fn random_scene(rng: &mut Rng) -> (Image, Plane, [[f64; 2]; 4], String) {
+    let (w, h) = (
+        24 + (rng.next_u64() % 100) as usize,
+        24 + (rng.next_u64() % 100) as usize,
+    );
+    let kind = (rng.next_u64() % 5) as usize;
+    let hot = rng.uniform() < 0.5 || kind == 4;
+    let mut image = Image::from_fn(w, h, |_, _| [0.0, 0.0, 0.0, 1.0]);
+    for p in image.pixels.iter_mut() {
+        let v = hdr_value(rng, kind);
+        let tint = [1.0, 0.5 + rng.uniform() as f32, rng.uniform() as f32];
+        *p = [v * tint[0], v * tint[1], v * tint[2], 1.0];
+    }
+    if hot {
+        let i = (rng.next_u64() as usize) % image.pixels.len();
+        let v = [5000.0, 1e30, f32::MAX][(rng.next_u64() % 3) as usize];
+        image.pixels[i] = [v, v, v, 1.0];
+    }
+    // The mask: an ellipse, a rectangle or a few discs; binary or soft; sometimes a sliver.
+    let shape = rng.next_u64() % 4;
+    let (cx, cy) = (w as f64 * rng.uniform(), h as f64 * rng.uniform());
+    let (a, b) = (
+        1.0 + w as f64 * 0.5 * rng.uniform(),
+        1.0 + h as f64 * 0.5 * rng.uniform(),
+    );
+    let discs: Vec<(f64, f64, f64)> = (0..4)
+        .map(|_| {
+            (
+                w as f64 * rng.uniform(),
+                h as f64 * rng.uniform(),
+                1.0 + 10.0 * rng.uniform(),
+            )
+        })
+        .collect();
+    let soft = rng.uniform() < 0.3;
+    let mut mask = Plane::from_fn(w, h, |x, y| {
+        let (px, py) = (x as f64 + 0.5, y as f64 + 0.5);
+        let inside = match shape {
+            0 => ((px - cx) / a).powi(2) + ((py - cy) / b).powi(2) < 1.0,
+            1 => (px - cx).abs() < a && (py - cy).abs() < b,
+            2 => discs
+                .iter()
+                .any(|&(x0, y0, r)| (px - x0).powi(2) + (py - y0).powi(2) < r * r),
+            _ => (px - cx).abs() < 1.0 && (py - cy).abs() < b,
+        };
+        inside as u8 as f32
+    });
+    if soft {
+        for v in mask.data.iter_mut() {
+            *v *= rng.uniform() as f32;
+        }
+    }
+    // Always one pixel of object, so the case reaches the stages.
+    let i = (rng.next_u64() as usize) % mask.data.len();
+    mask.data[i] = 1.0;
+    // A convex quad: a rectangle anywhere around the image, its corners moved a little.
+    let quad = loop {
+        let (x0, y0) = (
+            w as f64 * (1.5 * rng.uniform() - 0.25),
+            h as f64 * (1.5 * rng.uniform() - 0.25),
+        );
+        let (qw, qh) = (
+            2.0 + w as f64 * rng.uniform(),
+            2.0 + h as f64 * rng.uniform(),
+        );
+        let mut jitter = || (rng.uniform() - 0.5) * 0.3;
+        let q = [
+            [x0 + qw * jitter(), y0 + qh * jitter()],
+            [x0 + qw * (1.0 + jitter()), y0 + qh * jitter()],
+            [x0 + qw * (1.0 + jitter()), y0 + qh * (1.0 + jitter())],
+            [x0 + qw * jitter(), y0 + qh * (1.0 + jitter())],
+        ];
+        if caustics::projection::validate_quad(&q).is_ok() {
+            break q;
+        }
+    };
+    let what = format!("{w}×{h}, values {kind}, hot {hot}, mask {shape} soft {soft}");
+    (image, mask, quad, what)
+}
+
+/// Parameters drawn over their documented ranges.
+fn random_params(rng: &mut Rng, quad: [[f64; 2]; 4]) -> EditParams {
+    let mut u = |lo: f64, hi: f64| lo + (hi - lo) * rng.uniform();
+    let mut p = EditParams::default();
+    p.depth.compression = [0.0, u(0.0, 4.0), 0.73][(u(0.0, 3.0)) as usize];
+    p.depth.spatial_sigma = [0.0, u(0.0, 1.0), 0.03][(u(0.0, 3.0)) as usize];
+    p.depth.range_sigma = [1e-3, 10f64.powf(u(-3.0, 2.0)), 100.0][(u(0.0, 3.0)) as usize];
+    p.depth.gamma = 10f64.powf(u((0.05f64).log10(), (20f64).log10()));
+    p.depth.lift = u(0.0, 0.99);
+    p.depth.edge_falloff = u(0.0, 1.0);
+    p.depth.invert = u(0.0, 1.0) < 0.5;
+    p.depth.feather = [0.0, u(0.0, 5.0), 1000.0][(u(0.0, 3.0)) as usize];
+    p.filter.nscale = 1 + (u(0.0, 8.0) as u32).min(7);
+    p.filter.min_wavelength = 10f64.powf(u(-2.5, 0.0));
+    p.filter.mult = u(1.01, 10.0);
+    p.filter.sigma_onf = u(0.06, 0.99);
+    p.filter.dtheta_on_sigma = u(0.1, 10.0);
+    if u(0.0, 1.0) < 0.3 {
+        p.filter.noise_threshold = Some([0.0, u(0.0, 1.0), 1e6][(u(0.0, 3.0)) as usize]);
+    } else {
+        p.filter.k = u(0.0, 100.0);
+    }
+    p.filter.epsilon = 10f64.powf(u(-6.0, 2.0));
+    p.filter.polarity = [-1, 0, 1][(u(0.0, 3.0)) as usize];
+    p.filter.spread = if u(0.0, 1.0) < 0.5 {
+        caustics::symmetry::Spread::Gaussian
+    } else {
+        caustics::symmetry::Spread::Cosine
+    };
+    p.filter.multirate = u(0.0, 1.0) < 0.7;
+    p.theta = (u(0.0, 1.0) < 0.5).then(|| u(-720.0, 720.0));
+    for m in p.maps.iter_mut() {
+        m.enabled = u(0.0, 1.0) < 0.8;
+        m.d = 1 + (u(0.0, 20.0) as u32).min(19);
+        m.alpha = [0.0, u(0.0, 2.0), 1e6][(u(0.0, 3.0)) as usize];
+    }
+    p.frame.margin = u(0.0, 2.0);
+    p.frame.pad = [0.0, u(0.0, 10.0), 1.0][(u(0.0, 3.0)) as usize];
+    p.projection.quad = Some(quad);
+    p.projection.feather = u(0.0, 0.5);
+    p.projection.on_object = u(0.0, 1.0) < 0.5;
+    p.composite.tint = [u(0.0, 2.0) as f32, u(0.01, 2.0) as f32, u(0.0, 2.0) as f32];
+    p.composite.black_level = 10f64.powf(u(-6.0, 0.0)) as f32;
+    p
+}
+
+/// The whole render over 30 random scenes and parameter sets, under an allocation cap of
+/// 1.5 × [`pipeline::render_memory_bound`]: it finishes (or refuses with an error) without
+/// an abort or a panic, its output is finite, and its peak stays under the stated bound.
+/// Cases whose stated bound passes 256 MB (an FFT frame the padding rule makes large for
+/// these tiny images) are drawn again, so the test stays small; the refusals of the FFT
+/// frame's size check are kept.
+#[test]
+fn the_whole_render_stays_under_its_stated_bound_for_random_inputs() {
+    let _serial = serial();
+    let mut rng = Rng(0x5eed_0010);
+    let (mut rendered, mut refused) = (0, 0);
+    let mut worst = 0.0f64;
+    let mut case = 0;
+    while case < 30 {
+        let (image, mask, quad, what) = random_scene(&mut rng);
+        let params = random_params(&mut rng, quad);
+        let inputs = Inputs::new(Arc::new(image), None, Arc::new(mask)).unwrap();
+        let bound = match pipeline::render_memory_bound(&inputs, &params) {
+            Ok(b) if b > 256 * MB as u64 => continue,
+            Ok(b) => Some(b as usize),
+            Err(_) => None,
+        };
+        case += 1;
+        let cap = bound.map_or(64 * MB, |b| b + b / 2);
+        let measure = Measure::begin(cap);
+        let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            Pipeline::new().render(&inputs, &params, &Control::default())
+        }));
+        let peak = measure.peak();
+        drop(measure);
+        let result = result.unwrap_or_else(|e| {
+            panic!(
+                "case {case} ({what}) panicked: {}\n{params:?}",
+                caustics::error::panic_message(&*e)
+            )
+        });
+        match (result, bound) {
+            (Ok(out), Some(bound)) => {
+                rendered += 1;
+                assert!(
+                    out.image.pixels.iter().flatten().all(|v| v.is_finite()),
+                    "case {case} ({what}): non-finite output\n{params:?}"
+                );
+                assert!(
+                    peak <= bound,
+                    "case {case} ({what}): peak {peak} above the stated bound {bound}\n{params:?}"
+                );
+                worst = worst.max(peak as f64 / bound as f64);
+            }
+            (Ok(_), None) => panic!("case {case} ({what}): rendered what the bound refused"),
+            (Err(e), _) => {
+                refused += 1;
+                eprintln!("case {case} ({what}) refused: {e}");
+                assert!(
+                    !matches!(e, caustics::Error::OutOfMemory { .. }),
+                    "case {case} ({what}): {e} under a cap of {cap}\n{params:?}"
+                );
+            }
+        }
+    }
+    eprintln!("{rendered} rendered, {refused} refused; worst peak {worst:.2} of the bound");
+    assert!(rendered >= 15, "only {rendered} of 30 cases rendered");
 }

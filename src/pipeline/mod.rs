@@ -17,19 +17,24 @@
 //! - [`inputs`](Inputs): the images and mask with their keys, and the prepare stage;
 //! - [`geometry`](FrameGeometry): the frame, the pipe's factor, the filter and padding in its
 //!   pixels;
-//! - `cache`: the stage caches and the one function every stage runs through.
+//! - `cache`: the stage caches and the one function every stage runs through;
+//! - `memory`: the stated bound on a render's working memory ([`render_memory_bound`]).
 //!
 //! The edit's parameters are [`crate::edit`]'s.
 
 mod cache;
 mod geometry;
 mod inputs;
+mod memory;
 
 pub use geometry::{
     effective_factor, filter_in_pixels, frame_geometry, pad_pixels, theta_search_factor,
     FrameGeometry, FRAME_ALIGN, MIN_WAVELENGTH_PX, THETA_SEARCH_SIZE,
 };
 pub use inputs::{content_key, image_key, plane_key, prepare, try_prepare, Inputs, Prepared};
+pub use memory::{
+    render_memory_bound, FFT_BYTES, FFT_BYTES_PER_SCALE, FIXED_BYTES, FRAME_BYTES, IMAGE_BYTES,
+};
 
 use crate::composite::{self, Layer};
 use crate::control::Control;

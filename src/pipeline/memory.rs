@@ -1,0 +1,72 @@
+//! The stated bound on a render's working memory, as a function of the image's pixels N, each
+//! pipe's frame pixels F and FFT frame samples P (README, "Memory"). The engine's buffers
+//! are sized by these and nothing else (the bilateral grid included, see
+//! [`crate::depth::max_grid_cells`]); `tests/bounded_memory.rs` checks the bound under an
+//! allocation cap over random inputs and parameters.
+
+use super::geometry::{
+    effective_factor, filter_in_pixels, geometry_from_bbox, pad_pixels, theta_search_factor,
+    FrameGeometry,
+};
+use super::inputs::Inputs;
+use crate::edit::EditParams;
+use crate::raster::bounding_box;
+use crate::symmetry::fft_size;
+use crate::{Error, Result};
+
+/// Bytes per image pixel: the two projected maps S' (4 each, at most the image's size) and
+/// the composite's output image (16).
+pub const IMAGE_BYTES: u64 = 24;
+
+/// Bytes per frame pixel of a pipe: prepare's luminance and mask (8), depth's working planes
+/// (the inside list 8, compressed, percentile copy, feathered mask, filtered and output
+/// planes 4 each, the distance transform 12; the bilateral grid 32, see
+/// [`crate::depth::max_grid_cells`]), the map's sums and noise estimate (12, the median's
+/// gather 4) and the two maps (4 each), with room to spare.
+pub const FRAME_BYTES: u64 = 128;
+
+/// Bytes per FFT sample of a pipe, fixed part: the spectrum (8 kept, 8 more while it is
+/// transformed, plus the real frame's 4), the bank's angles (4) and the radial bank's
+/// quadrant table (24 per quarter sample: 6), and the decimated scales' scratch (at most 2 ×
+/// 8 over a 2× decimated grid: 4) and responses (8 per decimated frame row: 4).
+pub const FFT_BYTES: u64 = 40;
+
+/// Bytes per FFT sample of a pipe and scale: the radial bank (4) and the orientation's
+/// filtered products (8, at most [`crate::symmetry::PRODUCT_BUDGET`] in all).
+pub const FFT_BYTES_PER_SCALE: u64 = 12;
+
+/// Bytes independent of the sizes: FFT plans, the bilateral grid's minimum, thread-local
+/// scratch rows, the stages' small tables.
+pub const FIXED_BYTES: u64 = 16 << 20;
+
+/// The most bytes [`super::Pipeline::render`] allocates for `inputs` and `params`, beyond
+/// the inputs themselves, starting from an empty pipeline: `IMAGE_BYTES·N + Σ_pipes
+/// (FRAME_BYTES·F + (FFT_BYTES + FFT_BYTES_PER_SCALE·nscale)·P) + FIXED_BYTES`, over the θ*
+/// search's pipe (when θ* is searched) and the full-resolution pipe. An error where the
+/// render itself would refuse the sizes (an empty mask, an FFT frame past its bound).
+pub fn render_memory_bound(inputs: &Inputs, params: &EditParams) -> Result<u64> {
+    let bbox = bounding_box(&inputs.mask, 0.0).ok_or(Error::EmptyMask)?;
+    let full = geometry_from_bbox(bbox, params);
+    let mut pipes = vec![full.at_factor(effective_factor(1, full.object_size, params))];
+    if params.theta.is_none() {
+        pipes.push(full.at_factor(theta_search_factor(&full, params)));
+    }
+    let n = (inputs.image.width * inputs.image.height) as u64;
+    let mut bytes = IMAGE_BYTES * n + FIXED_BYTES;
+    for g in pipes {
+        bytes = bytes.saturating_add(pipe_bytes(&g, params)?);
+    }
+    Ok(bytes)
+}
+
+/// One pipe's share of [`render_memory_bound`].
+fn pipe_bytes(g: &FrameGeometry, params: &EditParams) -> Result<u64> {
+    let (fw, fh) = g.size();
+    let filter = filter_in_pixels(params, g.object_size);
+    let (pw, ph) = fft_size(fw, fh, pad_pixels(&params.frame, &filter))?;
+    let f = (fw * fh) as u64;
+    // The products are tiled in blocks of 16 frame rows over the padded width.
+    let p = (pw * ph) as u64 + 16 * pw as u64;
+    let per_sample = FFT_BYTES + FFT_BYTES_PER_SCALE * params.filter.nscale as u64;
+    Ok(FRAME_BYTES * f + per_sample * p)
+}
