@@ -2,6 +2,8 @@
 //! sliders through accessibility actions, keyboard shortcuts, and the worker thread.
 
 mod common;
+#[path = "../../tests/common/scenes.rs"]
+mod scenes;
 
 use caustics::control::Control;
 use caustics::edit::EditParams;
@@ -1162,4 +1164,99 @@ fn the_demo_is_a_template_saving_asks_where_and_never_writes_over_it() {
         "the demo opened from the menu has no project path"
     );
     save_asks(&mut h, &setup.dir.path().join("other.caustics"));
+}
+
+#[test]
+fn the_editor_survives_a_uniform_object_with_one_highlight_and_an_engine_refusal() {
+    // Issue 10: this scene (a 1200² float EXR of a uniform disc with one pixel at 5000 and one
+    // at 0) made the bilateral grid allocate terabytes: an abort no `catch_unwind` catches,
+    // and the window died. Through the real worker it now computes, preview and refine;
+    // then a padding the engine refuses is reported in the window, and in both cases the
+    // document is what the edits made it and the window goes on drawing.
+    let setup = Setup::new();
+    let (img, mask) = scenes::highlight_disc(1200);
+    let ip = setup.dir.path().join("disc.exr");
+    caustics::io::save_image(&ip, &img, &Default::default()).unwrap();
+    let mut h = harness(setup.options());
+    h.state_mut().open_path(&ip).unwrap();
+    wait_open(&mut h);
+    h.state_mut().doc.as_mut().unwrap().set_mask(mask.clone());
+    let quad = [
+        [100.0, 1000.0],
+        [1100.0, 1000.0],
+        [1150.0, 1190.0],
+        [50.0, 1190.0],
+    ];
+    h.state_mut().apply(Edit::SetQuad {
+        quad: Some(quad),
+        merge: None,
+    });
+    let t0 = std::time::Instant::now();
+    loop {
+        h.step();
+        let s = h.state();
+        if s.preview.kind == Some(JobKind::Refine) && s.preview.generation == s.sent_generation {
+            break;
+        }
+        assert!(t0.elapsed() < LONG, "no full-resolution result in {LONG:?}");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    assert!(
+        h.state().preview.error.is_none(),
+        "{:?}",
+        h.state().preview.error.as_deref()
+    );
+    let unchanged = |h: &egui_kittest::Harness<'_, caustics_editor::app::EditorApp>,
+                     params: &EditParams| {
+        let doc = h.state().doc.as_ref().expect("the document is kept");
+        assert_eq!(&doc.params, params);
+        assert!(*doc.mask == mask, "the mask changed");
+        assert_eq!(doc.size(), (1200, 1200));
+    };
+    let mut params = EditParams::default();
+    params.projection.quad = Some(quad);
+    unchanged(&h, &params);
+    let maps = h.state().preview.maps.clone().unwrap();
+    assert!(maps.depth.data.iter().all(|v| v.is_finite()));
+    // A refusal: the largest wavelength (the whole object × 2.1³) padded 10 times over asks
+    // for an FFT frame past the engine's bound. The window says so and keeps the document.
+    params.filter.min_wavelength = 1.0;
+    params.frame.pad = 10.0;
+    h.state_mut().apply(Edit::SetParams {
+        params: Box::new(params.clone()),
+        merge: None,
+    });
+    let t0 = std::time::Instant::now();
+    let err = loop {
+        h.step();
+        if let Some(e) = h.state().preview.error.clone() {
+            if h.state().is_settled() {
+                break e;
+            }
+        }
+        assert!(t0.elapsed() < LONG, "no error reported in {LONG:?}");
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    assert!(err.contains("pad") && err.contains("FFT samples"), "{err}");
+    for _ in 0..3 {
+        h.step();
+    }
+    assert!(
+        h.query_all_by_label_contains("FFT samples")
+            .next()
+            .is_some(),
+        "the error is shown in the window"
+    );
+    assert!(
+        h.query_all_by_label("File").next().is_some(),
+        "the window draws"
+    );
+    unchanged(&h, &params);
+    // Undo brings the computable edit back, and it computes again.
+    h.state_mut().apply(Intent::Undo);
+    settle(&mut h, LONG);
+    assert!(h.state().preview.error.is_none());
+    params.filter.min_wavelength = EditParams::default().filter.min_wavelength;
+    params.frame.pad = EditParams::default().frame.pad;
+    unchanged(&h, &params);
 }
