@@ -287,21 +287,33 @@ fn a_threshold_that_empties_the_map_says_so_and_why() {
     };
     let m = sym_checked(&depth, 12, &p, 4, 0.0);
     assert!(m.map.data.iter().all(|&v| v == 0.0));
-    match &m.empty {
+    let max_energy = match &m.empty {
         Some(EmptyReason::Threshold {
             max_energy,
-            min_threshold,
+            threshold,
         }) => {
-            assert_eq!(*min_threshold, 50.0);
-            assert!(*max_energy > 0.0 && max_energy < min_threshold);
+            // Summed over the 4 orientations.
+            assert_eq!(*threshold, 200.0);
+            assert!(*max_energy > 0.0 && max_energy < threshold);
+            *max_energy
         }
         other => panic!("expected a threshold reason, got {other:?}"),
-    }
+    };
     let msg = m.empty.as_ref().unwrap().to_string();
     assert!(
         msg.contains("noise threshold") && msg.contains("lower k"),
         "{msg}"
     );
+    // The reported energy is the per-pixel criterion itself: a threshold 1 % under it per
+    // orientation leaves a pixel lit, 1 % over it empties the map.
+    for (factor, empty) in [(0.99, false), (1.01, true)] {
+        let p = FilterParams {
+            noise_threshold: Some(factor * max_energy / 4.0),
+            ..FilterParams::default()
+        };
+        let m = sym_checked(&depth, 12, &p, 4, 0.0);
+        assert_eq!(m.empty.is_some(), empty, "T = {factor} × ΣE/4");
+    }
     // A high k with 20 directions on a noisy depth, where the noise threshold can erase the
     // whole map. Whether or not it empties, the result is finite and, when empty, explained.
     let mut rng = Rng(17);

@@ -382,8 +382,8 @@ fn nothing_changes_outside_the_quad_or_on_the_object() {
 
 #[test]
 fn preview_at_a_quarter_agrees_with_full_resolution() {
-    // Object of 264 px so a factor of 4 keeps the finest wavelength (0.04 × 264 / 4 = 2.6 px)
-    // above the engine's 2.5 px floor. Every length is relative to the object, so the preview
+    // Object of 264 px so a factor of 4 keeps the finest wavelength (0.06 × 264 / 4 = 4.0 px)
+    // above the engine's 3 px floor. Every length is relative to the object, so the preview
     // computes the same pattern, only coarser; compared as S' (both maps projected onto the
     // same quad at full resolution, the preview's bilinearly upsampled by the projection).
     let (image, mask) = ball_scene(360, 320, 170.0, 150.0, 132.0);

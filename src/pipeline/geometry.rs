@@ -10,8 +10,12 @@ use crate::{Error, Result};
 /// (1, 2, 4, 8) divides the frame exactly and all pipes map the same frame onto the quad.
 pub const FRAME_ALIGN: usize = 8;
 
-/// The smallest wavelength a pipe may analyse, in its pixels (Nyquist is 2).
-pub const MIN_WAVELENGTH_PX: f64 = 2.5;
+/// The smallest wavelength a pipe may analyse, in its pixels: 1.5 × Nyquist's 2. Below it the
+/// finest log-Gabor is cut by the sampling (its upper half-band passes Nyquist) and the
+/// noise estimate, read off that scale, collapses. A preview factor keeps at least this
+/// ([`effective_factor`]); at full resolution [`filter_in_pixels`] raises a smaller one to it,
+/// and the pipeline warns naming the object's size.
+pub const MIN_WAVELENGTH_PX: f64 = 3.0;
 
 /// The θ* search runs on a frame whose larger side is at most this many pixels.
 pub const THETA_SEARCH_SIZE: usize = 256;
@@ -107,10 +111,25 @@ pub fn pad_pixels(frame: &FrameParams, filter: &FilterParams) -> usize {
     (frame.pad * filter.max_wavelength()).ceil() as usize
 }
 
-/// The filter in a pipe's pixels.
+/// The filter in a pipe's pixels, its smallest wavelength at least [`MIN_WAVELENGTH_PX`].
 pub fn filter_in_pixels(params: &EditParams, object_size: f64) -> FilterParams {
     FilterParams {
-        min_wavelength: params.filter.min_wavelength * object_size,
+        min_wavelength: (params.filter.min_wavelength * object_size).max(MIN_WAVELENGTH_PX),
         ..params.filter
     }
+}
+
+/// The warning for a smallest wavelength [`filter_in_pixels`] raised to the floor, naming the
+/// object's size; `None` when the object is large enough.
+pub fn wavelength_floor_warning(params: &EditParams, object_size: f64) -> Option<String> {
+    let wl = params.filter.min_wavelength * object_size;
+    (wl < MIN_WAVELENGTH_PX).then(|| {
+        format!(
+            "the object is {object_size:.0} px across, so the smallest wavelength \
+             ({} of it, {wl:.2} px) is below {MIN_WAVELENGTH_PX} px, the finest the pixels \
+             resolve: raised to {MIN_WAVELENGTH_PX} px (the finest scale is coarser than asked); \
+             mask a larger object or raise filter.min_wavelength",
+            params.filter.min_wavelength
+        )
+    })
 }

@@ -29,7 +29,7 @@ mod memory;
 
 pub use geometry::{
     effective_factor, filter_in_pixels, frame_geometry, pad_pixels, theta_search_factor,
-    FrameGeometry, FRAME_ALIGN, MIN_WAVELENGTH_PX, THETA_SEARCH_SIZE,
+    wavelength_floor_warning, FrameGeometry, FRAME_ALIGN, MIN_WAVELENGTH_PX, THETA_SEARCH_SIZE,
 };
 pub use inputs::{content_key, image_key, plane_key, prepare, try_prepare, Inputs, Prepared};
 pub use memory::{
@@ -236,7 +236,20 @@ impl Pipeline {
                 "preview at 1/{f} instead of 1/{factor}: the finest filter would not be resolved"
             ));
         }
+        if let Some(w) = wavelength_floor_warning(params, full.object_size) {
+            warnings.push(w);
+        }
         let (theta, theta_search) = self.theta(inputs, params, &full, &mut stats, ctl)?;
+        if let Some(t) = &theta_search {
+            if t.score <= 0.0 {
+                warnings.push(format!(
+                    "θ* had nothing to measure: every d = 1 map was empty over the object (the \
+                     noise threshold removed every response, or the depth is flat), so \
+                     θ* = {:.0}° is arbitrary; lower k or the noise threshold, or set θ by hand",
+                    t.theta_deg
+                ));
+            }
+        }
         let geom = full.at_factor(f);
         let (_, depth, spec_key, spectrum) =
             self.depth_and_spectrum(inputs, params, &geom, &mut stats, ctl)?;
@@ -469,9 +482,79 @@ mod tests {
     }
 
     #[test]
+    fn a_wavelength_below_the_floor_is_raised_with_a_warning_naming_the_object() {
+        let inputs = scene();
+        let mut p = params();
+        p.maps[1].enabled = false;
+        // The disc is 49 px across: 0.02 of it is 0.98 px, under half the floor.
+        p.filter.min_wavelength = 0.02;
+        let out = Pipeline::new()
+            .maps(&inputs, &p, 1, &Control::default())
+            .unwrap();
+        let w = out
+            .warnings
+            .iter()
+            .find(|w| w.contains("smallest wavelength"))
+            .unwrap_or_else(|| panic!("{:?}", out.warnings));
+        assert!(
+            w.contains("49 px") && w.contains("0.98 px") && w.contains("3 px"),
+            "{w}"
+        );
+        assert_eq!(filter_in_pixels(&p, 49.0).min_wavelength, MIN_WAVELENGTH_PX);
+        let m = out.maps[0].as_ref().unwrap();
+        assert!(m.map.data.iter().all(|v| v.is_finite()) && m.empty.is_none());
+        // Any wavelength under the floor gives the floor's map: the raise is all that
+        // happened.
+        p.filter.min_wavelength = 0.005;
+        let lower = Pipeline::new()
+            .maps(&inputs, &p, 1, &Control::default())
+            .unwrap();
+        assert_eq!(lower.maps[0].as_ref().unwrap().map, m.map);
+        // A large enough object has no such warning.
+        p.filter.min_wavelength = 0.2;
+        let fine = Pipeline::new()
+            .maps(&inputs, &p, 1, &Control::default())
+            .unwrap();
+        assert!(!fine
+            .warnings
+            .iter()
+            .any(|w| w.contains("smallest wavelength")));
+    }
+
+    #[test]
+    fn a_theta_search_with_nothing_to_measure_says_so() {
+        let inputs = scene();
+        let mut p = params();
+        p.theta = None;
+        p.filter.noise_threshold = Some(1e6);
+        let out = Pipeline::new()
+            .maps(&inputs, &p, 1, &Control::default())
+            .unwrap();
+        assert_eq!(out.theta_search.as_ref().unwrap().score, 0.0);
+        assert!(
+            out.warnings
+                .iter()
+                .any(|w| w.contains("θ* had nothing to measure") && w.contains("empty")),
+            "{:?}",
+            out.warnings
+        );
+        // With something to measure, no such warning.
+        p.filter.noise_threshold = None;
+        let out = Pipeline::new()
+            .maps(&inputs, &p, 1, &Control::default())
+            .unwrap();
+        assert!(out.theta_search.as_ref().unwrap().score > 0.0);
+        assert!(
+            !out.warnings.iter().any(|w| w.contains("θ*")),
+            "{:?}",
+            out.warnings
+        );
+    }
+
+    #[test]
     fn preview_factor_is_limited_by_the_finest_wavelength() {
         let p = EditParams::default();
-        // 0.06 × 60 px = 3.6 px at full resolution: only a factor of 1 keeps ≥ 2.5 px.
+        // 0.06 × 60 px = 3.6 px at full resolution: only a factor of 1 keeps ≥ 3 px.
         assert_eq!(effective_factor(8, 60.0, &p), 1);
         assert_eq!(effective_factor(8, 1000.0, &p), 8);
         assert_eq!(effective_factor(4, 1000.0, &p), 4);

@@ -24,8 +24,10 @@ const STAGE: &str = "symmetry (map)";
 pub enum EmptyReason {
     /// The depth frame is constant: there is nothing to be symmetric about.
     FlatDepth,
-    /// The noise threshold removed every response.
-    Threshold { max_energy: f64, min_threshold: f64 },
+    /// The noise threshold removed every response: S is zero wherever `ΣE − ΣT ≤ 0`, so the
+    /// map is empty exactly when the largest per-pixel energy summed over the orientations,
+    /// `max_energy`, is at most the thresholds summed over them, `threshold`.
+    Threshold { max_energy: f64, threshold: f64 },
 }
 
 impl std::fmt::Display for EmptyReason {
@@ -34,11 +36,12 @@ impl std::fmt::Display for EmptyReason {
             EmptyReason::FlatDepth => write!(f, "the depth map is flat, so no symmetry was found"),
             EmptyReason::Threshold {
                 max_energy,
-                min_threshold,
+                threshold,
             } => write!(
                 f,
-                "the noise threshold T = {min_threshold:.3e} exceeds the largest symmetry energy \
-                 {max_energy:.3e}; lower k or the fixed noise threshold"
+                "the noise threshold summed over the orientations, ΣT = {threshold:.3e}, is at \
+                 least the largest symmetry energy of any pixel, ΣE = {max_energy:.3e}; lower k \
+                 or the fixed noise threshold"
             ),
         }
     }
@@ -136,7 +139,6 @@ fn phase_symmetry_within(
     let mut total_an = try_vec(STAGE, m, 0.0f32)?;
     let mut thresholds = Vec::with_capacity(d as usize);
     let mut orientations = Vec::with_capacity(d as usize);
-    let mut max_energy = 0.0f64;
     let steps = (decimated.len() + groups.len()) as f32;
     let units = d as f32 * steps;
     for o in 0..d {
@@ -178,8 +180,7 @@ fn phase_symmetry_within(
                 first: gi == 0,
                 last,
             };
-            let mx = pass.run(&mut total_energy, &mut total_an, &mut a0, &mut energy_o);
-            max_energy = max_energy.max(mx as f64);
+            pass.run(&mut total_energy, &mut total_an, &mut a0, &mut energy_o);
         }
         let t = match p.noise_threshold {
             Some(t) => t,
@@ -196,6 +197,10 @@ fn phase_symmetry_within(
     }
     let t_sum: f64 = thresholds.iter().sum();
     let eps = p.epsilon;
+    // The per-pixel criterion of an empty map, read before the sums become S.
+    let max_energy = total_energy
+        .iter()
+        .fold(f64::NEG_INFINITY, |m, &e| m.max(e as f64));
     let data: Vec<f32> = {
         use rayon::prelude::*;
         // In place: the energies are not needed past this point.
@@ -218,7 +223,7 @@ fn phase_symmetry_within(
         } else {
             Some(EmptyReason::Threshold {
                 max_energy,
-                min_threshold: thresholds.iter().copied().fold(f64::INFINITY, f64::min),
+                threshold: t_sum,
             })
         }
     } else {

@@ -116,7 +116,13 @@ pub fn notices(
         lines.push((c, e.clone()));
     }
     if let Some(m) = &preview.maps {
-        for w in m.warnings.iter().filter(|w| w.contains("empty")) {
+        // Empty maps, an idle θ* search and a wavelength under the floor change what the
+        // artist sees; the reduced preview factor does not.
+        for w in m
+            .warnings
+            .iter()
+            .filter(|w| w.contains("empty") || w.contains("smallest wavelength"))
+        {
             lines.push((palette::WARNING, w.clone()));
         }
     }
