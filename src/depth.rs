@@ -266,7 +266,8 @@ const GRID_AXIS_MARGIN: f64 = 3.0;
 /// [`GRID_AXIS_PERCENTILES`]; values beyond are clamped to its ends, for the splat and the
 /// slice alike), and the grid holds at most [`max_grid_cells`]. Where σr-sized range cells
 /// would exceed that, the range cells grow to fit, which widens the effective range σ to one
-/// cell: weaker edge-stopping, never a larger grid.
+/// cell: weaker edge-stopping, never a larger grid. The bound holds for σs > 2.5 px, where
+/// [`recover_depth`] uses the grid (smaller kernels run directly).
 pub fn bilateral_grid(l: &Plane, mask: &Plane, sigma_s: f64, sigma_r: f64) -> Result<Plane> {
     const STAGE: &str = "depth (bilateral grid)";
     let (w, h) = (l.width, l.height);

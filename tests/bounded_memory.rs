@@ -4,6 +4,9 @@
 //! (`handle_alloc_error`), so a case passing under the cap means nothing large was
 //! allocated infallibly.
 
+// Tests start from the defaults and change what they exercise.
+#![allow(clippy::field_reassign_with_default)]
+
 mod common;
 
 use caustics::control::Control;
@@ -239,6 +242,31 @@ fn the_bilateral_grid_is_bounded_by_the_frame_not_the_values() {
             assert!((0.0..=1e30).contains(&out.data[i]), "{}", out.data[i]);
         }
     }
+}
+
+/// A padding the FFT frame's bound refuses is refused before any frame-sized plane is cut:
+/// under a cap of 4 MB, far below the 2080² frame's 35 MB of prepare planes, the render of a
+/// 2000² object with the largest padding fails naming `pad`, not out of memory.
+#[test]
+fn an_absurd_padding_is_refused_before_the_frame_is_cut() {
+    let _serial = serial();
+    let (image, mask) = highlight_disc(2000);
+    let inputs = Inputs::new(Arc::new(image), None, Arc::new(mask)).unwrap();
+    let mut p = EditParams::default();
+    p.theta = Some(30.0);
+    p.filter.min_wavelength = 1.0;
+    p.frame.pad = 10.0;
+    p.projection.quad = Some([[0.0, 0.0], [100.0, 0.0], [100.0, 100.0], [0.0, 100.0]]);
+    let measure = Measure::begin(4 * MB);
+    let result = Pipeline::new().render(&inputs, &p, &Control::default());
+    let peak = measure.peak();
+    drop(measure);
+    let err = result.err().expect("refused");
+    assert!(
+        matches!(err, caustics::Error::Parameter { name: "pad", .. }),
+        "{err}"
+    );
+    assert!(peak < 4 * MB, "{peak} bytes before the refusal");
 }
 
 // ----------------------------------------------------------------------------------------
