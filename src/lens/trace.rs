@@ -9,15 +9,18 @@
 
 use super::light::LightFit;
 use super::proxy::Body;
+use crate::error::try_vec;
 use crate::projection::Quad;
 use crate::raster::Plane;
-use crate::{Error, Result};
+use crate::Result;
 use rayon::prelude::*;
 
 /// The gathering grid's longer side, at most (cells).
 pub const MAX_GRID_SIDE: usize = 1024;
 /// Rays per image, at most.
 pub const MAX_RAYS: usize = 3_000_000;
+/// The rays are traced in this many chunks, each gathering into a grid of its own.
+pub const CHUNKS: usize = 16;
 /// Internal reflections followed before a ray is dropped.
 const MAX_BOUNCES: usize = 4;
 /// Sphere-tracing steps per segment.
@@ -190,20 +193,8 @@ pub fn trace(
     cell: f64,
     _tilt: f64,
 ) -> Result<Traced> {
-    let (mut x0, mut y0, mut x1, mut y1) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
-    for p in quad {
-        x0 = x0.min(p[0]);
-        y0 = y0.min(p[1]);
-        x1 = x1.max(p[0]);
-        y1 = y1.max(p[1]);
-    }
-    let grow = 0.1 * (x1 - x0).max(y1 - y0);
-    let (x0, y0, x1, y1) = (x0 - grow, y0 - grow, x1 + grow, y1 + grow);
-    let cell = cell
-        .max((x1 - x0).max(y1 - y0) / MAX_GRID_SIDE as f64)
-        .max(0.25);
-    let gw = ((x1 - x0) / cell).ceil() as usize + 1;
-    let gh = ((y1 - y0) / cell).ceil() as usize + 1;
+    let (origin, cell, gw, gh) = grid_geometry(quad, cell);
+    let (x0, y0) = (origin[0], origin[1]);
     let v = light.ray_direction();
     let sin_e = light.elevation.sin().max(1e-3);
     // Ray spacing: about three rays per cell of the straight shadow.
@@ -231,25 +222,12 @@ pub fn trace(
     // Each ray's share of the floor's light, luminance × image pixels.
     let energy = withheld * delta * delta * body.sin_t / sin_e;
     let area_per_ray = delta * delta * body.sin_t / sin_e;
-    let chunks = 16usize.min(nb).max(1);
+    let chunks = CHUNKS.min(nb).max(1);
     let rows_per = nb.div_ceil(chunks);
-    let mut bytes = gw
-        .checked_mul(gh)
-        .and_then(|n| n.checked_mul(4 * (chunks + 1)));
-    if bytes.is_none_or(|b| b > 512 << 20) {
-        bytes = None;
-    }
-    if bytes.is_none() {
-        return Err(Error::param(
-            "quad",
-            "too large",
-            "the lens grid would exceed 512 MB",
-        ));
-    }
-    let parts: Vec<(Vec<f32>, f64, f64)> = (0..chunks)
+    let parts: Vec<Result<(Vec<f32>, f64, f64)>> = (0..chunks)
         .into_par_iter()
         .map(|c| {
-            let mut g = vec![0.0f32; gw * gh];
+            let mut g = try_vec("lens (gathering grid)", gw * gh, 0.0f32)?;
             let (mut total, mut hit) = (0.0f64, 0.0f64);
             for jb in c * rows_per..((c + 1) * rows_per).min(nb) {
                 let b = -half_b + (jb as f64 + 0.5) * delta;
@@ -286,12 +264,17 @@ pub fn trace(
                     total += energy * w;
                 }
             }
-            (g, total, hit)
+            Ok((g, total, hit))
         })
         .collect();
-    let mut grid = Plane::new(gw, gh);
+    let mut grid = Plane {
+        width: gw,
+        height: gh,
+        data: try_vec("lens (gathering grid)", gw * gh, 0.0f32)?,
+    };
     let (mut total, mut hits) = (0.0, 0.0);
-    for (g, t, h) in parts {
+    for part in parts {
+        let (g, t, h) = part?;
         for (o, v) in grid.data.iter_mut().zip(g) {
             *o += v;
         }
@@ -300,12 +283,38 @@ pub fn trace(
     }
     Ok(Traced {
         grid,
-        origin: [x0, y0],
+        origin,
         cell,
         total,
         footprint_area: hits * area_per_ray,
         rays: na * nb,
     })
+}
+
+/// The gathering grid over `quad`'s bounding box grown by a tenth: its origin, its cell
+/// (`cell`, or coarser so that no side exceeds [`MAX_GRID_SIDE`]) and its size in cells.
+pub fn grid_geometry(quad: &Quad, cell: f64) -> ([f64; 2], f64, usize, usize) {
+    let (mut x0, mut y0, mut x1, mut y1) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
+    for p in quad {
+        x0 = x0.min(p[0]);
+        y0 = y0.min(p[1]);
+        x1 = x1.max(p[0]);
+        y1 = y1.max(p[1]);
+    }
+    let grow = 0.1 * (x1 - x0).max(y1 - y0);
+    let (x0, y0, x1, y1) = (x0 - grow, y0 - grow, x1 + grow, y1 + grow);
+    let cell = cell
+        .max((x1 - x0).max(y1 - y0) / MAX_GRID_SIDE as f64)
+        .max(0.25);
+    let gw = ((x1 - x0) / cell).ceil() as usize + 1;
+    let gh = ((y1 - y0) / cell).ceil() as usize + 1;
+    ([x0, y0], cell, gw, gh)
+}
+
+/// The gathering grid's cells for `quad` at `cell` (at most ([`MAX_GRID_SIDE`] + 1)²).
+pub fn grid_cells(quad: &Quad, cell: f64) -> usize {
+    let (_, _, w, h) = grid_geometry(quad, cell);
+    w * h
 }
 
 /// A Gaussian blur of σ cells, as three box blurs per axis (zero outside the grid).

@@ -17,7 +17,8 @@
 //! - [`inputs`](Inputs): the images and mask with their keys, and the prepare stage;
 //! - [`geometry`](FrameGeometry): the frame, the pipe's factor, the filter and padding in its
 //!   pixels;
-//! - `cache`: the stage caches and the one function every stage runs through.
+//! - `cache`: the stage caches and the one function every stage runs through;
+//! - `memory`: the stated bound on a render's working memory ([`render_memory_bound`]).
 //!
 //! The edit's parameters are [`crate::edit`]'s.
 
@@ -25,12 +26,16 @@ mod cache;
 mod focus;
 mod geometry;
 mod inputs;
+mod memory;
 
 pub use geometry::{
     effective_factor, filter_in_pixels, frame_geometry, pad_pixels, theta_search_factor,
-    FrameGeometry, FRAME_ALIGN, MIN_WAVELENGTH_PX, THETA_SEARCH_SIZE,
+    wavelength_floor_warning, FrameGeometry, FRAME_ALIGN, MIN_WAVELENGTH_PX, THETA_SEARCH_SIZE,
 };
-pub use inputs::{content_key, image_key, plane_key, prepare, Inputs, Prepared};
+pub use inputs::{content_key, image_key, plane_key, prepare, try_prepare, Inputs, Prepared};
+pub use memory::{
+    render_memory_bound, FFT_BYTES, FFT_BYTES_PER_SCALE, FIXED_BYTES, FRAME_BYTES, IMAGE_BYTES,
+};
 
 use crate::composite::{self, Layer};
 use crate::control::Control;
@@ -151,11 +156,17 @@ impl Pipeline {
     ) -> Result<(Arc<Prepared>, Arc<Plane>, u64, Arc<Spectrum>)> {
         let (_, src_key) = inputs.depth_image();
         let f = geom.factor;
+        let filter = filter_in_pixels(params, geom.object_size);
+        let pad = pad_pixels(&params.frame, &filter);
+        // The FFT frame's size, as `padded_side` rounds it, is checked before any
+        // frame-sized plane is cut out: a padding the spectrum would refuse allocates nothing.
+        let (fw, fh) = geom.size();
+        symmetry::fft_size(fw, fh, pad)?;
         let prep_key = key_of(&[&"prep", &src_key, &inputs.mask_key, &geom.frame, &f]);
         let prepared = self
             .cache
             .prepared
-            .run(prep_key, "prepare", stats, || Ok(prepare(inputs, geom)))?;
+            .run(prep_key, "prepare", stats, || try_prepare(inputs, geom))?;
         ctl.check()?;
         let depth_key = key_of(&[&prep_key, &Json(&params.depth)]);
         let depth = self.cache.depth.run(depth_key, "depth", stats, || {
@@ -169,8 +180,6 @@ impl Pipeline {
             )
         })?;
         ctl.check()?;
-        let filter = filter_in_pixels(params, geom.object_size);
-        let pad = pad_pixels(&params.frame, &filter);
         let spec_key = key_of(&[&depth_key, &pad]);
         let spectrum = self.cache.spectrum.run(spec_key, "spectrum", stats, || {
             Spectrum::try_new(&depth, pad)
@@ -232,7 +241,20 @@ impl Pipeline {
                 "preview at 1/{f} instead of 1/{factor}: the finest filter would not be resolved"
             ));
         }
+        if let Some(w) = wavelength_floor_warning(params, full.object_size) {
+            warnings.push(w);
+        }
         let (theta, theta_search) = self.theta(inputs, params, &full, &mut stats, ctl)?;
+        if let Some(t) = &theta_search {
+            if t.score <= 0.0 {
+                warnings.push(format!(
+                    "θ* had nothing to measure: every d = 1 map was empty over the object (the \
+                     noise threshold removed every response, or the depth is flat), so \
+                     θ* = {:.0}° is arbitrary; lower k or the noise threshold, or set θ by hand",
+                    t.theta_deg
+                ));
+            }
+        }
         let geom = full.at_factor(f);
         let (_, depth, spec_key, spectrum) =
             self.depth_and_spectrum(inputs, params, &geom, &mut stats, ctl)?;
@@ -345,7 +367,7 @@ impl Pipeline {
         ctl.check()?;
         // The composite is cheap next to its inputs and changes with every α: not cached.
         let image = stats.timed("composite", || {
-            Ok(composite_projected(&inputs.image, &projected, params))
+            try_composite_projected(&inputs.image, &projected, params)
         })?;
         maps.stats = stats;
         Ok(RenderOutput {
@@ -366,6 +388,15 @@ pub fn composite_projected(
     projected: &[Option<Arc<PlacedPlane>>; 2],
     params: &EditParams,
 ) -> Image {
+    try_composite_projected(image, projected, params).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// [`composite_projected`] with the output reserved fallibly (the pipeline's path).
+pub fn try_composite_projected(
+    image: &Image,
+    projected: &[Option<Arc<PlacedPlane>>; 2],
+    params: &EditParams,
+) -> Result<Image> {
     let alphas = params.composite_alphas();
     let layers: Vec<Layer> = projected
         .iter()
@@ -377,7 +408,7 @@ pub fn composite_projected(
             })
         })
         .collect();
-    composite::composite(image, &layers, &params.composite)
+    composite::try_composite(image, &layers, &params.composite)
 }
 
 #[cfg(test)]
@@ -476,9 +507,79 @@ mod tests {
     }
 
     #[test]
+    fn a_wavelength_below_the_floor_is_raised_with_a_warning_naming_the_object() {
+        let inputs = scene();
+        let mut p = params();
+        p.maps[1].enabled = false;
+        // The disc is 49 px across: 0.02 of it is 0.98 px, under half the floor.
+        p.filter.min_wavelength = 0.02;
+        let out = Pipeline::new()
+            .maps(&inputs, &p, 1, &Control::default())
+            .unwrap();
+        let w = out
+            .warnings
+            .iter()
+            .find(|w| w.contains("smallest wavelength"))
+            .unwrap_or_else(|| panic!("{:?}", out.warnings));
+        assert!(
+            w.contains("49 px") && w.contains("0.98 px") && w.contains("3 px"),
+            "{w}"
+        );
+        assert_eq!(filter_in_pixels(&p, 49.0).min_wavelength, MIN_WAVELENGTH_PX);
+        let m = out.maps[0].as_ref().unwrap();
+        assert!(m.map.data.iter().all(|v| v.is_finite()) && m.empty.is_none());
+        // Any wavelength under the floor gives the floor's map: the raise is all that
+        // happened.
+        p.filter.min_wavelength = 0.005;
+        let lower = Pipeline::new()
+            .maps(&inputs, &p, 1, &Control::default())
+            .unwrap();
+        assert_eq!(lower.maps[0].as_ref().unwrap().map, m.map);
+        // A large enough object has no such warning.
+        p.filter.min_wavelength = 0.2;
+        let fine = Pipeline::new()
+            .maps(&inputs, &p, 1, &Control::default())
+            .unwrap();
+        assert!(!fine
+            .warnings
+            .iter()
+            .any(|w| w.contains("smallest wavelength")));
+    }
+
+    #[test]
+    fn a_theta_search_with_nothing_to_measure_says_so() {
+        let inputs = scene();
+        let mut p = params();
+        p.theta = None;
+        p.filter.noise_threshold = Some(1e6);
+        let out = Pipeline::new()
+            .maps(&inputs, &p, 1, &Control::default())
+            .unwrap();
+        assert_eq!(out.theta_search.as_ref().unwrap().score, 0.0);
+        assert!(
+            out.warnings
+                .iter()
+                .any(|w| w.contains("θ* had nothing to measure") && w.contains("empty")),
+            "{:?}",
+            out.warnings
+        );
+        // With something to measure, no such warning.
+        p.filter.noise_threshold = None;
+        let out = Pipeline::new()
+            .maps(&inputs, &p, 1, &Control::default())
+            .unwrap();
+        assert!(out.theta_search.as_ref().unwrap().score > 0.0);
+        assert!(
+            !out.warnings.iter().any(|w| w.contains("θ*")),
+            "{:?}",
+            out.warnings
+        );
+    }
+
+    #[test]
     fn preview_factor_is_limited_by_the_finest_wavelength() {
         let p = EditParams::default();
-        // 0.06 × 60 px = 3.6 px at full resolution: only a factor of 1 keeps ≥ 2.5 px.
+        // 0.06 × 60 px = 3.6 px at full resolution: only a factor of 1 keeps ≥ 3 px.
         assert_eq!(effective_factor(8, 60.0, &p), 1);
         assert_eq!(effective_factor(8, 1000.0, &p), 8);
         assert_eq!(effective_factor(4, 1000.0, &p), 4);

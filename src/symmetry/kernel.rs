@@ -1,7 +1,7 @@
 //! The symmetry map of eq. 1: per orientation, both passes over every scale (full-size or
 //! decimated), the noise threshold, and the sum over orientations.
 
-use super::bank::radial_bank;
+use super::bank::try_radial_bank;
 use super::median::median;
 use super::multirate::{cubic_taps, decimated_response, decimation, Decimated};
 use super::params::{validate_d, FilterParams};
@@ -9,19 +9,25 @@ use super::passes::{filter_columns, RowPass, BLOCK_ROWS};
 use super::spectrum::Spectrum;
 use super::spread::SpreadFn;
 use crate::control::Control;
+use crate::error::{try_resize, try_vec};
 use crate::fft::C32;
 use crate::raster::Plane;
 use crate::Result;
 use std::f64::consts::PI;
 use std::sync::Mutex;
 
+/// The stage named by the kernel's errors.
+const STAGE: &str = "symmetry (map)";
+
 /// Why a map came out all zero.
 #[derive(Clone, Debug, PartialEq)]
 pub enum EmptyReason {
     /// The depth frame is constant: there is nothing to be symmetric about.
     FlatDepth,
-    /// The noise threshold removed every response.
-    Threshold { max_energy: f64, min_threshold: f64 },
+    /// The noise threshold removed every response: S is zero wherever `ΣE − ΣT ≤ 0`, so the
+    /// map is empty exactly when the largest per-pixel energy summed over the orientations,
+    /// `max_energy`, is at most the thresholds summed over them, `threshold`.
+    Threshold { max_energy: f64, threshold: f64 },
 }
 
 impl std::fmt::Display for EmptyReason {
@@ -30,11 +36,12 @@ impl std::fmt::Display for EmptyReason {
             EmptyReason::FlatDepth => write!(f, "the depth map is flat, so no symmetry was found"),
             EmptyReason::Threshold {
                 max_energy,
-                min_threshold,
+                threshold,
             } => write!(
                 f,
-                "the noise threshold T = {min_threshold:.3e} exceeds the largest symmetry energy \
-                 {max_energy:.3e}; lower k or the fixed noise threshold"
+                "the noise threshold summed over the orientations, ΣT = {threshold:.3e}, is at \
+                 least the largest symmetry energy of any pixel, ΣE = {max_energy:.3e}; lower k \
+                 or the fixed noise threshold"
             ),
         }
     }
@@ -91,7 +98,7 @@ fn phase_symmetry_within(
     validate_d(d)?;
     p.validate()?;
     let (w, h) = spec.padded_size();
-    let bank = radial_bank(w, h, p);
+    let bank = try_radial_bank(w, h, p)?;
     let (fw, fh) = (spec.frame_width, spec.frame_height);
     let m = fw * fh;
     let full: Vec<usize> = (0..p.nscale as usize)
@@ -118,21 +125,20 @@ fn phase_symmetry_within(
         full.chunks(per_group).collect()
     };
     let stride = per_group.min(full.len());
-    let mut prod = take_products(stride * plane);
-    let mut zero = vec![true; stride * w];
+    let mut prod = take_products(stride * plane)?;
+    let mut zero = try_vec(STAGE, stride * w, true)?;
     let mut scratch = (Vec::new(), Vec::new());
     // Only needed when an orientation's scales span several groups.
     let mut energy_o = if groups.len() > 1 {
-        vec![0.0f32; m]
+        try_vec(STAGE, m, 0.0f32)?
     } else {
         Vec::new()
     };
-    let mut a0 = vec![0.0f32; m];
-    let mut total_energy = vec![0.0f32; m];
-    let mut total_an = vec![0.0f32; m];
+    let mut a0 = try_vec(STAGE, m, 0.0f32)?;
+    let mut total_energy = try_vec(STAGE, m, 0.0f32)?;
+    let mut total_an = try_vec(STAGE, m, 0.0f32)?;
     let mut thresholds = Vec::with_capacity(d as usize);
     let mut orientations = Vec::with_capacity(d as usize);
-    let mut max_energy = 0.0f64;
     let steps = (decimated.len() + groups.len()) as f32;
     let units = d as f32 * steps;
     for o in 0..d {
@@ -151,7 +157,7 @@ fn phase_symmetry_within(
                 &spread,
                 dec,
                 &mut scratch,
-            );
+            )?;
             step += 1.0;
         }
         for (gi, group) in groups.iter().enumerate() {
@@ -174,8 +180,7 @@ fn phase_symmetry_within(
                 first: gi == 0,
                 last,
             };
-            let mx = pass.run(&mut total_energy, &mut total_an, &mut a0, &mut energy_o);
-            max_energy = max_energy.max(mx as f64);
+            pass.run(&mut total_energy, &mut total_an, &mut a0, &mut energy_o);
         }
         let t = match p.noise_threshold {
             Some(t) => t,
@@ -192,15 +197,20 @@ fn phase_symmetry_within(
     }
     let t_sum: f64 = thresholds.iter().sum();
     let eps = p.epsilon;
+    // The per-pixel criterion of an empty map, read before the sums become S.
+    let max_energy = total_energy
+        .iter()
+        .fold(f64::NEG_INFINITY, |m, &e| m.max(e as f64));
     let data: Vec<f32> = {
         use rayon::prelude::*;
+        // In place: the energies are not needed past this point.
         total_energy
-            .par_iter()
+            .par_iter_mut()
             .zip(&total_an)
-            .map(|(&e, &a)| {
-                (((e as f64 - t_sum).max(0.0) / (a as f64 + eps)) as f32).clamp(0.0, 1.0)
-            })
-            .collect()
+            .for_each(|(e, &a)| {
+                *e = (((*e as f64 - t_sum).max(0.0) / (a as f64 + eps)) as f32).clamp(0.0, 1.0)
+            });
+        total_energy
     };
     let map = Plane {
         width: fw,
@@ -213,7 +223,7 @@ fn phase_symmetry_within(
         } else {
             Some(EmptyReason::Threshold {
                 max_energy,
-                min_threshold: thresholds.iter().copied().fold(f64::INFINITY, f64::min),
+                threshold: t_sum,
             })
         }
     } else {
@@ -244,10 +254,10 @@ pub(super) fn clear_spare_products() {
     *SPARE_PRODUCTS.lock().unwrap_or_else(|e| e.into_inner()) = Vec::new();
 }
 
-fn take_products(n: usize) -> Vec<C32> {
+fn take_products(n: usize) -> Result<Vec<C32>> {
     let mut v = std::mem::take(&mut *SPARE_PRODUCTS.lock().unwrap_or_else(|e| e.into_inner()));
-    v.resize(n, C32::default());
-    v
+    try_resize(STAGE, &mut v, n, C32::default())?;
+    Ok(v)
 }
 
 fn give_back_products(v: Vec<C32>) {
