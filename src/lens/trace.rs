@@ -18,7 +18,7 @@ use rayon::prelude::*;
 /// The gathering grid's longer side, at most (cells).
 pub const MAX_GRID_SIDE: usize = 1024;
 /// Rays per image, at most.
-pub const MAX_RAYS: usize = 3_000_000;
+pub const MAX_RAYS: usize = 1_500_000;
 /// The rays are traced in this many chunks, each gathering into a grid of its own.
 pub const CHUNKS: usize = 16;
 /// Internal reflections followed before a ray is dropped.

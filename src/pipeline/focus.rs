@@ -20,6 +20,9 @@ use crate::symmetry::SymmetryMap;
 use crate::Result;
 use std::sync::Arc;
 
+/// The gathering grid's finest cell is the object's size over this.
+pub const LENS_RESOLUTION: f64 = 400.0;
+
 impl Pipeline {
     /// The focused maps of the enabled maps (replacing `maps` and their keys in place), and
     /// the gathered light; `None` without a quad (nothing to place the light by yet).
@@ -37,8 +40,11 @@ impl Pipeline {
         let Some(quad) = params.projection.quad else {
             return Ok(None);
         };
-        // One grid cell per pixel of this pipe's frame: the focused map is sampled there.
-        let cell = geom.factor as f64;
+        // One grid cell per pixel of this pipe's frame (the focused map is sampled there),
+        // and no finer than 1/LENS_RESOLUTION of the object: the sharpest light is that much
+        // blurred anyway, and the rays' cost follows the cells.
+        let full_size = geom.object_size * geom.factor as f64;
+        let cell = (geom.factor as f64).max(full_size / LENS_RESOLUTION);
         let quad_bits: Vec<u64> = quad.iter().flatten().map(|v| v.to_bits()).collect();
         // The shadow is read where the depth is: a depth source is the opaque original,
         // whose shadow is the one the object really casts (a glass photo's is already lit).
@@ -56,7 +62,6 @@ impl Pipeline {
             lens::gather(photo, &inputs.mask, &quad, &params.lens, cell, ctl)
         })?;
         ctl.check()?;
-        let full_size = geom.object_size * geom.factor as f64;
         let shape = (params.lens.focus, params.lens.glow);
         let shaped_key = key_of(&[&lens_key, &Json(&shape)]);
         let shaped = self.cache.shaped.run(shaped_key, "focus", stats, || {

@@ -13,7 +13,7 @@ use std::time::Instant;
 pub(super) fn focused_table(scene: &Scene, preview_factor: usize) -> Result<()> {
     println!("\n### {}: the focused look\n", scene.name);
     println!(
-        "| edit | paper (ms) | focused (ms) | stages computed (focused) |\n|---|---:|---:|---|"
+        "| edit | paper (ms) | focused (ms) | stages computed (focused; with ms for the export) |\n|---|---:|---:|---|"
     );
     let time_export = |mode: Mode| -> Result<(f64, Vec<String>)> {
         let mut p = scene.params.clone();
@@ -26,7 +26,7 @@ pub(super) fn focused_table(scene: &Scene, preview_factor: usize) -> Result<()> 
                 .stats
                 .computed
                 .iter()
-                .map(|(n, _)| n.clone())
+                .map(|(n, d)| format!("{n} {:.0}", ms(*d)))
                 .collect(),
         ))
     };
@@ -53,26 +53,29 @@ pub(super) fn focused_table(scene: &Scene, preview_factor: usize) -> Result<()> 
     }
     type Change = fn(&mut caustics::edit::EditParams, usize);
     let changes: [(&str, Change); 4] = [
-        ("focus", |p, i| p.lens.focus = [0.5, 0.9][i % 2]),
-        ("strength", |p, i| p.lens.strength = [0.7, 1.0][i % 2]),
+        // Values never seen before, so each run computes what the change invalidates.
+        ("focus", |p, i| p.lens.focus = 0.3 + 0.1 * i as f64),
+        ("strength", |p, i| p.lens.strength = 0.5 + 0.1 * i as f64),
+        ("map d", |p, i| p.maps[0].d = 5 + i as u32),
+        // Last: each new quad evicts the cached light of the one before.
         ("quad corner", |p, i| {
             if let Some(q) = p.projection.quad.as_mut() {
-                q[2][0] += [6.0, -6.0][i % 2];
+                q[2][0] += 3.0 * (i + 1) as f64;
             }
         }),
-        ("map d", |p, i| p.maps[0].d = [5, 4][i % 2]),
     ];
     for (name, change) in changes {
         let mut row = [0.0f64; 2];
+        // The worst of four: each is a first computation.
         let mut stages = String::new();
         for (k, mode) in [Mode::Paper, Mode::Focused].into_iter().enumerate() {
-            let mut best = f64::INFINITY;
+            let mut worst = 0.0f64;
             for i in 0..4 {
                 let mut p = base(mode);
                 change(&mut p, i);
                 let t = Instant::now();
                 let m = pipes[k].maps(&scene.inputs, &p, preview_factor, &Control::default())?;
-                best = best.min(ms(t.elapsed()));
+                worst = worst.max(ms(t.elapsed()));
                 if k == 1 {
                     stages = m
                         .stats
@@ -83,7 +86,7 @@ pub(super) fn focused_table(scene: &Scene, preview_factor: usize) -> Result<()> 
                         .join(", ");
                 }
             }
-            row[k] = best;
+            row[k] = worst;
         }
         println!(
             "| preview 1/{preview_factor} after a {name} change (warm) | {:.1} | {:.1} | {stages} |",
