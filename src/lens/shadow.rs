@@ -155,7 +155,6 @@ pub fn estimate(
         .map(|k| lum[k])
         .collect();
     let lit = median(&mut lit).unwrap_or(0.0);
-    let mut in_quad = in_quad;
     let shadow: Vec<bool> = match found {
         Some(f) => {
             let mut cells = vec![false; n];
