@@ -14,7 +14,7 @@ use super::shadow::ShadowEstimate;
 use crate::projection::Quad;
 
 /// The slices rasterised per candidate light.
-const SLICES: usize = 48;
+const SLICES: usize = 32;
 /// How far from the cast shadow's direction the azimuth is searched, degrees.
 const PRIOR_SPAN_DEG: f64 = 30.0;
 /// The searched elevations, degrees.

@@ -168,6 +168,26 @@ pub fn blur_sigma(focus: f64, object_size: f64, cell: f64) -> f64 {
     cell + (1.0 - focus.clamp(0.0, 1.0)).powi(2) * soft
 }
 
+/// What the light's path depends on besides the quad: the glass body and the cast shadow.
+#[derive(Clone, Debug)]
+pub struct LensScene {
+    pub body: proxy::Body,
+    /// The cast shadow where it can be found (its region and direction guide the light's
+    /// fit); a photo without one still gets its light placed from the quad.
+    pub found: Option<crate::shadow::ShadowEstimate>,
+}
+
+/// The body and the cast shadow of `mask`'s object in `image`.
+pub fn scene(image: &Image, mask: &Plane) -> Result<LensScene> {
+    let body =
+        proxy::Body::from_mask(mask, CAMERA_TILT_DEG.to_radians()).ok_or(Error::EmptyMask)?;
+    let found = match crate::shadow::find_shadow(image, mask, &Default::default())? {
+        Ok(f) => Some(f),
+        Err(_) => None,
+    };
+    Ok(LensScene { body, found })
+}
+
 /// Traces the light of an edit: the proxy from `mask`, the shadow and the light fitted inside
 /// `quad`, the rays gathered on a grid of `cell` full-resolution pixels.
 pub fn gather(
@@ -178,22 +198,31 @@ pub fn gather(
     cell: f64,
     ctl: &crate::control::Control,
 ) -> Result<FocusedLight> {
+    let s = scene(image, mask)?;
+    gather_in(&s, image, mask, quad, params, cell, ctl)
+}
+
+/// [`gather`] with the scene's body and cast shadow already found.
+pub fn gather_in(
+    scene: &LensScene,
+    image: &Image,
+    mask: &Plane,
+    quad: &Quad,
+    params: &LensParams,
+    cell: f64,
+    ctl: &crate::control::Control,
+) -> Result<FocusedLight> {
     params.validate()?;
     let tilt = CAMERA_TILT_DEG.to_radians();
-    let body = proxy::Body::from_mask(mask, tilt).ok_or(Error::EmptyMask)?;
+    let body = &scene.body;
+    let found = scene.found.as_ref();
     let mut warnings = Vec::new();
-    // The cast shadow where it can be found (its region and direction guide the light's
-    // fit); a photo without one still gets its light placed from the quad.
-    let found = match crate::shadow::find_shadow(image, mask, &Default::default()) {
-        Ok(Ok(f)) => Some(f),
-        _ => None,
-    };
-    let sh = shadow::estimate(image, mask, quad, found.as_ref())?;
+    let sh = shadow::estimate(image, mask, quad, found)?;
     if let Some(w) = &sh.warning {
         warnings.push(w.clone());
     }
     ctl.check()?;
-    let fit = light::fit(&body, &sh, quad, tilt);
+    let fit = light::fit(body, &sh, quad, tilt);
     if fit.iou < 0.2 {
         warnings.push(format!(
             "the light's direction is uncertain: the best straight shadow overlaps the \
@@ -202,11 +231,11 @@ pub fn gather(
         ));
     }
     ctl.check()?;
-    let traced = trace::trace(&body, &fit, quad, params.ior, sh.withheld, cell, tilt)?;
+    let traced = trace::trace(body, &fit, quad, params.ior, sh.withheld, cell, tilt)?;
     Ok(FocusedLight {
         sharp: traced.grid,
         origin: traced.origin,
-        cell,
+        cell: traced.cell,
         withheld: sh.withheld,
         total: traced.total,
         footprint_area: traced.footprint_area,

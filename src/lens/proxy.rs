@@ -22,6 +22,8 @@ pub struct Body {
     pub axis_x: Vec<f64>,
     pub height: f64,
     pub max_radius: f64,
+    /// The axis-aligned box that holds the body, (min, max) corners.
+    pub bounds: [[f64; 3]; 2],
     /// Image point of the axis's foot on the floor.
     pub foot: [f64; 2],
     /// cos and sin of the camera's tilt.
@@ -85,15 +87,46 @@ impl Body {
         if max_radius <= 0.0 {
             return None;
         }
+        let x_lo = (0..PROFILE_SAMPLES)
+            .map(|i| axis_x[i] - radius[i])
+            .fold(f64::INFINITY, f64::min);
+        let x_hi = (0..PROFILE_SAMPLES)
+            .map(|i| axis_x[i] + radius[i])
+            .fold(f64::NEG_INFINITY, f64::max);
+        let m = 1.0;
+        let bounds = [
+            [x_lo - m, -max_radius - m, -m],
+            [x_hi + m, max_radius + m, height + m],
+        ];
         Some(Body {
             radius,
             axis_x,
             height,
             max_radius,
+            bounds,
             foot: [x_bottom, foot_y],
             cos_t,
             sin_t,
         })
+    }
+
+    /// Where the ray `p + t d` is inside [`Body::bounds`]: `(t_enter, t_exit)`, or `None`
+    /// when it misses the box.
+    pub fn clip(&self, p: [f64; 3], d: [f64; 3]) -> Option<(f64, f64)> {
+        let (mut t0, mut t1) = (f64::NEG_INFINITY, f64::INFINITY);
+        for k in 0..3 {
+            let (lo, hi) = (self.bounds[0][k], self.bounds[1][k]);
+            if d[k].abs() < 1e-12 {
+                if p[k] < lo || p[k] > hi {
+                    return None;
+                }
+                continue;
+            }
+            let (a, b) = ((lo - p[k]) / d[k], (hi - p[k]) / d[k]);
+            t0 = t0.max(a.min(b));
+            t1 = t1.min(a.max(b));
+        }
+        (t0 <= t1).then_some((t0, t1))
     }
 
     /// Radius and axis x at height z (linear between samples; 0 outside the body).

@@ -19,6 +19,8 @@ use rayon::prelude::*;
 pub const MAX_GRID_SIDE: usize = 1024;
 /// Rays per image, at most.
 pub const MAX_RAYS: usize = 1_500_000;
+/// Rays per gathering cell of the straight shadow.
+pub const RAYS_PER_CELL: f64 = 1.5;
 /// The rays are traced in this many chunks, each gathering into a grid of its own.
 pub const CHUNKS: usize = 16;
 /// Internal reflections followed before a ray is dropped.
@@ -130,7 +132,12 @@ pub enum Path {
 
 /// One ray's path from `start` along `v`.
 pub fn path(body: &Body, start: [f64; 3], v: [f64; 3], ior: f64, eps: f64, limit: f64) -> Path {
-    let Some(p) = march(body, start, v, true, eps, limit) else {
+    // Only the part of the ray inside the body's box is marched.
+    let Some((t0, t1)) = body.clip(start, v) else {
+        return Path::Miss;
+    };
+    let from = add(start, v, t0.max(0.0));
+    let Some(p) = march(body, from, v, true, eps, (t1 - t0.max(0.0)).max(0.0) + eps) else {
         return Path::Miss;
     };
     through(body, p, v, ior, eps, limit).map_or(Path::Lost, |(q, w)| Path::Landed(q, w))
@@ -197,8 +204,9 @@ pub fn trace(
     let (x0, y0) = (origin[0], origin[1]);
     let v = light.ray_direction();
     let sin_e = light.elevation.sin().max(1e-3);
-    // Ray spacing: about three rays per cell of the straight shadow.
-    let mut delta = cell * (sin_e / (3.0 * body.sin_t.max(1e-3))).sqrt();
+    // Ray spacing: about 1.5 rays per cell of the straight shadow (the focused light gets
+    // many more; the blur of at least a cell smooths the rest).
+    let mut delta = cell * (sin_e / (RAYS_PER_CELL * body.sin_t.max(1e-3))).sqrt();
     let e1 = normalize(cross(v, [0.0, 0.0, 1.0]));
     let e2 = cross(e1, v);
     let half_a = body.max_radius + 1.0;

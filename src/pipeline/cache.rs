@@ -4,7 +4,7 @@
 
 use super::inputs::Prepared;
 use super::RunStats;
-use crate::lens::FocusedLight;
+use crate::lens::{FocusedLight, LensScene};
 use crate::projection::PlacedPlane;
 use crate::raster::{bounding_box, Plane, Rect};
 use crate::symmetry::{Spectrum, SymmetryMap, ThetaResult};
@@ -82,6 +82,7 @@ pub(super) struct Cache {
     pub maps: StageCache<SymmetryMap>,
     pub projected: StageCache<PlacedPlane>,
     /// The focused mode's gathered light, and that light blurred by the focus.
+    pub lens_scene: StageCache<LensScene>,
     pub lens: StageCache<FocusedLight>,
     pub shaped: StageCache<Plane>,
     /// The object's bounding box for the last mask: scanning a 24 MP mask costs more than
@@ -98,6 +99,7 @@ impl Cache {
             theta: StageCache::new(8, |t| t.fft_count),
             maps: StageCache::new(8, |m| m.fft_count),
             projected: StageCache::new(4, |_| 0),
+            lens_scene: StageCache::new(2, |_| 0),
             lens: StageCache::new(2, |_| 0),
             shaped: StageCache::new(2, |_| 0),
             bbox: None,
@@ -126,6 +128,7 @@ impl Cache {
         self.theta.clear();
         self.maps.clear();
         self.projected.clear();
+        self.lens_scene.clear();
         self.lens.clear();
         self.shaped.clear();
         self.bbox = None;

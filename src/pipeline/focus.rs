@@ -2,7 +2,8 @@
 //! then each symmetry map turned into that light's texture in the map's own frame.
 //!
 //! ```text
-//! mask, image, quad, ior ─► lens (proxy, shadow, light fit, trace) ─┐
+//! mask, image ─► lens scene (proxy, cast shadow) ─┐
+//! quad, ior ─────► lens (shadow in the quad, light fit, trace) ──────┐
 //! map i ─────────────────────────────────────────────────────────────┴► focused map i
 //! ```
 //!
@@ -20,8 +21,11 @@ use crate::symmetry::SymmetryMap;
 use crate::Result;
 use std::sync::Arc;
 
-/// The gathering grid's finest cell is the object's size over this.
-pub const LENS_RESOLUTION: f64 = 400.0;
+/// The gathering grid's finest cell is the object's size over this at full resolution...
+pub const LENS_RESOLUTION: f64 = 300.0;
+/// ...and over this in a preview pipe, so a quad drag re-traces a large photo's light in
+/// well under 100 ms (`caustics bench`).
+pub const PREVIEW_LENS_RESOLUTION: f64 = 100.0;
 
 impl Pipeline {
     /// The focused maps of the enabled maps (replacing `maps` and their keys in place), and
@@ -41,10 +45,15 @@ impl Pipeline {
             return Ok(None);
         };
         // One grid cell per pixel of this pipe's frame (the focused map is sampled there),
-        // and no finer than 1/LENS_RESOLUTION of the object: the sharpest light is that much
+        // and no finer than a fixed fraction of the object: the sharpest light is that much
         // blurred anyway, and the rays' cost follows the cells.
         let full_size = geom.object_size * geom.factor as f64;
-        let cell = (geom.factor as f64).max(full_size / LENS_RESOLUTION);
+        let resolution = if geom.factor > 1 {
+            PREVIEW_LENS_RESOLUTION
+        } else {
+            LENS_RESOLUTION
+        };
+        let cell = (geom.factor as f64).max(full_size / resolution);
         let quad_bits: Vec<u64> = quad.iter().flatten().map(|v| v.to_bits()).collect();
         // The shadow is read where the depth is: a depth source is the opaque original,
         // whose shadow is the one the object really casts (a glass photo's is already lit).
@@ -57,9 +66,17 @@ impl Pipeline {
             &params.lens.ior.to_bits(),
             &cell.to_bits(),
         ]);
+        // The body and the cast shadow do not depend on the quad: a corner drag reuses them.
+        let scene_key = key_of(&[&"lens scene", &photo_key, &inputs.mask_key]);
+        let scene = self
+            .cache
+            .lens_scene
+            .run(scene_key, "lens scene", stats, || {
+                lens::scene(photo, &inputs.mask)
+            })?;
         let light = self.cache.lens.run(lens_key, "lens", stats, || {
             ctl.progress("lens", 0.0);
-            lens::gather(photo, &inputs.mask, &quad, &params.lens, cell, ctl)
+            lens::gather_in(&scene, photo, &inputs.mask, &quad, &params.lens, cell, ctl)
         })?;
         ctl.check()?;
         let shape = (params.lens.focus, params.lens.glow);
