@@ -181,10 +181,7 @@ pub struct LensScene {
 pub fn scene(image: &Image, mask: &Plane) -> Result<LensScene> {
     let body =
         proxy::Body::from_mask(mask, CAMERA_TILT_DEG.to_radians()).ok_or(Error::EmptyMask)?;
-    let found = match crate::shadow::find_shadow(image, mask, &Default::default())? {
-        Ok(f) => Some(f),
-        Err(_) => None,
-    };
+    let found = crate::shadow::find_shadow(image, mask, &Default::default())?.ok();
     Ok(LensScene { body, found })
 }
 
