@@ -97,51 +97,111 @@ pub fn added_colour(rgb: [f32; 3], p: &CompositeParams) -> [f32; 3] {
     c
 }
 
-/// Adds the layers to `image` in place (eq. 3). Only the layers' rectangles are visited.
-pub fn composite_in_place(image: &mut Image, layers: &[Layer], p: &CompositeParams) {
-    use rayon::prelude::*;
+/// The layers worth visiting (α ≠ 0, a non-empty rectangle) and the part of a `w × h`
+/// image their rectangles cover, `(x0, x1, y0, y1)`, or `None` when nothing is added.
+fn active<'a>(layers: &[Layer<'a>], w: usize, h: usize) -> Option<(Vec<Layer<'a>>, [usize; 4])> {
     let layers: Vec<Layer> = layers
         .iter()
         .copied()
         .filter(|l| l.alpha != 0.0 && l.map.rect.area() > 0)
         .collect();
-    if layers.is_empty() {
-        return;
-    }
-    let w = image.width;
-    let y0 = layers.iter().map(|l| l.map.rect.y).min().unwrap().max(0) as usize;
+    let y0 = layers.iter().map(|l| l.map.rect.y).min()?.max(0) as usize;
     let y1 = layers
         .iter()
         .map(|l| l.map.rect.y + l.map.rect.height as i64)
-        .max()
-        .unwrap()
-        .min(image.height as i64) as usize;
-    let x0 = layers.iter().map(|l| l.map.rect.x).min().unwrap().max(0) as usize;
+        .max()?
+        .min(h as i64);
+    let x0 = layers.iter().map(|l| l.map.rect.x).min()?.max(0) as usize;
     let x1 = layers
         .iter()
         .map(|l| l.map.rect.x + l.map.rect.width as i64)
-        .max()
-        .unwrap()
-        .min(w as i64) as usize;
-    if y1 <= y0 || x1 <= x0 {
-        return;
+        .max()?
+        .min(w as i64);
+    if y1 <= y0 as i64 || x1 <= x0 as i64 {
+        return None;
     }
+    Some((layers, [x0, x1 as usize, y0, y1 as usize]))
+}
+
+/// The light eq. 3 adds at image pixel `(x, y)` of colour `rgb`: `ΔL · c` per channel, or
+/// `None` where `ΔL = 0`. The one place both [`composite_in_place`] and [`caustic_layer`]
+/// take it from, so the two agree bit for bit.
+#[inline]
+fn added_at(
+    layers: &[Layer],
+    x: usize,
+    y: usize,
+    rgb: [f32; 3],
+    p: &CompositeParams,
+) -> Option<[f32; 3]> {
+    let dl: f32 = layers.iter().map(|l| l.alpha * l.map.at(x, y)).sum();
+    if dl == 0.0 {
+        return None;
+    }
+    let c = added_colour(rgb, p);
+    Some([dl * c[0], dl * c[1], dl * c[2]])
+}
+
+/// Adds the layers to `image` in place (eq. 3). Only the layers' rectangles are visited.
+pub fn composite_in_place(image: &mut Image, layers: &[Layer], p: &CompositeParams) {
+    use rayon::prelude::*;
+    let w = image.width;
+    let Some((layers, [x0, x1, y0, y1])) = active(layers, w, image.height) else {
+        return;
+    };
     image.pixels[y0 * w..y1 * w]
         .par_chunks_mut(w)
         .enumerate()
         .for_each(|(j, row)| {
             let y = y0 + j;
             for (x, px) in row.iter_mut().enumerate().take(x1).skip(x0) {
-                let dl: f32 = layers.iter().map(|l| l.alpha * l.map.at(x, y)).sum();
-                if dl == 0.0 {
-                    continue;
+                if let Some(a) = added_at(&layers, x, y, [px[0], px[1], px[2]], p) {
+                    px[0] += a[0];
+                    px[1] += a[1];
+                    px[2] += a[2];
                 }
-                let c = added_colour([px[0], px[1], px[2]], p);
-                px[0] += dl * c[0];
-                px[1] += dl * c[1];
-                px[2] += dl * c[2];
             }
         });
+}
+
+/// The caustic alone: the light eq. 3 adds to each pixel of `image`, as an image of its
+/// size (RGB, alpha 1, no alpha channel; 0 where nothing is added). Each sample is the very
+/// `f32` [`composite`] adds, so `image + layer`, channel by channel in `f32`, equals
+/// `composite(image, layers, p)` bit for bit: the composite minus the input, without the
+/// rounding a subtraction would bring. The buffer is allocated fallibly (an image-sized
+/// RGBA `f32` buffer, bounded by the loader's [`MAX_PIXELS`](crate::io::MAX_PIXELS)).
+pub fn caustic_layer(image: &Image, layers: &[Layer], p: &CompositeParams) -> Result<Image> {
+    use rayon::prelude::*;
+    let (w, h) = (image.width, image.height);
+    let n = image.pixels.len();
+    let mut pixels = Vec::new();
+    pixels.try_reserve_exact(n).map_err(|_| Error::Stage {
+        stage: "caustic layer",
+        reason: format!("cannot allocate {w}×{h} pixels"),
+    })?;
+    pixels.resize(n, [0.0, 0.0, 0.0, 1.0]);
+    let mut out = Image {
+        width: w,
+        height: h,
+        pixels,
+        has_alpha: false,
+    };
+    if let Some((layers, [x0, x1, y0, y1])) = active(layers, w, h) {
+        out.pixels[y0 * w..y1 * w]
+            .par_chunks_mut(w)
+            .zip(image.pixels[y0 * w..y1 * w].par_chunks(w))
+            .enumerate()
+            .for_each(|(j, (row, src))| {
+                let y = y0 + j;
+                for x in x0..x1 {
+                    let s = src[x];
+                    if let Some(a) = added_at(&layers, x, y, [s[0], s[1], s[2]], p) {
+                        row[x] = [a[0], a[1], a[2], 1.0];
+                    }
+                }
+            });
+    }
+    Ok(out)
 }
 
 /// `image` with the layers added (eq. 3).
@@ -210,6 +270,39 @@ mod tests {
             }
         }
         assert_eq!(out.get(0, 0), img.get(0, 0));
+    }
+
+    #[test]
+    fn input_plus_caustic_layer_is_the_composite_bit_for_bit() {
+        let img = Image::from_fn(4, 4, |x, y| {
+            [0.37 * x as f32, 1e-7, 0.9 + 0.05 * y as f32, 0.5]
+        });
+        let pl = layer_plane();
+        let layers = [Layer {
+            alpha: 1.7,
+            map: &pl,
+        }];
+        let p = CompositeParams {
+            tint: [1.0, 0.8, 0.3],
+            ..Default::default()
+        };
+        let out = composite(&img, &layers, &p);
+        let layer = caustic_layer(&img, &layers, &p).unwrap();
+        assert!(!layer.has_alpha);
+        let mut nonzero = 0;
+        for (i, (a, l)) in img.pixels.iter().zip(&layer.pixels).enumerate() {
+            for c in 0..3 {
+                assert_eq!(
+                    (a[c] + l[c]).to_bits(),
+                    out.pixels[i][c].to_bits(),
+                    "{i} {c}"
+                );
+                assert!(l[c] >= 0.0);
+            }
+            nonzero += (l[0] > 0.0) as usize;
+        }
+        assert!(nonzero >= 3, "{nonzero}");
+        assert_eq!(layer.get(0, 0), [0.0, 0.0, 0.0, 1.0]);
     }
 
     #[test]

@@ -40,7 +40,8 @@
 //! codec under `catch_unwind`), `codecs/{png,jpeg,tiff,exr}` (PNG, JPEG and TIFF share the
 //! `image` crate's decoder in `codecs/mod.rs`; each format's own checks, options and encoder
 //! sit in its file), `raw` (stored samples to rasters), `load` and `save` (the public entry
-//! points), `srgb`, `export` (the options), `quantise` (rasters to 8/16-bit codes) and
+//! points), `srgb`, `export` (the options), `quantise` (rasters to 8/16-bit codes), `layer`
+//! (the caustic alone, as an additive layer) and
 //! [`atomic`] (how every file here, and the project file, is written).
 //!
 //! [`Error`]: crate::Error
@@ -54,6 +55,7 @@ mod codecs;
 mod decode;
 mod export;
 mod format;
+mod layer;
 mod limits;
 mod load;
 mod quantise;
@@ -65,6 +67,7 @@ pub use atomic::write_atomic;
 pub use decode::ImageInfo;
 pub use export::{ExportOptions, Highlights, ROLLOFF_KNEE};
 pub use format::FileFormat;
+pub use layer::{caustic_layer_format, save_caustic_layer};
 pub use limits::{
     check_dimensions, check_plausible, MAX_PIXELS, MAX_PIXELS_PER_BYTE, PLAUSIBILITY_SLACK_PIXELS,
 };

@@ -360,14 +360,13 @@ fn no_quad() -> Error {
     Error::param("quad", "none", "place the four corners of the quad first")
 }
 
-/// Eq. 3 over the projected maps with the edit's weights ([`EditParams::composite_alphas`]).
-pub fn composite_projected(
-    image: &Image,
-    projected: &[Option<Arc<PlacedPlane>>; 2],
+/// The projected maps as eq. 3's terms, weighted by [`EditParams::composite_alphas`].
+fn weighted_layers<'a>(
+    projected: &'a [Option<Arc<PlacedPlane>>; 2],
     params: &EditParams,
-) -> Image {
+) -> Vec<Layer<'a>> {
     let alphas = params.composite_alphas();
-    let layers: Vec<Layer> = projected
+    projected
         .iter()
         .enumerate()
         .filter_map(|(i, p)| {
@@ -376,8 +375,34 @@ pub fn composite_projected(
                 map,
             })
         })
-        .collect();
-    composite::composite(image, &layers, &params.composite)
+        .collect()
+}
+
+/// Eq. 3 over the projected maps with the edit's weights ([`EditParams::composite_alphas`]).
+pub fn composite_projected(
+    image: &Image,
+    projected: &[Option<Arc<PlacedPlane>>; 2],
+    params: &EditParams,
+) -> Image {
+    composite::composite(
+        image,
+        &weighted_layers(projected, params),
+        &params.composite,
+    )
+}
+
+/// The light [`composite_projected`] adds, alone ([`composite::caustic_layer`]): `image`
+/// plus it, in `f32`, is the composite bit for bit.
+pub fn caustic_layer(
+    image: &Image,
+    projected: &[Option<Arc<PlacedPlane>>; 2],
+    params: &EditParams,
+) -> Result<Image> {
+    composite::caustic_layer(
+        image,
+        &weighted_layers(projected, params),
+        &params.composite,
+    )
 }
 
 #[cfg(test)]

@@ -5,7 +5,7 @@ use super::args::{parse_quad, parse_tint, progress_control, warn_non_finite};
 use super::args::{DepthArgs, FilterArgs, HighlightArg};
 use caustics::edit::{EditParams, MapParams};
 use caustics::lens::Mode;
-use caustics::pipeline::{Inputs, Pipeline};
+use caustics::pipeline::{self, Inputs, Pipeline};
 use caustics::project::Project;
 use caustics::{io, Error, Result};
 use clap::Args;
@@ -64,6 +64,10 @@ pub struct RenderCmd {
     /// Output image; the format follows the extension (png, jpg, tif, exr).
     #[arg(short, long)]
     pub output: Option<PathBuf>,
+    /// Also write the caustic alone, the light the edit adds, as an additive layer over the
+    /// original (format from the extension: exr linear float, png/tif 16-bit sRGB).
+    #[arg(long = "caustic-out", value_name = "LAYER", requires = "output")]
+    pub caustic_out: Option<PathBuf>,
     /// Also write the edit as a project file.
     #[arg(long = "save-project")]
     pub save_project: Option<PathBuf>,
@@ -176,6 +180,9 @@ pub fn run(c: &RenderCmd) -> Result<()> {
         // Refuse an unknown extension before the long computation.
         io::FileFormat::from_path(out)?;
     }
+    if let Some(layer) = &c.caustic_out {
+        io::caustic_layer_format(layer)?;
+    }
     let (image, info) = io::load_image(&project.image)?;
     warn_non_finite(&project.image, &info);
     let depth_source = match &project.depth_source {
@@ -217,6 +224,10 @@ pub fn run(c: &RenderCmd) -> Result<()> {
             ..io::ExportOptions::default()
         };
         io::save_image(out, &r.image, &opts)?;
+        if let Some(path) = &c.caustic_out {
+            let layer = pipeline::caustic_layer(&inputs.image, &r.projected, &project.params)?;
+            io::save_caustic_layer(path, &inputs.image, &r.image, &layer, &opts)?;
+        }
         // Only an edit that rendered is worth a project file.
         if let Some(p) = &c.save_project {
             project.save(p)?;

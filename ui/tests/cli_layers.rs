@@ -1,0 +1,163 @@
+//! What `caustics render` hands over to other software: the caustic alone as an additive
+//! layer (`--caustic-out`), checked by adding it back to the original in linear light.
+
+#[path = "../../tests/common/scenes.rs"]
+mod scenes;
+
+use caustics::io::{self, ExportOptions, FileFormat};
+use caustics::Image;
+use scenes::*;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+struct Outcome {
+    code: i32,
+    stdout: String,
+    stderr: String,
+}
+
+fn run(args: &[&str]) -> Outcome {
+    let out = Command::new(env!("CARGO_BIN_EXE_caustics"))
+        .args(args)
+        .output()
+        .unwrap();
+    Outcome {
+        code: out.status.code().unwrap_or(-1),
+        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
+        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+    }
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+const QUAD: &str = "70,60 150,64 156,112 66,108";
+
+/// A 160×120 ball on a floor as an 8-bit sRGB PNG, and its mask.
+fn write_scene(dir: &Path) -> (PathBuf, PathBuf) {
+    let (img, mask) = ball_scene(160, 120, 55.0, 45.0, 24.0);
+    let ip = dir.join("photo.png");
+    let mp = dir.join("photo.mask.png");
+    io::save_image(&ip, &img, &ExportOptions::default()).unwrap();
+    io::save_mask_png(&mp, &mask).unwrap();
+    (ip, mp)
+}
+
+/// `caustics render` of the scene in the paper's mode with a strong α (so some of the
+/// composite goes past 1), plus `extra`.
+fn render(ip: &Path, mp: &Path, extra: &[&str]) -> Outcome {
+    let mut args = vec![
+        "render",
+        s(ip),
+        "--mask",
+        s(mp),
+        "--quad",
+        QUAD,
+        "--mode",
+        "paper",
+        "--d1",
+        "6",
+        "--alpha1",
+        "6",
+    ];
+    args.extend_from_slice(extra);
+    run(&args)
+}
+
+fn load(p: &Path) -> Image {
+    io::load_image(p).unwrap().0
+}
+
+#[test]
+fn exr_layer_adds_back_to_the_float_export_bit_for_bit_and_keeps_values_above_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let (ip, mp) = write_scene(dir.path());
+    let out = dir.path().join("out.exr");
+    let layer = dir.path().join("caustic.exr");
+    let o = render(&ip, &mp, &["-o", s(&out), "--caustic-out", s(&layer)]);
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    let (orig, export, add) = (load(&ip), load(&out), load(&layer));
+    let (_, info) = io::load_image(&layer).unwrap();
+    assert_eq!(info.format, FileFormat::Exr);
+    assert_eq!((info.bits_per_sample, info.has_alpha), (32, false));
+    let mut lit = 0;
+    let mut max = 0f32;
+    for ((o, a), e) in orig.pixels.iter().zip(&add.pixels).zip(&export.pixels) {
+        for c in 0..3 {
+            assert_eq!(
+                (o[c] + a[c]).to_bits(),
+                e[c].to_bits(),
+                "{o:?} + {a:?} ≠ {e:?}"
+            );
+            max = max.max(a[c]);
+        }
+        lit += (a[1] > 0.0) as usize;
+    }
+    assert!(lit > 100, "only {lit} pixels lit");
+    assert!(max > 1.0, "no value above 1 kept (max {max})");
+    assert!(!o.stdout.is_empty());
+}
+
+/// The largest slope of the sRGB decoding curve (at code 1): a half-step of a 16-bit code
+/// moves the linear value by at most `SLOPE / 131070`.
+const SLOPE: f32 = 2.4 / 1.055;
+
+#[test]
+fn png_and_tiff_layers_add_back_to_the_16_bit_export_within_quantisation() {
+    let dir = tempfile::tempdir().unwrap();
+    let (ip, mp) = write_scene(dir.path());
+    for ext in ["png", "tif"] {
+        let out = dir.path().join(format!("out.{ext}"));
+        let layer = dir.path().join(format!("caustic.{ext}"));
+        let o = render(
+            &ip,
+            &mp,
+            &["-o", s(&out), "--bits", "16", "--caustic-out", s(&layer)],
+        );
+        assert_eq!(o.code, 0, "{}", o.stderr);
+        let (_, info) = io::load_image(&layer).unwrap();
+        assert_eq!((info.bits_per_sample, info.has_alpha), (16, false), "{ext}");
+        let (orig, export, add) = (load(&ip), load(&out), load(&layer));
+        // One quantisation of the layer, one of the export, each at most half a code.
+        let bound = 2.0 * SLOPE * 1.0000001 / 131070.0 + 1e-7;
+        let mut worst = 0f32;
+        let mut clipped = 0;
+        let mut lit = 0;
+        for ((o, a), e) in orig.pixels.iter().zip(&add.pixels).zip(&export.pixels) {
+            for c in 0..3 {
+                let err = (o[c] + a[c] - e[c]).abs();
+                worst = worst.max(err);
+                assert!(err <= bound, "{ext}: {o:?} + {a:?} vs {e:?}: {err}");
+            }
+            clipped += (e[1] == 1.0 && a[1] > 0.0) as usize;
+            lit += (a[1] > 0.0) as usize;
+        }
+        assert!(lit > 100, "{ext}: only {lit} pixels lit");
+        assert!(clipped > 0, "{ext}: the test never reaches the clip");
+        eprintln!(
+            "{ext}: worst |original + layer − export| = {:.3} codes",
+            worst * 65535.0
+        );
+    }
+}
+
+#[test]
+fn a_jpeg_layer_or_a_layer_without_output_is_refused_before_any_work() {
+    let dir = tempfile::tempdir().unwrap();
+    let (ip, mp) = write_scene(dir.path());
+    let out = dir.path().join("out.png");
+    let layer = dir.path().join("caustic.jpg");
+    let o = render(&ip, &mp, &["-o", s(&out), "--caustic-out", s(&layer)]);
+    assert_eq!(o.code, 1, "{}", o.stderr);
+    assert!(
+        o.stderr.contains("caustic.jpg") && o.stderr.contains("JPEG"),
+        "{}",
+        o.stderr
+    );
+    assert!(!out.exists() && !layer.exists());
+    let layer = dir.path().join("caustic.png");
+    let o = render(&ip, &mp, &["--caustic-out", s(&layer)]);
+    assert_eq!(o.code, 2, "{}", o.stderr);
+    assert!(!layer.exists());
+}
