@@ -96,6 +96,39 @@ impl Plane {
         })
     }
 
+    /// This raster placed with its top-left at `(x0, y0)` in a `width × height` raster, 0
+    /// elsewhere; what leaves it is dropped. The buffer is allocated fallibly (a raster of
+    /// the image's size, bounded by the loader's [`MAX_PIXELS`](crate::io::MAX_PIXELS)).
+    pub fn placed(&self, x0: i64, y0: i64, width: usize, height: usize) -> crate::Result<Plane> {
+        let n = width.checked_mul(height).ok_or_else(|| {
+            crate::Error::param("raster", format!("{width}×{height}"), "too large")
+        })?;
+        let mut data = Vec::new();
+        data.try_reserve_exact(n).map_err(|_| crate::Error::Stage {
+            stage: "place",
+            reason: format!("cannot allocate a {width}×{height} raster"),
+        })?;
+        data.resize(n, 0.0);
+        let mut out = Plane {
+            width,
+            height,
+            data,
+        };
+        for y in 0..self.height {
+            let iy = y0 + y as i64;
+            if iy < 0 || iy >= height as i64 {
+                continue;
+            }
+            for x in 0..self.width {
+                let ix = x0 + x as i64;
+                if ix >= 0 && ix < width as i64 {
+                    out.data[iy as usize * width + ix as usize] = self.data[y * self.width + x];
+                }
+            }
+        }
+        Ok(out)
+    }
+
     pub fn max(&self) -> f32 {
         self.data.iter().copied().fold(0.0f32, f32::max)
     }

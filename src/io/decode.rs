@@ -74,6 +74,11 @@ pub(super) fn decode_error(path: &Path, format: &'static str, reason: impl Into<
 
 /// Opens `path` for reading, recognises its format from the first bytes and decodes it.
 pub(super) fn decode_raw(path: &Path) -> Result<Raw> {
+    decode_raw_layer(path, None)
+}
+
+/// [`decode_raw`] of one OpenEXR layer (`None`: the unprefixed channels).
+pub(super) fn decode_raw_layer(path: &Path, layer: Option<&str>) -> Result<Raw> {
     let meta = fs::metadata(path).map_err(|e| Error::io(path, e))?;
     if meta.is_dir() {
         return Err(Error::io(
@@ -112,7 +117,7 @@ pub(super) fn decode_raw(path: &Path) -> Result<Raw> {
     let file_len = file.metadata().map_err(|e| Error::io(path, e))?.len();
 
     match catch_unwind(AssertUnwindSafe(|| {
-        codecs::decode(path, file, file_len, head, format)
+        codecs::decode(path, file, file_len, head, format, layer)
     })) {
         Ok(result) => result,
         Err(payload) => Err(decode_error(

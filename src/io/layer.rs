@@ -1,4 +1,7 @@
-//! The caustic alone as a file of its own (an additive layer over the original photo).
+//! Layers for other software: the caustic alone as a file of its own (an additive layer
+//! over the original photo), and one OpenEXR file holding named layers.
+//!
+//! # The caustic alone
 //!
 //! - **OpenEXR**: the added light in linear `f32` (or `f16` with `exr_half`), values above 1
 //!   kept: exactly [`caustic_layer`](crate::composite::caustic_layer)'s samples, so the
@@ -12,14 +15,23 @@
 //!   original itself. Light the export clips away is not in the layer either, so the sum
 //!   never exceeds 1.
 //! - **JPEG** is refused: its loss would not add back to the export.
+//!
+//! # Named layers in one OpenEXR file
+//!
+//! [`save_exr_layers`]: one part, scan lines, PIZ, the channels named `layer.channel` as
+//! Nuke, Krita and OpenEXR's own multi-view/layer convention read them (`caustic.R`,
+//! `depth.Y`…), the main image unprefixed (`R, G, B[, A]`) so any reader shows it first.
+//! [`load_image_layer`](super::load_image_layer) and
+//! [`load_plane_layer`](super::load_plane_layer) read one back by name.
 
 use std::path::Path;
 
+use super::codecs;
 use super::export::ExportOptions;
 use super::format::FileFormat;
 use super::save::save_image;
 use crate::error::{Error, Result};
-use crate::raster::Image;
+use crate::raster::{Image, Plane};
 
 /// The format a caustic layer at `path` is written in, refused before any work when the
 /// extension is unknown or names JPEG.
@@ -87,4 +99,65 @@ pub fn save_caustic_layer(
             ..*opts
         },
     )
+}
+
+/// Writes `colour` layers (`NAME.R/G/B`; the empty name: unprefixed `R, G, B` and `A` when
+/// that image has alpha) and `planes` (`NAME.Y`) into one OpenEXR file at `path`, in `f32`
+/// (`f16` with `half_float`); see the [module documentation](self). Refused before
+/// anything is written: an extension other than `.exr`, no raster, rasters of different
+/// or empty sizes, a name that is empty (for a plane), repeated, or not made of ASCII
+/// letters, digits and `_`. Atomic.
+pub fn save_exr_layers(
+    path: &Path,
+    colour: &[(&str, &Image)],
+    planes: &[(&str, &Plane)],
+    half_float: bool,
+) -> Result<()> {
+    if FileFormat::from_path(path)? != FileFormat::Exr {
+        return Err(Error::UnsupportedFormat {
+            path: path.to_path_buf(),
+            reason: "layers are written only into OpenEXR files: use .exr".into(),
+        });
+    }
+    let sizes = colour
+        .iter()
+        .map(|(_, i)| i.size())
+        .chain(planes.iter().map(|(_, p)| (p.width, p.height)));
+    let mut size = None;
+    for s in sizes {
+        match size {
+            None => size = Some(s),
+            Some(t) if t != s => {
+                return Err(Error::param(
+                    "layers",
+                    format!("{}×{} and {}×{}", t.0, t.1, s.0, s.1),
+                    "every layer must have the image's size",
+                ))
+            }
+            _ => {}
+        }
+    }
+    let size = match size {
+        Some(s) if s.0 > 0 && s.1 > 0 => s,
+        _ => return Err(Error::param("layers", "none or empty", "nothing to write")),
+    };
+    let mut names: Vec<&str> = Vec::new();
+    for (i, name) in colour
+        .iter()
+        .map(|(n, _)| *n)
+        .chain(planes.iter().map(|(n, _)| *n))
+        .enumerate()
+    {
+        let valid = name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
+            && (!name.is_empty() || i < colour.len());
+        if !valid || names.contains(&name) {
+            return Err(Error::param(
+                "layer name",
+                format!("{name:?}"),
+                "must be unique and made of ASCII letters, digits and _",
+            ));
+        }
+        names.push(name);
+    }
+    codecs::exr::save_layers(path, size, colour, planes, half_float)
 }

@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use super::decode::{decode_raw, ImageInfo};
+use super::decode::{decode_raw, decode_raw_layer, ImageInfo};
 use super::quantise::unit;
 use super::raw::{colour_is_constant, luma_of, raw_to_image, raw_to_plane, sanitize_plane};
 use crate::error::{Error, Result};
@@ -10,7 +10,13 @@ use crate::raster::{Image, Plane};
 
 /// Loads a photo as linear-light RGBA (see the [module documentation](crate::io) for the rules).
 pub fn load_image(path: &Path) -> Result<(Image, ImageInfo)> {
-    let raw = decode_raw(path)?;
+    load_image_layer(path, None)
+}
+
+/// [`load_image`] of the OpenEXR layer `layer` (its `layer.R/G/B[/A]` or `layer.Y`
+/// channels; `None`: the unprefixed ones); a layer asked of another format is refused.
+pub fn load_image_layer(path: &Path, layer: Option<&str>) -> Result<(Image, ImageInfo)> {
+    let raw = decode_raw_layer(path, layer)?;
     Ok(raw_to_image(raw))
 }
 
@@ -60,7 +66,12 @@ pub fn load_mask(path: &Path, expected: Option<(usize, usize)>) -> Result<Plane>
 /// luminance of the stored (normalised) values. Alpha is ignored. NaN becomes 0, +Inf the
 /// largest finite value, −Inf 0.
 pub fn load_plane(path: &Path) -> Result<Plane> {
-    let raw = decode_raw(path)?;
+    load_plane_layer(path, None)
+}
+
+/// [`load_plane`] of the OpenEXR layer `layer` (as [`load_image_layer`] chooses channels).
+pub fn load_plane_layer(path: &Path, layer: Option<&str>) -> Result<Plane> {
+    let raw = decode_raw_layer(path, layer)?;
     let mut plane = raw_to_plane(&raw, luma_of);
     sanitize_plane(&mut plane);
     Ok(plane)

@@ -41,7 +41,7 @@
 //! `image` crate's decoder in `codecs/mod.rs`; each format's own checks, options and encoder
 //! sit in its file), `raw` (stored samples to rasters), `load` and `save` (the public entry
 //! points), `srgb`, `export` (the options), `quantise` (rasters to 8/16-bit codes), `layer`
-//! (the caustic alone, as an additive layer) and
+//! (the caustic alone as an additive layer; named layers in one EXR) and
 //! [`atomic`] (how every file here, and the project file, is written).
 //!
 //! [`Error`]: crate::Error
@@ -67,10 +67,10 @@ pub use atomic::write_atomic;
 pub use decode::ImageInfo;
 pub use export::{ExportOptions, Highlights, ROLLOFF_KNEE};
 pub use format::FileFormat;
-pub use layer::{caustic_layer_format, save_caustic_layer};
+pub use layer::{caustic_layer_format, save_caustic_layer, save_exr_layers};
 pub use limits::{
     check_dimensions, check_plausible, MAX_PIXELS, MAX_PIXELS_PER_BYTE, PLAUSIBILITY_SLACK_PIXELS,
 };
-pub use load::{load_image, load_mask, load_plane};
+pub use load::{load_image, load_image_layer, load_mask, load_plane, load_plane_layer};
 pub use save::{save_image, save_mask_png, save_plane_exr, save_plane_png16};
 pub use srgb::{linear_to_srgb, srgb16_lut, srgb8_lut, srgb_to_linear};

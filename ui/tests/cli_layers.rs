@@ -1,5 +1,6 @@
 //! What `caustics render` hands over to other software: the caustic alone as an additive
-//! layer (`--caustic-out`), checked by adding it back to the original in linear light.
+//! layer (`--caustic-out`), checked by adding it back to the original in linear light, and
+//! every layer in one OpenEXR file (`--exr-layers`), read back by name.
 
 #[path = "../../tests/common/scenes.rs"]
 mod scenes;
@@ -160,4 +161,126 @@ fn a_jpeg_layer_or_a_layer_without_output_is_refused_before_any_work() {
     let o = render(&ip, &mp, &["--caustic-out", s(&layer)]);
     assert_eq!(o.code, 2, "{}", o.stderr);
     assert!(!layer.exists());
+}
+
+/// The channel names of an OpenEXR file's first part, as any reader lists them.
+fn channel_names(p: &Path) -> Vec<String> {
+    let meta = exr::meta::MetaData::read_from_file(p, false).unwrap();
+    assert_eq!(meta.headers.len(), 1, "one part");
+    meta.headers[0]
+        .channels
+        .list
+        .iter()
+        .map(|c| c.name.to_string())
+        .collect()
+}
+
+#[test]
+fn exr_layers_hold_every_layer_by_name_and_depth_and_symmetry_read_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let (ip, mp) = write_scene(dir.path());
+    let plain = dir.path().join("plain.exr");
+    let caustic = dir.path().join("caustic.exr");
+    let layered = dir.path().join("layers.exr");
+    let o = render(
+        &ip,
+        &mp,
+        &["-o", s(&plain), "--caustic-out", s(&caustic), "--d2", "12"],
+    );
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    let o = render(&ip, &mp, &["-o", s(&layered), "--exr-layers", "--d2", "12"]);
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    let mut names = channel_names(&layered);
+    names.sort();
+    assert_eq!(
+        names,
+        [
+            "B",
+            "G",
+            "R",
+            "caustic.B",
+            "caustic.G",
+            "caustic.R",
+            "depth.Y",
+            "map1.Y",
+            "map2.Y",
+            "mask.Y"
+        ]
+    );
+    // The main channels are the composite, as a plain export; `caustic` the layer.
+    assert!(same_bits(&load(&layered), &load(&plain)));
+    let by_name = |l: &str| io::load_image_layer(&layered, Some(l)).unwrap().0;
+    assert!(same_bits(&by_name("caustic"), &load(&caustic)));
+    let plane = |l: &str| io::load_plane_layer(&layered, Some(l)).unwrap();
+    let mask = io::load_mask(&mp, None).unwrap();
+    assert_eq!(plane("mask").data, mask.data);
+    // Depth: what `caustics depth` writes at the image's size, inside the mask only.
+    let depth_out = dir.path().join("depth.exr");
+    let o = run(&["depth", s(&ip), "--mask", s(&mp), "-o", s(&depth_out)]);
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    let depth = plane("depth");
+    assert_eq!((depth.width, depth.height), (160, 120));
+    assert_eq!(depth.data, io::load_plane(&depth_out).unwrap().data);
+    assert!(depth.max() > 0.5);
+    // The maps are S'ᵢ: in the paper's mode the caustic's luminance is α₁S'₁ + α₂S'₂.
+    let (m1, m2, c) = (plane("map1"), plane("map2"), by_name("caustic"));
+    assert!(m1.max() > 0.0 && m2.max() > 0.0);
+    let alpha2 = caustics::edit::EditParams::default().maps[1].alpha as f32;
+    for i in 0..c.pixels.len() {
+        let p = c.pixels[i];
+        let l = caustics::raster::luminance([p[0], p[1], p[2]]);
+        let want = 6.0 * m1.data[i] + alpha2 * m2.data[i];
+        assert!(
+            (l - want).abs() <= 1e-4 * want.max(1.0),
+            "{i}: {l} vs {want}"
+        );
+    }
+    // `symmetry --layer depth` reads the depth layer as `symmetry` reads the depth file.
+    let s1 = dir.path().join("s1.exr");
+    let s2 = dir.path().join("s2.exr");
+    for (input, out, layer) in [(&layered, &s1, Some("depth")), (&depth_out, &s2, None)] {
+        let mut args = vec!["symmetry", s(input), "-o", s(out), "--theta", "30"];
+        if let Some(l) = layer {
+            args.extend(["--layer", l]);
+        }
+        let o = run(&args);
+        assert_eq!(o.code, 0, "{}", o.stderr);
+    }
+    assert_eq!(
+        io::load_plane(&s1).unwrap().data,
+        io::load_plane(&s2).unwrap().data
+    );
+    // `depth --layer` reads an RGB layer as the image.
+    let d2 = dir.path().join("depth2.exr");
+    let o = run(&[
+        "depth",
+        s(&layered),
+        "--layer",
+        "caustic",
+        "--mask",
+        s(&mp),
+        "-o",
+        s(&d2),
+    ]);
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    // A missing layer, or a layer of a PNG, is an error naming what there is.
+    let o = run(&["symmetry", s(&layered), "--layer", "nope", "-o", s(&s1)]);
+    assert_eq!(o.code, 1);
+    assert!(
+        o.stderr.contains("nope") && o.stderr.contains("depth"),
+        "{}",
+        o.stderr
+    );
+    let o = run(&["symmetry", s(&ip), "--layer", "depth", "-o", s(&s1)]);
+    assert_eq!(o.code, 1);
+    assert!(o.stderr.contains("only OpenEXR"), "{}", o.stderr);
+    // --exr-layers wants an EXR output, said before any work.
+    let png = dir.path().join("out.png");
+    let o = render(&ip, &mp, &["-o", s(&png), "--exr-layers"]);
+    assert_eq!(o.code, 1);
+    assert!(
+        o.stderr.contains("exr-layers") && !png.exists(),
+        "{}",
+        o.stderr
+    );
 }

@@ -57,9 +57,17 @@ impl ExrBuf {
     }
 }
 
-/// Reads the first flat layer's chosen channels (see the [module documentation](crate::io))
-/// after checking every layer's size against the limits and the `file_len` bytes it came in.
-pub(in crate::io) fn decode(path: &Path, file: File, file_len: u64) -> Result<Raw> {
+/// Reads the first flat part's chosen channels (see the [module documentation](crate::io))
+/// after checking every part's size against the limits and the `file_len` bytes it came in.
+/// `layer`: the channels named `LAYER.*` (`LAYER.R`, `.G`, `.B`, `.A` or `LAYER.Y`, else the
+/// layer's first channel), the `layer.channel` naming Nuke and Krita use; `None`: the
+/// unprefixed channels.
+pub(in crate::io) fn decode(
+    path: &Path,
+    file: File,
+    file_len: u64,
+    layer: Option<&str>,
+) -> Result<Raw> {
     use crate::error::Error;
     use ::exr::prelude::*;
 
@@ -82,9 +90,29 @@ pub(in crate::io) fn decode(path: &Path, file: File, file_len: u64) -> Result<Ra
             reason: "the OpenEXR file holds only deep data".into(),
         })?;
     let list = &header.channels.list;
+    let prefix = layer.map(|l| format!("{l}."));
     let find = |name: &str| {
-        list.iter()
-            .find(|c| c.name.to_string().eq_ignore_ascii_case(name))
+        list.iter().find(|c| {
+            let full = c.name.to_string();
+            match &prefix {
+                None => full.eq_ignore_ascii_case(name),
+                Some(p) => {
+                    full.len() == p.len() + name.len()
+                        && full.is_char_boundary(p.len())
+                        && full[..p.len()].eq_ignore_ascii_case(p)
+                        && full[p.len()..].eq_ignore_ascii_case(name)
+                }
+            }
+        })
+    };
+    let first = || match &prefix {
+        None => list.first(),
+        Some(p) => list.iter().find(|c| {
+            let full = c.name.to_string();
+            full.len() > p.len()
+                && full.is_char_boundary(p.len())
+                && full[..p.len()].eq_ignore_ascii_case(p)
+        }),
     };
     let chosen: Vec<&::exr::meta::attribute::ChannelDescription> =
         match (find("R"), find("G"), find("B"), find("Y"), find("A")) {
@@ -93,8 +121,18 @@ pub(in crate::io) fn decode(path: &Path, file: File, file_len: u64) -> Result<Ra
                 .flatten()
                 .collect(),
             (_, _, _, Some(y), a) => [Some(y), a].into_iter().flatten().collect(),
-            _ => list.first().into_iter().collect(),
+            _ => first().into_iter().collect(),
         };
+    if let (Some(l), true) = (layer, chosen.is_empty()) {
+        return Err(decode_error(
+            path,
+            "OpenEXR",
+            format!(
+                "no layer \"{l}\" (no channel named {l}.*); the layers are: {}",
+                layer_names(list)
+            ),
+        ));
+    }
     if chosen.is_empty() {
         return Err(decode_error(path, "OpenEXR", "the file has no channel"));
     }
@@ -183,6 +221,21 @@ pub(in crate::io) fn decode(path: &Path, file: File, file_len: u64) -> Result<Ra
         format: FileFormat::Exr,
         bits,
     })
+}
+
+/// The layers of a channel list (the part of each name before its last `.`; `(none)` for
+/// unprefixed channels), for an error message.
+fn layer_names(list: &[::exr::meta::attribute::ChannelDescription]) -> String {
+    let mut names: Vec<String> = list
+        .iter()
+        .map(|c| {
+            let n = c.name.to_string();
+            n.rsplit_once('.')
+                .map_or_else(|| "(none)".to_string(), |(l, _)| l.to_string())
+        })
+        .collect();
+    names.dedup();
+    names.join(", ")
 }
 
 fn exr_write_error(path: &Path, err: ::exr::error::Error) -> Error {
@@ -283,5 +336,74 @@ pub(in crate::io) fn save_plane(path: &Path, plane: &Plane) -> Result<()> {
         .write()
         .to_buffered(out)
         .map_err(|e| exr_write_error(path, e))
+    })
+}
+
+/// Writes named layers into one OpenEXR part, channels named `layer.channel` (sorted, as the
+/// format wants): `colour` layers as `NAME.R/G/B` (an empty name: unprefixed `R, G, B`, and
+/// `A` when that image has alpha), `planes` as `NAME.Y`. Every raster must have the size
+/// `(w, h)`. `f16` samples with `half_float`, `f32` otherwise. Atomic.
+pub(in crate::io) fn save_layers(
+    path: &Path,
+    (w, h): (usize, usize),
+    colour: &[(&str, &Image)],
+    planes: &[(&str, &Plane)],
+    half_float: bool,
+) -> Result<()> {
+    use crate::error::{Error, Result};
+    use ::exr::prelude::{AnyChannel, AnyChannels, FlatSamples, Layer, LayerAttributes};
+    use ::exr::prelude::{SmallVec, WritableImage};
+    let n = w * h;
+    let buffer = |values: &mut dyn Iterator<Item = f32>| -> Result<FlatSamples> {
+        let alloc = || Error::Stage {
+            stage: "OpenEXR layers",
+            reason: format!("cannot allocate a {w}×{h} channel"),
+        };
+        if half_float {
+            let mut v = Vec::new();
+            v.try_reserve_exact(n).map_err(|_| alloc())?;
+            v.extend(values.map(to_half));
+            Ok(FlatSamples::F16(v))
+        } else {
+            let mut v = Vec::new();
+            v.try_reserve_exact(n).map_err(|_| alloc())?;
+            v.extend(values);
+            Ok(FlatSamples::F32(v))
+        }
+    };
+    let name = |layer: &str, ch: &str| {
+        if layer.is_empty() {
+            ch.to_string()
+        } else {
+            format!("{layer}.{ch}")
+        }
+    };
+    let mut channels: Vec<AnyChannel<FlatSamples>> = Vec::new();
+    for (layer, image) in colour {
+        let chs: &[&str] = if layer.is_empty() && image.has_alpha {
+            &["R", "G", "B", "A"]
+        } else {
+            &["R", "G", "B"]
+        };
+        for (k, ch) in chs.iter().enumerate() {
+            let samples = buffer(&mut image.pixels.iter().map(|p| p[k]))?;
+            channels.push(AnyChannel::new(name(layer, ch).as_str(), samples));
+        }
+    }
+    for (layer, plane) in planes {
+        let samples = buffer(&mut plane.data.iter().copied())?;
+        channels.push(AnyChannel::new(name(layer, "Y").as_str(), samples));
+    }
+    let image = ::exr::image::Image::from_layer(Layer::new(
+        (w, h),
+        LayerAttributes::default(),
+        exr_encoding(),
+        AnyChannels::sort(SmallVec::from_vec(channels)),
+    ));
+    write_atomic(path, |out| {
+        image
+            .write()
+            .to_buffered(out)
+            .map_err(|e| exr_write_error(path, e))
     })
 }

@@ -20,15 +20,25 @@ use super::limits::{check_dimensions, check_plausible, MAX_PIXELS};
 use crate::error::{Error, Result};
 
 /// Decodes `file` (positioned at its start, `file_len` bytes long) in the `format` its
-/// signature `head` names.
+/// signature `head` names; `layer` names an OpenEXR layer (refused for other formats).
 pub(super) fn decode(
     path: &Path,
     file: File,
     file_len: u64,
     head: &[u8],
     format: FileFormat,
+    layer: Option<&str>,
 ) -> Result<Raw> {
     use image::ImageFormat as F;
+    if let (Some(l), false) = (layer, format == FileFormat::Exr) {
+        return Err(Error::UnsupportedFormat {
+            path: path.to_path_buf(),
+            reason: format!(
+                "layer \"{l}\" asked for, but only OpenEXR files have layers (this is {})",
+                format.name()
+            ),
+        });
+    }
     match format {
         FileFormat::Png => {
             png::check_header(path, head, file_len)?;
@@ -36,7 +46,7 @@ pub(super) fn decode(
         }
         FileFormat::Jpeg => decode_via_image(path, file, file_len, format, F::Jpeg),
         FileFormat::Tiff => decode_via_image(path, file, file_len, format, F::Tiff),
-        FileFormat::Exr => exr::decode(path, file, file_len),
+        FileFormat::Exr => exr::decode(path, file, file_len, layer),
     }
 }
 

@@ -3,7 +3,6 @@
 
 use super::args::{warn_non_finite, DepthArgs};
 use caustics::edit::EditParams;
-use caustics::raster::Plane;
 use caustics::{io, pipeline, Result};
 use clap::Args;
 use std::path::PathBuf;
@@ -11,6 +10,10 @@ use std::path::PathBuf;
 #[derive(Args, Debug)]
 pub struct DepthCmd {
     pub image: PathBuf,
+    /// Read the image's OpenEXR layer NAME (NAME.R/G/B or NAME.Y) instead of its main
+    /// channels.
+    #[arg(long, value_name = "NAME")]
+    pub layer: Option<String>,
     #[arg(long)]
     pub mask: PathBuf,
     /// Output depth map (EXR float, or PNG/TIFF 16-bit).
@@ -22,7 +25,7 @@ pub struct DepthCmd {
 
 /// Runs `caustics depth`.
 pub fn run(c: &DepthCmd) -> Result<()> {
-    let (image, info) = io::load_image(&c.image)?;
+    let (image, info) = io::load_image_layer(&c.image, c.layer.as_deref())?;
     warn_non_finite(&c.image, &info);
     let mask = io::load_mask(&c.mask, Some(image.size()))?;
     let mut params = EditParams::default();
@@ -32,16 +35,7 @@ pub fn run(c: &DepthCmd) -> Result<()> {
     let lum = image.luminance_in(geom.frame);
     let m = mask.crop(geom.frame);
     let d = caustics::depth::recover_depth(&lum, &m, geom.object_size, 1.0, &params.depth)?;
-    // Paste the frame back at image size.
-    let mut full = Plane::new(image.width, image.height);
-    for y in 0..d.height {
-        for x in 0..d.width {
-            let (ix, iy) = (geom.frame.x + x as i64, geom.frame.y + y as i64);
-            if ix >= 0 && iy >= 0 && (ix as usize) < image.width && (iy as usize) < image.height {
-                full.set(ix as usize, iy as usize, d.get(x, y));
-            }
-        }
-    }
+    let full = d.placed(geom.frame.x, geom.frame.y, image.width, image.height)?;
     match io::FileFormat::from_path(&c.output)? {
         io::FileFormat::Exr => io::save_plane_exr(&c.output, &full),
         _ => io::save_plane_png16(&c.output, &full),

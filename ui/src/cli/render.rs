@@ -5,8 +5,9 @@ use super::args::{parse_quad, parse_tint, progress_control, warn_non_finite};
 use super::args::{DepthArgs, FilterArgs, HighlightArg};
 use caustics::edit::{EditParams, MapParams};
 use caustics::lens::Mode;
-use caustics::pipeline::{self, Inputs, Pipeline};
+use caustics::pipeline::{self, Inputs, Pipeline, RenderOutput};
 use caustics::project::Project;
+use caustics::raster::{Image, Plane};
 use caustics::{io, Error, Result};
 use clap::Args;
 use std::path::{Path, PathBuf};
@@ -68,6 +69,10 @@ pub struct RenderCmd {
     /// original (format from the extension: exr linear float, png/tif 16-bit sRGB).
     #[arg(long = "caustic-out", value_name = "LAYER", requires = "output")]
     pub caustic_out: Option<PathBuf>,
+    /// Write OUT (which must be .exr) with named layers: the composite (R,G,B[,A]),
+    /// caustic.R/G/B, mask.Y, depth.Y, map1.Y, map2.Y.
+    #[arg(long = "exr-layers", requires = "output")]
+    pub exr_layers: bool,
     /// Also write the edit as a project file.
     #[arg(long = "save-project")]
     pub save_project: Option<PathBuf>,
@@ -178,7 +183,14 @@ pub fn run(c: &RenderCmd) -> Result<()> {
     }
     if let Some(out) = &c.output {
         // Refuse an unknown extension before the long computation.
-        io::FileFormat::from_path(out)?;
+        let format = io::FileFormat::from_path(out)?;
+        if c.exr_layers && format != io::FileFormat::Exr {
+            return Err(Error::param(
+                "exr-layers",
+                out.display(),
+                "layers are written only into an OpenEXR file: give -o OUT.exr",
+            ));
+        }
     }
     if let Some(layer) = &c.caustic_out {
         io::caustic_layer_format(layer)?;
@@ -223,10 +235,22 @@ pub fn run(c: &RenderCmd) -> Result<()> {
             },
             ..io::ExportOptions::default()
         };
-        io::save_image(out, &r.image, &opts)?;
-        if let Some(path) = &c.caustic_out {
-            let layer = pipeline::caustic_layer(&inputs.image, &r.projected, &project.params)?;
-            io::save_caustic_layer(path, &inputs.image, &r.image, &layer, &opts)?;
+        let layer = if c.caustic_out.is_some() || c.exr_layers {
+            Some(pipeline::caustic_layer(
+                &inputs.image,
+                &r.projected,
+                &project.params,
+            )?)
+        } else {
+            None
+        };
+        if c.exr_layers {
+            write_exr_layers(out, &inputs, &r, layer.as_ref().expect("made above"), c)?;
+        } else {
+            io::save_image(out, &r.image, &opts)?;
+        }
+        if let (Some(path), Some(layer)) = (&c.caustic_out, &layer) {
+            io::save_caustic_layer(path, &inputs.image, &r.image, layer, &opts)?;
         }
         // Only an edit that rendered is worth a project file.
         if let Some(p) = &c.save_project {
@@ -245,6 +269,38 @@ pub fn run(c: &RenderCmd) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// `render --exr-layers`: the composite, the caustic, the mask, the depth placed into its
+/// frame and each projected map S'ᵢ (0 for a map switched off), all at the image's size.
+fn write_exr_layers(
+    out: &Path,
+    inputs: &Inputs,
+    r: &RenderOutput,
+    caustic: &Image,
+    c: &RenderCmd,
+) -> Result<()> {
+    let (w, h) = inputs.image.size();
+    let frame = r.maps.geometry.frame;
+    let depth = r.maps.depth.placed(frame.x, frame.y, w, h)?;
+    let mut maps = Vec::new();
+    for p in &r.projected {
+        maps.push(match p {
+            Some(p) => p.plane.placed(p.rect.x, p.rect.y, w, h)?,
+            None => Plane::new(0, 0).placed(0, 0, w, h)?,
+        });
+    }
+    io::save_exr_layers(
+        out,
+        &[("", &r.image), ("caustic", caustic)],
+        &[
+            ("mask", &inputs.mask),
+            ("depth", &depth),
+            ("map1", &maps[0]),
+            ("map2", &maps[1]),
+        ],
+        c.exr_half,
+    )
 }
 
 fn absolute(p: &Path) -> PathBuf {

@@ -13,6 +13,10 @@ use std::path::PathBuf;
 pub struct SymmetryCmd {
     /// Depth map, read as is (multi-channel: luminance; 8/16-bit: normalised to [0, 1]).
     pub input: PathBuf,
+    /// Read the input's OpenEXR layer NAME (its NAME.Y channel, e.g. `depth` of a
+    /// `render --exr-layers` file) instead of its main channels.
+    #[arg(long, value_name = "NAME")]
+    pub layer: Option<String>,
     /// Output: S as a single-channel float EXR of the input's size.
     #[arg(short, long)]
     pub output: PathBuf,
@@ -35,7 +39,7 @@ pub struct SymmetryCmd {
 
 /// Runs `caustics symmetry`.
 pub fn run(c: &SymmetryCmd) -> Result<()> {
-    let depth = io::load_plane(&c.input)?;
+    let depth = io::load_plane_layer(&c.input, c.layer.as_deref())?;
     let mask = match &c.mask {
         Some(m) => Some(io::load_mask(m, Some((depth.width, depth.height)))?),
         None => None,
