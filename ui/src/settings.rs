@@ -1,8 +1,12 @@
 //! Persistent settings (recent files) and the crash-recovery copy of the open project.
 //!
-//! Both live under one state folder: `$CAUSTICS_STATE_DIR`, else `$XDG_STATE_HOME/caustics`,
-//! else `~/.local/state/caustics` (`%LOCALAPPDATA%\caustics` on Windows). Recovery copies are
-//! named by process id, so two editors never overwrite each other's, and a copy whose
+//! Both live under one state folder: `$CAUSTICS_STATE_DIR` when set (tests and portable
+//! installs), else where the platform keeps an application's state, through the
+//! `directories` crate: `$XDG_STATE_HOME/caustics` or `~/.local/state/caustics` on Linux;
+//! where a platform has no state folder, its local data folder
+//! (`~/Library/Application Support/caustics` on macOS, `%LOCALAPPDATA%\caustics\data` on
+//! Windows); the temporary folder when no home folder is known. Recovery copies are
+//! //! named by process id, so two editors never overwrite each other's, and a copy whose
 //! process is gone is what a crash left behind.
 
 use caustics::edit::EditParams;
@@ -20,16 +24,18 @@ pub fn default_state_dir() -> PathBuf {
     if let Some(d) = std::env::var_os("CAUSTICS_STATE_DIR") {
         return PathBuf::from(d);
     }
-    if let Some(d) = std::env::var_os("XDG_STATE_HOME") {
-        return PathBuf::from(d).join("caustics");
-    }
-    if let Some(d) = std::env::var_os("LOCALAPPDATA") {
-        return PathBuf::from(d).join("caustics");
-    }
-    if let Some(h) = std::env::var_os("HOME") {
-        return PathBuf::from(h).join(".local/state/caustics");
-    }
-    std::env::temp_dir().join("caustics-state")
+    platform_state_dir().unwrap_or_else(|| std::env::temp_dir().join("caustics-state"))
+}
+
+/// The platform's state folder for this application (see the module docs), if the home
+/// folder is known.
+pub fn platform_state_dir() -> Option<PathBuf> {
+    let dirs = directories::ProjectDirs::from("", "", "caustics")?;
+    Some(
+        dirs.state_dir()
+            .unwrap_or_else(|| dirs.data_local_dir())
+            .to_path_buf(),
+    )
 }
 
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
@@ -196,6 +202,24 @@ mod tests {
             .collect();
         v.sort();
         v
+    }
+
+    #[test]
+    fn the_state_folder_is_the_platforms() {
+        // The process's environment is shared by the tests running beside this one: read
+        // it, never set it.
+        let dir = platform_state_dir().expect("a home folder");
+        assert!(dir.is_absolute(), "{dir:?}");
+        if cfg!(target_os = "linux") {
+            let want = match std::env::var_os("XDG_STATE_HOME").map(PathBuf::from) {
+                Some(x) if x.is_absolute() => x.join("caustics"),
+                _ => PathBuf::from(std::env::var_os("HOME").unwrap()).join(".local/state/caustics"),
+            };
+            assert_eq!(dir, want);
+        }
+        if std::env::var_os("CAUSTICS_STATE_DIR").is_none() {
+            assert_eq!(default_state_dir(), dir);
+        }
     }
 
     #[test]

@@ -19,8 +19,8 @@ pub fn default_dir(file: &Path) -> PathBuf {
     if dir.is_dir() && !in_demo_dir(file) {
         return dir;
     }
-    std::env::var_os("HOME")
-        .map(PathBuf::from)
+    directories::UserDirs::new()
+        .map(|u| u.home_dir().to_path_buf())
         .filter(|h| h.is_dir())
         .or_else(|| std::env::current_dir().ok())
         .unwrap_or_default()
