@@ -6,10 +6,12 @@
 //! - [`render`]: the whole edit, from flags or a project;
 //! - [`suggest`]: the draft quad from the object's cast shadow;
 //! - [`crate::bench`]: the benchmark;
+//! - [`install`]: the desktop entry, icon and MIME type for Linux desktops;
 //! - [`args`]: the flags the subcommands share, and the terminal's progress bar.
 
 pub mod args;
 pub mod depth;
+pub mod install;
 pub mod render;
 pub mod suggest;
 pub mod symmetry;
@@ -27,6 +29,7 @@ pub const SUBCOMMANDS: &[&str] = &[
     "render",
     "suggest-quad",
     "bench",
+    "install-desktop",
     "help",
 ];
 
@@ -59,6 +62,10 @@ pub enum Command {
     SuggestQuad(suggest::SuggestCmd),
     /// Benchmarks each stage and the speed/accuracy trade of the preview.
     Bench(crate::bench::BenchCmd),
+    /// Installs the editor for this user on a Linux desktop: a desktop entry, the icon and
+    /// the `.caustics` MIME type, under $XDG_DATA_HOME (or ~/.local/share).
+    #[command(name = "install-desktop")]
+    InstallDesktop(install::InstallCmd),
 }
 
 /// Runs a parsed command.
@@ -69,6 +76,7 @@ pub fn run(cli: &Cli) -> caustics::Result<()> {
         Command::Render(c) => render::run(c),
         Command::SuggestQuad(c) => suggest::run(c),
         Command::Bench(c) => crate::bench::run(c),
+        Command::InstallDesktop(c) => install::run(c),
     }
 }
 
@@ -123,12 +131,18 @@ pub fn native_options() -> eframe::NativeOptions {
     let mut opts = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_title("caustics")
+            .with_app_id(install::APP_ID)
             .with_inner_size([1400.0, 900.0])
             .with_min_inner_size([640.0, 400.0])
             .with_drag_and_drop(true),
         renderer: eframe::Renderer::Wgpu,
         ..Default::default()
     };
+    // The icon is built in; a decoding failure (impossible for the shipped PNG, tested)
+    // would leave the desktop's default icon.
+    if let Ok(icon) = eframe::icon_data::from_png_bytes(install::ICON_PNG) {
+        opts.viewport = opts.viewport.with_icon(std::sync::Arc::new(icon));
+    }
     if let egui_wgpu::WgpuSetup::CreateNew(setup) = &mut opts.wgpu_options.wgpu_setup {
         let base = setup.device_descriptor.clone();
         setup.device_descriptor = std::sync::Arc::new(move |adapter| {
