@@ -52,18 +52,15 @@ fn painting_a_stroke_changes_the_mask_and_undo_restores_it() {
     }
     assert_eq!(doc.mask.get(100, 200), 0.0);
     assert!(doc.is_dirty());
-    assert!(
-        h.state().title().starts_with("● "),
-        "unsaved mark in the title: {}",
-        h.state().title()
-    );
+    // The document's name in the title, with the unsaved mark.
+    assert_eq!(h.state().title(), "● scene.png — caustics");
     // Ctrl+Z, Ctrl+Shift+Z, Ctrl+Y.
     h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
     h.step();
     assert_eq!(h.state().doc.as_ref().unwrap().mask.sum(), 0.0);
     assert!(!h.state().doc.as_ref().unwrap().is_dirty());
     h.step();
-    assert!(!h.state().title().starts_with("● "));
+    assert_eq!(h.state().title(), "scene.png — caustics");
     h.key_press_modifiers(Modifiers::COMMAND | Modifiers::SHIFT, Key::Z);
     h.step();
     assert!(h.state().doc.as_ref().unwrap().mask.sum() > 100.0);
