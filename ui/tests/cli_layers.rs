@@ -284,3 +284,104 @@ fn exr_layers_hold_every_layer_by_name_and_depth_and_symmetry_read_them() {
         o.stderr
     );
 }
+
+/// GIMP 2.10 in batch mode puts the 16-bit PNG layer of the demo over the original in
+/// *Addition* mode (linear blend and composite space, a 32-bit float linear image) and
+/// exports 16-bit sRGB; the result must match the 16-bit export within quantisation (with
+/// a perceptual blend space instead it is off by up to 20585 codes: the test can fail).
+/// Needs `gimp` (Debian: `apt-get install gimp`), so not run by default:
+/// `cargo test --release -p caustics-editor --test cli_layers gimp -- --ignored --nocapture`.
+#[test]
+#[ignore = "needs GIMP (gimp-console)"]
+fn gimp_addition_of_the_layer_over_the_original_matches_the_export() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let demo = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/demo");
+    let (full, layer, gimp) = (
+        d.join("full.png"),
+        d.join("caustic.png"),
+        d.join("gimp.png"),
+    );
+    let o = run(&[
+        "render",
+        "--project",
+        s(&demo.join("demo.caustics")),
+        "-o",
+        s(&full),
+        "--bits",
+        "16",
+        "--caustic-out",
+        s(&layer),
+    ]);
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    let original = std::fs::canonicalize(demo.join("scene-transparent.png")).unwrap();
+    let script = format!(
+        r#"(let* ((img (car (gimp-file-load RUN-NONINTERACTIVE "{orig}" "orig"))))
+  (gimp-image-convert-precision img PRECISION-FLOAT-LINEAR)
+  (let ((layer (car (gimp-file-load-layer RUN-NONINTERACTIVE img "{layer}"))))
+    (gimp-image-insert-layer img layer 0 -1)
+    (gimp-layer-set-mode layer LAYER-MODE-ADDITION)
+    (gimp-layer-set-blend-space layer LAYER-COLOR-SPACE-RGB-LINEAR)
+    (gimp-layer-set-composite-space layer LAYER-COLOR-SPACE-RGB-LINEAR)
+    (gimp-image-flatten img)
+    (gimp-image-convert-precision img PRECISION-U16-GAMMA)
+    (file-png-save2 RUN-NONINTERACTIVE img (car (gimp-image-get-active-drawable img))
+                    "{out}" "gimp.png" 0 9 0 0 0 0 0 0 0)))
+(gimp-quit 0)
+"#,
+        orig = original.display(),
+        layer = layer.display(),
+        out = gimp.display()
+    );
+    let mut child = Command::new("gimp-console")
+        .args(["-i", "-d", "-f", "-b", "-"])
+        .env("HOME", d)
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("gimp-console (apt-get install gimp)");
+    use std::io::Write;
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(script.as_bytes())
+        .unwrap();
+    let out = child.wait_with_output().unwrap();
+    assert!(
+        gimp.exists(),
+        "GIMP wrote nothing: {}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let (a, info) = io::load_image(&gimp).unwrap();
+    assert_eq!(info.bits_per_sample, 16);
+    let b = load(&full);
+    let lit = load(&layer).pixels.iter().filter(|p| p[1] > 0.0).count();
+    // Compared as 16-bit sRGB codes, the files' own unit.
+    let code = |v: f32| io::linear_to_srgb(v) * 65535.0;
+    let (mut worst, mut sum, mut over1) = (0f32, 0f64, 0usize);
+    for (p, q) in a.pixels.iter().zip(&b.pixels) {
+        for c in 0..3 {
+            let e = (code(p[c]) - code(q[c])).abs();
+            worst = worst.max(e);
+            sum += e as f64;
+            over1 += (e > 1.5) as usize;
+        }
+    }
+    let n = (a.pixels.len() * 3) as f64;
+    let version = Command::new("gimp-console")
+        .arg("--version")
+        .output()
+        .unwrap();
+    eprintln!(
+        "{}: original + caustic layer (Addition, linear) vs the 16-bit export over {} px \
+         ({lit} lit): max {worst:.2} codes of 65535, mean {:.4}, {over1} samples off by 2+",
+        String::from_utf8_lossy(&version.stdout).trim(),
+        a.pixels.len(),
+        sum / n
+    );
+    assert!(lit > 1000, "only {lit} pixels lit");
+    assert!(worst <= 4.0, "max {worst} codes");
+}
