@@ -14,6 +14,8 @@
 //! - OpenEXR (half, float or uint samples): values are linear already and kept as they are,
 //!   including values above 1 and negative values. Channels are chosen by name (case-insensitive):
 //!   `R`,`G`,`B` (+`A`), else `Y` (+`A`), else the first channel of the file, read as gray.
+//!   [`load_image_layer`] and [`load_plane_layer`] read the channels of one named layer
+//!   instead (`LAYER.R`… or `LAYER.Y`, the `layer.channel` convention).
 //!   NaN and ±Inf are replaced by [`Image::sanitize`]; [`ImageInfo::non_finite`] says how many
 //!   pixels were touched.
 //!
