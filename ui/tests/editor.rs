@@ -811,14 +811,21 @@ fn a_degenerate_quad_is_explained_in_the_window() {
     });
     h.step();
     h.step();
+    // Shown in the side panel, and in the status bar once the worker has answered: one
+    // place or two, depending on timing.
     assert!(
-        h.query_by_label_contains("crosses itself").is_some(),
+        h.query_all_by_label_contains("crosses itself")
+            .next()
+            .is_some(),
         "the reason is shown"
     );
     h.state_mut().apply(Intent::Undo);
     h.step();
     h.step();
-    assert!(h.query_by_label_contains("crosses itself").is_none());
+    assert!(h
+        .query_all_by_label_contains("crosses itself")
+        .next()
+        .is_none());
 }
 
 #[test]
