@@ -14,6 +14,8 @@
 //! - OpenEXR (half, float or uint samples): values are linear already and kept as they are,
 //!   including values above 1 and negative values. Channels are chosen by name (case-insensitive):
 //!   `R`,`G`,`B` (+`A`), else `Y` (+`A`), else the first channel of the file, read as gray.
+//!   [`load_image_layer`] and [`load_plane_layer`] read the channels of one named layer
+//!   instead (`LAYER.R`… or `LAYER.Y`, the `layer.channel` convention).
 //!   NaN and ±Inf are replaced by [`Image::sanitize`]; [`ImageInfo::non_finite`] says how many
 //!   pixels were touched.
 //!
@@ -40,7 +42,8 @@
 //! codec under `catch_unwind`), `codecs/{png,jpeg,tiff,exr}` (PNG, JPEG and TIFF share the
 //! `image` crate's decoder in `codecs/mod.rs`; each format's own checks, options and encoder
 //! sit in its file), `raw` (stored samples to rasters), `load` and `save` (the public entry
-//! points), `srgb`, `export` (the options), `quantise` (rasters to 8/16-bit codes) and
+//! points), `srgb`, `export` (the options), `quantise` (rasters to 8/16-bit codes), `layer`
+//! (the caustic alone as an additive layer; named layers in one EXR) and
 //! [`atomic`] (how every file here, and the project file, is written).
 //!
 //! [`Error`]: crate::Error
@@ -54,6 +57,7 @@ mod codecs;
 mod decode;
 mod export;
 mod format;
+mod layer;
 mod limits;
 mod load;
 mod quantise;
@@ -65,9 +69,10 @@ pub use atomic::write_atomic;
 pub use decode::ImageInfo;
 pub use export::{ExportOptions, Highlights, ROLLOFF_KNEE};
 pub use format::FileFormat;
+pub use layer::{caustic_layer_format, save_caustic_layer, save_exr_layers};
 pub use limits::{
     check_dimensions, check_plausible, MAX_PIXELS, MAX_PIXELS_PER_BYTE, PLAUSIBILITY_SLACK_PIXELS,
 };
-pub use load::{load_image, load_mask, load_plane};
+pub use load::{load_image, load_image_layer, load_mask, load_plane, load_plane_layer};
 pub use save::{save_image, save_mask_png, save_plane_exr, save_plane_png16};
 pub use srgb::{linear_to_srgb, srgb16_lut, srgb8_lut, srgb_to_linear};

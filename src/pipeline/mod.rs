@@ -382,6 +382,24 @@ fn no_quad() -> Error {
     Error::param("quad", "none", "place the four corners of the quad first")
 }
 
+/// The projected maps as eq. 3's terms, weighted by [`EditParams::composite_alphas`].
+fn weighted_layers<'a>(
+    projected: &'a [Option<Arc<PlacedPlane>>; 2],
+    params: &EditParams,
+) -> Vec<Layer<'a>> {
+    let alphas = params.composite_alphas();
+    projected
+        .iter()
+        .enumerate()
+        .filter_map(|(i, p)| {
+            p.as_deref().map(|map| Layer {
+                alpha: alphas[i] as f32,
+                map,
+            })
+        })
+        .collect()
+}
+
 /// Eq. 3 over the projected maps with the edit's weights ([`EditParams::composite_alphas`]).
 pub fn composite_projected(
     image: &Image,
@@ -397,18 +415,25 @@ pub fn try_composite_projected(
     projected: &[Option<Arc<PlacedPlane>>; 2],
     params: &EditParams,
 ) -> Result<Image> {
-    let alphas = params.composite_alphas();
-    let layers: Vec<Layer> = projected
-        .iter()
-        .enumerate()
-        .filter_map(|(i, p)| {
-            p.as_deref().map(|map| Layer {
-                alpha: alphas[i] as f32,
-                map,
-            })
-        })
-        .collect();
-    composite::try_composite(image, &layers, &params.composite)
+    composite::try_composite(
+        image,
+        &weighted_layers(projected, params),
+        &params.composite,
+    )
+}
+
+/// The light [`composite_projected`] adds, alone ([`composite::caustic_layer`]): `image`
+/// plus it, in `f32`, is the composite bit for bit.
+pub fn caustic_layer(
+    image: &Image,
+    projected: &[Option<Arc<PlacedPlane>>; 2],
+    params: &EditParams,
+) -> Result<Image> {
+    composite::caustic_layer(
+        image,
+        &weighted_layers(projected, params),
+        &params.composite,
+    )
 }
 
 #[cfg(test)]
