@@ -181,7 +181,14 @@ pub struct LensScene {
 pub fn scene(image: &Image, mask: &Plane) -> Result<LensScene> {
     let body =
         proxy::Body::from_mask(mask, CAMERA_TILT_DEG.to_radians()).ok_or(Error::EmptyMask)?;
-    let found = crate::shadow::find_shadow(image, mask, &Default::default())?.ok();
+    // The shadow finder counts only pixels over 0.5 as the object; a mask of fainter
+    // coverage, which it refuses, simply has no cast shadow to guide the fit. Memory is
+    // the one refusal passed on.
+    let found = match crate::shadow::find_shadow(image, mask, &Default::default()) {
+        Ok(r) => r.ok(),
+        Err(e @ Error::OutOfMemory { .. }) => return Err(e),
+        Err(_) => None,
+    };
     Ok(LensScene { body, found })
 }
 
