@@ -129,7 +129,8 @@ pub fn fit(body: &Body, sh: &ShadowEstimate, _quad: &Quad, _tilt: f64) -> LightF
                 .map(|k| centre + (k as f64 * PRIOR_SPAN_DEG / 6.0).to_radians())
                 .collect()
         }
-        None => (0..36).map(|a| (a as f64 * 10.0).to_radians()).collect(),
+        // 15° steps; the refinement below brings it to 1.5°.
+        None => (0..24).map(|a| (a as f64 * 15.0).to_radians()).collect(),
     };
     for az in azimuths {
         let mut e = lo;

@@ -175,6 +175,8 @@ pub struct LensScene {
     /// The cast shadow where it can be found (its region and direction guide the light's
     /// fit); a photo without one still gets its light placed from the quad.
     pub found: Option<crate::shadow::ShadowEstimate>,
+    /// The mask's bounding box (pixels over 0.5), scanned once per mask.
+    pub object_box: Option<crate::raster::Rect>,
 }
 
 /// The body and the cast shadow of `mask`'s object in `image`.
@@ -189,7 +191,12 @@ pub fn scene(image: &Image, mask: &Plane) -> Result<LensScene> {
         Err(e @ Error::OutOfMemory { .. }) => return Err(e),
         Err(_) => None,
     };
-    Ok(LensScene { body, found })
+    let object_box = crate::raster::bounding_box(mask, 0.5);
+    Ok(LensScene {
+        body,
+        found,
+        object_box,
+    })
 }
 
 /// Traces the light of an edit: the proxy from `mask`, the shadow and the light fitted inside
@@ -221,7 +228,7 @@ pub fn gather_in(
     let body = &scene.body;
     let found = scene.found.as_ref();
     let mut warnings = Vec::new();
-    let sh = shadow::estimate(image, mask, quad, found)?;
+    let sh = shadow::estimate(image, mask, quad, found, scene.object_box)?;
     if let Some(w) = &sh.warning {
         warnings.push(w.clone());
     }

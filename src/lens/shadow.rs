@@ -17,7 +17,7 @@ use crate::Result;
 /// A cell is in shadow below this fraction of the lit floor's luminance.
 pub const SHADOW_RATIO: f64 = 0.45;
 /// The coarse raster's longer side, cells.
-pub const GRID_SIDE: usize = 160;
+pub const GRID_SIDE: usize = 112;
 /// The ring of lit floor: the quad grown about its centroid by this factor, less the quad.
 const RING_GROWTH: f64 = 1.35;
 
@@ -86,13 +86,14 @@ fn median(v: &mut [f64]) -> Option<f64> {
     Some(v[k])
 }
 
-/// The shadow on a raster over the quad, its ring and the object: `found` (the cast shadow)
-/// where given, else the dark part of the quad.
+/// The shadow on a raster over the quad, its ring and the object (`object_box`, the mask's
+/// bounding box): `found` (the cast shadow) where given, else the dark part of the quad.
 pub fn estimate(
     image: &Image,
     mask: &Plane,
     quad: &Quad,
     found: Option<&crate::shadow::ShadowEstimate>,
+    object_box: Option<crate::raster::Rect>,
 ) -> Result<ShadowEstimate> {
     let c = quad
         .iter()
@@ -104,7 +105,7 @@ pub fn estimate(
         ]
     });
     let (mut x0, mut y0, mut x1, mut y1) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
-    let bbox = crate::raster::bounding_box(mask, 0.5);
+    let bbox = object_box;
     let mut extend = |p: [f64; 2]| {
         x0 = x0.min(p[0]);
         y0 = y0.min(p[1]);

@@ -13,7 +13,7 @@ use std::time::Instant;
 pub(super) fn focused_table(scene: &Scene, preview_factor: usize) -> Result<()> {
     println!("\n### {}: the focused look\n", scene.name);
     println!(
-        "| edit | paper (ms) | focused (ms) | stages computed (focused; with ms for the export) |\n|---|---:|---:|---|"
+        "| edit | paper (ms) | focused (ms) | stages computed (focused, ms) |\n|---|---:|---:|---|"
     );
     let time_export = |mode: Mode| -> Result<(f64, Vec<String>)> {
         let mut p = scene.params.clone();
@@ -81,7 +81,7 @@ pub(super) fn focused_table(scene: &Scene, preview_factor: usize) -> Result<()> 
                         .stats
                         .computed
                         .iter()
-                        .map(|(n, _)| n.clone())
+                        .map(|(n, d)| format!("{n} {:.1}", ms(*d)))
                         .collect::<Vec<_>>()
                         .join(", ");
                 }
