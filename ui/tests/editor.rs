@@ -820,7 +820,9 @@ fn a_degenerate_quad_is_explained_in_the_window() {
         "the reason is shown"
     );
     h.state_mut().apply(Intent::Undo);
-    h.step();
+    // In the focused mode the quad is an input of the maps, so the worker's answer to the
+    // bow tie may still be on screen until it answers the undone quad: wait for it.
+    settle(&mut h, LONG);
     h.step();
     assert!(h
         .query_all_by_label_contains("crosses itself")
