@@ -6,7 +6,7 @@ mod io_support;
 
 use caustics::io::{
     linear_to_srgb, load_image, load_mask, load_plane, save_image, save_mask_png, save_plane_exr,
-    save_plane_png16, ExportOptions, FileFormat, Highlights, ROLLOFF_KNEE,
+    save_plane_png16, ExportColour, ExportOptions, FileFormat, Highlights, ROLLOFF_KNEE,
 };
 use caustics::{Error, Image, Plane};
 use io_support::*;
@@ -47,14 +47,17 @@ fn export_options_default_and_serde() {
     assert!(!d.exr_half);
     assert_eq!(d.jpeg_quality, 92);
     assert_eq!(d.highlights, Highlights::Clip);
+    assert_eq!(d.colour, ExportColour::Source);
     let o = ExportOptions {
         bits: Some(16),
         exr_half: true,
         jpeg_quality: 80,
         highlights: Highlights::Rolloff,
+        colour: ExportColour::Srgb,
     };
     let s = serde_json::to_string(&o).unwrap();
     assert!(s.contains("\"rolloff\""), "{s}");
+    assert!(s.contains("\"srgb\""), "{s}");
     assert_eq!(serde_json::from_str::<ExportOptions>(&s).unwrap(), o);
     let partial: ExportOptions = serde_json::from_str(r#"{"bits": 8}"#).unwrap();
     assert_eq!(partial.bits, Some(8));

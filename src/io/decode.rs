@@ -8,7 +8,9 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::Path;
 
 use super::codecs;
+use super::colour::ColourSource;
 use super::format::FileFormat;
+use super::metadata::Metadata;
 use crate::error::{panic_message, Error, Result};
 
 /// What was found in a loaded file, beyond its pixels.
@@ -27,6 +29,8 @@ pub struct ImageInfo {
     pub non_finite: usize,
     /// Channels stored in the file that were read: 1 gray, 2 gray + alpha, 3 RGB, 4 RGBA.
     pub channels: u8,
+    /// How the colour samples were interpreted (embedded ICC profile or sRGB).
+    pub colour: ColourSource,
 }
 
 /// Interleaved samples as the file stores them: 8- or 16-bit integers, or floats.
@@ -45,6 +49,8 @@ pub(super) struct Raw {
     pub samples: Samples,
     pub format: FileFormat,
     pub bits: u8,
+    /// What the file carries besides its pixels; `icc` as found (bounded, not yet parsed).
+    pub meta: Metadata,
 }
 
 impl Raw {
@@ -60,6 +66,7 @@ impl Raw {
             hdr: matches!(self.samples, Samples::F32(_)),
             non_finite,
             channels: self.channels as u8,
+            colour: ColourSource::Untagged,
         }
     }
 }

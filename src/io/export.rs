@@ -1,5 +1,7 @@
-//! Options of [`save_image`](super::save_image): bits, EXR precision, JPEG quality, and the
-//! treatment of linear values above 1 in 8/16-bit files.
+//! Options of [`save_image`](super::save_image): bits, EXR precision, JPEG quality, the
+//! treatment of linear values above 1 in 8/16-bit files and their colour encoding.
+
+pub use super::colour::ExportColour;
 
 /// How linear values above 1 are brought into an 8/16-bit (LDR) file.
 #[derive(
@@ -55,8 +57,16 @@ pub struct ExportOptions {
     pub exr_half: bool,
     /// JPEG quality, 1 to 100.
     pub jpeg_quality: u8,
-    /// Treatment of linear values above 1 in LDR formats.
+    /// Treatment of linear values above 1 in LDR formats (applied in the output's own
+    /// primaries when it is written in the photo's ICC profile).
     pub highlights: Highlights,
+    /// The colour encoding of PNG, JPEG and TIFF: the photo's embedded profile (default) or
+    /// sRGB; see [`ExportColour`]. Only [`save_image_with_metadata`] knows a photo's
+    /// profile; [`save_image`] always writes sRGB.
+    ///
+    /// [`save_image_with_metadata`]: super::save_image_with_metadata
+    /// [`save_image`]: super::save_image
+    pub colour: ExportColour,
 }
 
 impl Default for ExportOptions {
@@ -66,6 +76,7 @@ impl Default for ExportOptions {
             exr_half: false,
             jpeg_quality: 92,
             highlights: Highlights::Clip,
+            colour: ExportColour::Source,
         }
     }
 }

@@ -3,6 +3,7 @@
 use std::path::Path;
 
 use super::decode::{decode_raw, decode_raw_layer, ImageInfo};
+use super::metadata::Metadata;
 use super::quantise::unit;
 use super::raw::{colour_is_constant, luma_of, raw_to_image, raw_to_plane, sanitize_plane};
 use crate::error::{Error, Result};
@@ -13,11 +14,17 @@ pub fn load_image(path: &Path) -> Result<(Image, ImageInfo)> {
     load_image_layer(path, None)
 }
 
+/// [`load_image`] with the file's [`Metadata`] (ICC profile, EXIF, XMP), for
+/// [`save_image_with_metadata`](super::save_image_with_metadata) to write again.
+pub fn load_image_with_metadata(path: &Path) -> Result<(Image, ImageInfo, Metadata)> {
+    raw_to_image(decode_raw(path)?)
+}
+
 /// [`load_image`] of the OpenEXR layer `layer` (its `layer.R/G/B[/A]` or `layer.Y`
 /// channels; `None`: the unprefixed ones); a layer asked of another format is refused.
 pub fn load_image_layer(path: &Path, layer: Option<&str>) -> Result<(Image, ImageInfo)> {
     let raw = decode_raw_layer(path, layer)?;
-    raw_to_image(raw)
+    raw_to_image(raw).map(|(image, info, _)| (image, info))
 }
 
 /// Loads a mask: white (1) = object, anti-aliased edges allowed, values in [0, 1].

@@ -54,18 +54,21 @@
 
 pub mod atomic;
 mod codecs;
+mod colour;
 mod decode;
 mod export;
 mod format;
 mod layer;
 mod limits;
 mod load;
+mod metadata;
 mod quantise;
 mod raw;
 mod save;
 mod srgb;
 
 pub use atomic::write_atomic;
+pub use colour::{ColourSource, ExportColour, MAX_ICC_BYTES};
 pub use decode::ImageInfo;
 pub use export::{ExportOptions, Highlights, ROLLOFF_KNEE};
 pub use format::FileFormat;
@@ -73,6 +76,11 @@ pub use layer::{caustic_layer_format, save_caustic_layer, save_exr_layers};
 pub use limits::{
     check_dimensions, check_plausible, MAX_PIXELS, MAX_PIXELS_PER_BYTE, PLAUSIBILITY_SLACK_PIXELS,
 };
-pub use load::{load_image, load_image_layer, load_mask, load_plane, load_plane_layer};
-pub use save::{save_image, save_mask_png, save_plane_exr, save_plane_png16};
+pub use load::{
+    load_image, load_image_layer, load_image_with_metadata, load_mask, load_plane, load_plane_layer,
+};
+pub use metadata::{Metadata, MAX_METADATA_BYTES};
+pub use save::{
+    save_image, save_image_with_metadata, save_mask_png, save_plane_exr, save_plane_png16,
+};
 pub use srgb::{linear_to_srgb, srgb16_lut, srgb8_lut, srgb_to_linear};

@@ -1,8 +1,9 @@
-//! Quantisation: linear `f32` to the 8- and 16-bit sRGB (or linear, for masks and depth)
-//! codes the LDR encoders write, rows in parallel.
+//! Quantisation: linear `f32` to the 8- and 16-bit sRGB or ICC-profile (or linear, for masks
+//! and depth) codes the LDR encoders write, rows in parallel.
 
 use rayon::prelude::*;
 
+use super::colour::FromLinear;
 use super::export::Highlights;
 use super::srgb::linear_to_srgb;
 use crate::raster::{Image, Plane};
@@ -58,6 +59,50 @@ pub(super) fn quantise<T: Copy + Default + Send>(
                 }
             }
         });
+    Ok(out)
+}
+
+/// The colour of the image (3 or 4 `channels`) as an LDR file stores it: through the sRGB
+/// curve after the `hl` treatment, or, with `profile`, into that ICC profile's encoding
+/// ([`FromLinear::row`]); each encoded value in [0, 1] quantised by `q`, alpha by `alpha`.
+pub(super) fn quantise_colour<T: Copy + Default + Send>(
+    image: &Image,
+    channels: usize,
+    profile: Option<&FromLinear>,
+    hl: Highlights,
+    q: impl Fn(f32) -> T + Sync,
+    alpha: impl Fn(f32) -> T + Sync,
+) -> crate::Result<Vec<T>> {
+    let Some(profile) = profile else {
+        return quantise(image, channels, |v| q(encode_colour(v, hl)), alpha);
+    };
+    let w = image.width.max(1);
+    let mut out = crate::error::try_vec(STAGE, image.pixels.len() * channels, T::default())?;
+    out.par_chunks_mut(w * channels)
+        .zip(image.pixels.par_chunks(w))
+        .for_each_init(
+            // Two rows of colour per thread, next to the output's own buffer.
+            || (vec![0.0f32; w * 3], vec![0.0f32; w * 3]),
+            |(buf, tmp), (o, row)| {
+                let n = row.len() * 3;
+                for (b, p) in buf.chunks_exact_mut(3).zip(row) {
+                    b.copy_from_slice(&p[..3]);
+                }
+                profile.row(&mut buf[..n], &mut tmp[..n], |v| hl.apply(v));
+                for ((o, p), b) in o
+                    .chunks_exact_mut(channels)
+                    .zip(row)
+                    .zip(buf.chunks_exact(3))
+                {
+                    o[0] = q(b[0]);
+                    o[1] = q(b[1]);
+                    o[2] = q(b[2]);
+                    if channels == 4 {
+                        o[3] = alpha(p[3]);
+                    }
+                }
+            },
+        );
     Ok(out)
 }
 

@@ -1,9 +1,11 @@
-//! Raw samples to engine rasters: colour through the sRGB tables, or data (masks, depth)
+//! Raw samples to engine rasters: colour through the sRGB tables or an ICC profile, or data (masks, depth)
 //! normalised without a transfer curve; rows in parallel.
 
 use rayon::prelude::*;
 
+use super::colour::{self, ColourSource, Embedded, ToLinear};
 use super::decode::{ImageInfo, Raw, Samples};
+use super::metadata::Metadata;
 use super::srgb::{srgb16_lut, srgb8_lut};
 use crate::error::try_vec;
 use crate::raster::{Image, Plane, LUMA};
@@ -43,20 +45,104 @@ fn expand_rows<T: Copy + Sync>(
     Ok(pixels)
 }
 
-/// A photo's samples as linear-light RGBA: integer colour through the sRGB tables, alpha
-/// normalised linearly, floats as they are (non-finite values sanitised and counted).
-pub(super) fn raw_to_image(raw: Raw) -> Result<(Image, ImageInfo)> {
+/// Fills `pixels` row by row (in parallel) through an ICC profile: each row's colour samples
+/// normalised by `norm`, converted by `to`, alpha normalised by `norm` too.
+fn expand_rows_profile<T: Copy + Sync>(
+    raw: &[T],
+    width: usize,
+    channels: usize,
+    norm: impl Fn(T) -> f32 + Sync,
+    to: &ToLinear,
+) -> Result<Vec<[f32; 4]>> {
+    let w = width.max(1);
+    let cc = if to.gray { 1 } else { 3 };
+    let mut pixels = try_vec(STAGE, raw.len() / channels, [0.0f32; 4])?;
+    pixels
+        .par_chunks_mut(w)
+        .zip(raw.par_chunks(w * channels))
+        .for_each_init(
+            // Two rows of colour samples per thread, next to the image's own buffer.
+            || (vec![0.0f32; w * cc], vec![0.0f32; w * cc]),
+            |(src_c, dst_c), (out, src)| {
+                let n = out.len() * cc;
+                for (c, s) in src_c.chunks_exact_mut(cc).zip(src.chunks_exact(channels)) {
+                    for (c, &v) in c.iter_mut().zip(s) {
+                        *c = norm(v);
+                    }
+                }
+                to.row(&src_c[..n], &mut dst_c[..n]);
+                for ((p, s), c) in out
+                    .iter_mut()
+                    .zip(src.chunks_exact(channels))
+                    .zip(dst_c.chunks_exact(cc))
+                {
+                    let a = if channels == 2 || channels == 4 {
+                        norm(s[channels - 1])
+                    } else {
+                        1.0
+                    };
+                    *p = if cc == 1 {
+                        [c[0], c[0], c[0], a]
+                    } else {
+                        [c[0], c[1], c[2], a]
+                    };
+                }
+            },
+        );
+    Ok(pixels)
+}
+
+/// How a file's embedded profile (if any) decodes its colour: the conversion, or `None` for
+/// the sRGB curve; the profile's bytes when they were applied (kept for the export).
+fn profile_decoding(raw: &mut Raw) -> (Option<ToLinear>, ColourSource) {
+    let Some(bytes) = raw.meta.icc.take() else {
+        return (None, ColourSource::Untagged);
+    };
+    let colour_channels = if raw.channels <= 2 { 1 } else { 3 };
+    match colour::parse(&bytes) {
+        Embedded::Srgb => {
+            if colour_channels == 3 {
+                raw.meta.icc = Some(bytes);
+            }
+            // Float samples tagged sRGB are encoded ones (untagged floats are linear).
+            let to = matches!(raw.samples, Samples::F32(_))
+                .then(|| ToLinear::new(&moxcms::ColorProfile::new_srgb(), colour_channels).ok())
+                .flatten();
+            (to, ColourSource::SrgbProfile)
+        }
+        Embedded::Other(p) => match ToLinear::new(&p, colour_channels) {
+            Ok(to) => {
+                // Only an RGB profile can tag the (RGB) export; a gray one decodes and goes.
+                if !to.gray {
+                    raw.meta.icc = Some(bytes);
+                }
+                (Some(to), ColourSource::Profile)
+            }
+            Err(_) => (None, ColourSource::ProfileIgnored),
+        },
+        Embedded::Unusable(_) => (None, ColourSource::ProfileIgnored),
+    }
+}
+
+/// A photo's samples as linear-light RGBA: integer colour through the sRGB tables (or the
+/// embedded ICC profile, [`super::colour`]), alpha normalised linearly, floats as they are
+/// (non-finite values sanitised and counted); and the metadata to write on export.
+pub(super) fn raw_to_image(mut raw: Raw) -> Result<(Image, ImageInfo, Metadata)> {
     let (w, c) = (raw.width, raw.channels);
-    let pixels = match &raw.samples {
-        Samples::U8(s) => {
+    let (profile, colour) = profile_decoding(&mut raw);
+    let pixels = match (&raw.samples, &profile) {
+        (Samples::U8(s), Some(to)) => expand_rows_profile(s, w, c, |v| v as f32 / 255.0, to),
+        (Samples::U16(s), Some(to)) => expand_rows_profile(s, w, c, |v| v as f32 / 65535.0, to),
+        (Samples::F32(s), Some(to)) => expand_rows_profile(s, w, c, |v| v, to),
+        (Samples::U8(s), None) => {
             let lut = srgb8_lut();
             expand_rows(s, w, c, |v| lut[v as usize], |v| v as f32 / 255.0)
         }
-        Samples::U16(s) => {
+        (Samples::U16(s), None) => {
             let lut = srgb16_lut();
             expand_rows(s, w, c, |v| lut[v as usize], |v| v as f32 / 65535.0)
         }
-        Samples::F32(s) => expand_rows(s, w, c, |v| v, |v| v),
+        (Samples::F32(s), None) => expand_rows(s, w, c, |v| v, |v| v),
     }?;
     let mut image = Image {
         width: raw.width,
@@ -69,8 +155,9 @@ pub(super) fn raw_to_image(raw: Raw) -> Result<(Image, ImageInfo)> {
     } else {
         0
     };
-    let info = raw.info(non_finite);
-    Ok((image, info))
+    let mut info = raw.info(non_finite);
+    info.colour = colour;
+    Ok((image, info, raw.meta))
 }
 
 /// One value per pixel from interleaved samples: `f` sees the pixel's samples normalised

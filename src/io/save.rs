@@ -4,9 +4,11 @@
 
 use std::path::Path;
 
-use super::codecs::{self, encode_error};
+use super::codecs::{self, encode_error, Encoding};
+use super::colour::{self, Embedded, ExportColour, FromLinear};
 use super::export::ExportOptions;
 use super::format::FileFormat;
+use super::metadata::Metadata;
 use crate::error::{Error, Result};
 use crate::raster::{Image, Plane};
 
@@ -15,6 +17,20 @@ use crate::raster::{Image, Plane};
 /// `image.has_alpha` (except JPEG, which has no alpha: it is dropped), RGB otherwise.
 /// Atomic ([`write_atomic`](super::write_atomic)).
 pub fn save_image(path: &Path, image: &Image, opts: &ExportOptions) -> Result<()> {
+    save_image_with_metadata(path, image, opts, &Metadata::default())
+}
+
+/// [`save_image`] of a photo loaded with `meta`
+/// ([`load_image_with_metadata`](super::load_image_with_metadata)): PNG, JPEG and TIFF are
+/// encoded in its ICC profile and carry it (or sRGB without a profile, as
+/// [`ExportOptions::colour`] says), with its EXIF and XMP where the format holds them
+/// (see [`super::metadata`]). EXR stays linear sRGB without metadata.
+pub fn save_image_with_metadata(
+    path: &Path,
+    image: &Image,
+    opts: &ExportOptions,
+    meta: &Metadata,
+) -> Result<()> {
     let format = FileFormat::from_path(path)?;
     // The options first: a bad option is refused whatever the image.
     let bits = match format {
@@ -28,10 +44,15 @@ pub fn save_image(path: &Path, image: &Image, opts: &ExportOptions) -> Result<()
     };
     let size = check_raster(path, format, image.width, image.height, image.pixels.len())?;
     let hl = opts.highlights;
+    let enc = if format == FileFormat::Exr {
+        Encoding::default()
+    } else {
+        encoding(path, format, opts.colour, meta)?
+    };
     match format {
-        FileFormat::Png => codecs::png::save(path, image, size, bits, hl),
-        FileFormat::Jpeg => codecs::jpeg::save(path, image, size, opts),
-        FileFormat::Tiff => codecs::tiff::save(path, image, size, bits, hl),
+        FileFormat::Png => codecs::png::save(path, image, size, bits, hl, &enc),
+        FileFormat::Jpeg => codecs::jpeg::save(path, image, size, opts, &enc),
+        FileFormat::Tiff => codecs::tiff::save(path, image, size, bits, hl, &enc),
         FileFormat::Exr => codecs::exr::save(path, image, opts.exr_half),
     }
 }
@@ -56,6 +77,37 @@ pub fn save_plane_png16(path: &Path, plane: &Plane) -> Result<()> {
 pub fn save_mask_png(path: &Path, plane: &Plane) -> Result<()> {
     let size = check_plane(path, FileFormat::Png, plane)?;
     codecs::png::save_gray(path, plane, size, 8)
+}
+
+/// The colour encoding and embedded metadata of an LDR export of a photo with `meta`.
+fn encoding<'a>(
+    path: &Path,
+    format: FileFormat,
+    colour: ExportColour,
+    meta: &'a Metadata,
+) -> Result<Encoding<'a>> {
+    let icc = match colour {
+        ExportColour::Source => meta.icc.as_deref(),
+        ExportColour::Srgb => None,
+    };
+    let refused = |reason: String| {
+        encode_error(
+            path,
+            format,
+            format!("the photo's ICC profile cannot encode the export ({reason}); export as sRGB"),
+        )
+    };
+    let profile = match icc.map(colour::parse) {
+        Some(Embedded::Other(p)) => Some(FromLinear::new(&p).map_err(refused)?),
+        Some(Embedded::Unusable(r)) => return Err(refused(r)),
+        Some(Embedded::Srgb) | None => None,
+    };
+    Ok(Encoding {
+        profile,
+        icc,
+        exif: meta.exif.as_deref(),
+        xmp: meta.xmp.as_deref(),
+    })
 }
 
 /// PNG and TIFF: 8 or 16 bits per sample, `default` when the options leave it open.

@@ -237,6 +237,7 @@ pub(in crate::io) fn decode(
         samples: Samples::F32(buf.data),
         format: FileFormat::Exr,
         bits,
+        meta: Default::default(),
     })
 }
 

@@ -2,13 +2,16 @@
 
 use std::path::Path;
 
+use std::io::Write;
+
 use image::ImageEncoder;
 
-use super::map_encode_error;
+use super::{encode_error, map_encode_error, Encoding};
 use crate::error::{Error, Result};
 use crate::io::atomic::write_atomic;
 use crate::io::format::FileFormat;
-use crate::io::quantise::{encode_colour, q8, quantise};
+use crate::io::metadata::{jpeg_insert_xmp, JPEG_MAX_EXIF};
+use crate::io::quantise::{q8, quantise_colour};
 use crate::io::ExportOptions;
 use crate::raster::Image;
 
@@ -30,18 +33,38 @@ pub(in crate::io) fn check_options(opts: &ExportOptions) -> Result<()> {
     Ok(())
 }
 
-/// Writes the colour of `image` at `opts.jpeg_quality` (checked by [`check_options`]).
+/// Writes the colour of `image` at `opts.jpeg_quality` (checked by [`check_options`]), in
+/// the colour encoding of `enc`, with its profile (`APP2`), EXIF and XMP (`APP1`).
 pub(in crate::io) fn save(
     path: &Path,
     image: &Image,
     (w, h): (u32, u32),
     opts: &ExportOptions,
+    enc: &Encoding,
 ) -> Result<()> {
     let hl = opts.highlights;
-    let buf = quantise(image, 3, |v| q8(encode_colour(v, hl)), |_| 0)?;
+    let buf = quantise_colour(image, 3, enc.profile.as_ref(), hl, q8, |_| 0)?;
+    let mut jpeg = Vec::new();
+    let mut encoder =
+        image::codecs::jpeg::JpegEncoder::new_with_quality(&mut jpeg, opts.jpeg_quality);
+    let unsupported = |e: image::error::UnsupportedError| encode_error(path, FileFormat::Jpeg, e);
+    if let Some(icc) = enc.icc {
+        encoder.set_icc_profile(icc.to_vec()).map_err(unsupported)?;
+    }
+    // A larger block would overflow the segment's 16-bit length: left out.
+    if let Some(exif) = enc.exif.filter(|e| e.len() <= JPEG_MAX_EXIF) {
+        encoder
+            .set_exif_metadata(exif.to_vec())
+            .map_err(unsupported)?;
+    }
+    encoder
+        .write_image(&buf, w, h, image::ExtendedColorType::Rgb8)
+        .map_err(|e| map_encode_error(path, FileFormat::Jpeg, e))?;
+    let jpeg = match enc.xmp {
+        Some(xmp) => jpeg_insert_xmp(jpeg, xmp),
+        None => jpeg,
+    };
     write_atomic(path, |out| {
-        image::codecs::jpeg::JpegEncoder::new_with_quality(out, opts.jpeg_quality)
-            .write_image(&buf, w, h, image::ExtendedColorType::Rgb8)
-            .map_err(|e| map_encode_error(path, FileFormat::Jpeg, e))
+        out.write_all(&jpeg).map_err(|e| Error::io(path, e))
     })
 }

@@ -45,7 +45,13 @@ pub(super) fn decode(
             decode_via_image(path, file, file_len, format, F::Png)
         }
         FileFormat::Jpeg => decode_via_image(path, file, file_len, format, F::Jpeg),
-        FileFormat::Tiff => decode_via_image(path, file, file_len, format, F::Tiff),
+        FileFormat::Tiff => {
+            let mut raw = decode_via_image(path, file, file_len, format, F::Tiff)?;
+            let (icc, xmp) = tiff::read_icc_xmp(path)?;
+            raw.meta.icc = raw.meta.icc.or(icc);
+            raw.meta.xmp = raw.meta.xmp.or(xmp);
+            Ok(raw)
+        }
         FileFormat::Exr => exr::decode(path, file, file_len, layer),
     }
 }
@@ -85,7 +91,7 @@ fn map_image_error(
 
 /// PNG, JPEG or TIFF through the `image` crate: the header's size is checked before the
 /// pixels are decoded, the EXIF orientation applied, and the samples kept at their stored
-/// depth (8 or 16 bits; float TIFF as `f32`).
+/// depth (8 or 16 bits; float TIFF as `f32`); the ICC profile (bounded), EXIF and XMP kept.
 fn decode_via_image(
     path: &Path,
     file: File,
@@ -107,6 +113,9 @@ fn decode_via_image(
     let (w, h) = decoder.dimensions();
     check_dimensions(path, w as u64, h as u64)?;
     check_plausible(path, w as u64, h as u64, file_len)?;
+    let icc = super::metadata::read_icc(&mut decoder)
+        .map_err(|reason| decode_error(path, format.name(), reason))?;
+    let (exif, xmp) = super::metadata::read_exif_xmp(&mut decoder);
     // A broken EXIF block must not prevent loading the pixels: ignore it.
     let orientation = decoder
         .orientation()
@@ -135,7 +144,19 @@ fn decode_via_image(
         samples,
         format,
         bits,
+        meta: super::metadata::Metadata { icc, exif, xmp },
     })
+}
+
+/// How an LDR export encodes colour and what it embeds: `profile` converts from linear
+/// sRGB (`None`: the sRGB curve); `icc`, `exif`, `xmp` are written where the format can hold
+/// them (see [`super::metadata`]).
+#[derive(Default)]
+pub(in crate::io) struct Encoding<'a> {
+    pub profile: Option<super::colour::FromLinear>,
+    pub icc: Option<&'a [u8]>,
+    pub exif: Option<&'a [u8]>,
+    pub xmp: Option<&'a [u8]>,
 }
 
 /// An `image` crate encoder's error: an I/O failure stays one, the rest is

@@ -171,6 +171,35 @@ pub enum HighlightArg {
     Rolloff,
 }
 
+/// `--colour`: the export's colour encoding.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum ColourArg {
+    /// The photo's embedded ICC profile, written into the file (sRGB when it had none).
+    Source,
+    /// sRGB, no profile.
+    Srgb,
+}
+
+impl From<ColourArg> for caustics::io::ExportColour {
+    fn from(c: ColourArg) -> Self {
+        match c {
+            ColourArg::Source => caustics::io::ExportColour::Source,
+            ColourArg::Srgb => caustics::io::ExportColour::Srgb,
+        }
+    }
+}
+
+/// A warning when the photo's embedded ICC profile could not be used (its colour was read as
+/// sRGB).
+pub fn warn_profile_ignored(path: &Path, info: &io::ImageInfo) {
+    if info.colour == io::ColourSource::ProfileIgnored {
+        eprintln!(
+            "warning: {}: the embedded ICC profile cannot be used; the colours are read as sRGB",
+            path.display()
+        );
+    }
+}
+
 /// Parses `"x1,y1 x2,y2 x3,y3 x4,y4"`.
 pub fn parse_quad(s: &str) -> Result<Quad> {
     let bad = |why: &str| Error::param("quad", s, why.to_string());

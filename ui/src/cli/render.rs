@@ -2,7 +2,7 @@
 //! project, written as an image and/or a project.
 
 use super::args::{parse_quad, parse_tint, progress_control, warn_non_finite};
-use super::args::{DepthArgs, FilterArgs, HighlightArg};
+use super::args::{warn_profile_ignored, ColourArg, DepthArgs, FilterArgs, HighlightArg};
 use caustics::edit::{EditParams, MapParams};
 use caustics::lens::Mode;
 use caustics::pipeline::{self, Inputs, Pipeline, RenderOutput};
@@ -85,6 +85,10 @@ pub struct RenderCmd {
     /// LDR highlights above 1: clip, or roll off smoothly.
     #[arg(long, value_enum, default_value_t = HighlightArg::Clip)]
     pub highlights: HighlightArg,
+    /// PNG/JPEG/TIFF colour: `source` (the photo's embedded ICC profile, written into OUT;
+    /// sRGB when it has none) or `srgb` (converted to sRGB, no profile).
+    #[arg(long, value_enum, default_value_t = ColourArg::Source)]
+    pub colour: ColourArg,
     /// The look: `focused` (default; the light gathered through the glass into cores and
     /// crescents) or `paper` (the paper's eq. 1 maps warped onto the quad, as published).
     #[arg(long, value_parser = ["paper", "focused"])]
@@ -195,8 +199,9 @@ pub fn run(c: &RenderCmd) -> Result<()> {
     if let Some(layer) = &c.caustic_out {
         io::caustic_layer_format(layer)?;
     }
-    let (image, info) = io::load_image(&project.image)?;
+    let (image, info, meta) = io::load_image_with_metadata(&project.image)?;
     warn_non_finite(&project.image, &info);
+    warn_profile_ignored(&project.image, &info);
     let depth_source = match &project.depth_source {
         Some(p) => {
             let (d, i) = io::load_image(p)?;
@@ -233,6 +238,7 @@ pub fn run(c: &RenderCmd) -> Result<()> {
                 HighlightArg::Clip => io::Highlights::Clip,
                 HighlightArg::Rolloff => io::Highlights::Rolloff,
             },
+            colour: c.colour.into(),
             ..io::ExportOptions::default()
         };
         let layer = if c.caustic_out.is_some() || c.exr_layers {
@@ -247,7 +253,7 @@ pub fn run(c: &RenderCmd) -> Result<()> {
         if c.exr_layers {
             write_exr_layers(out, &inputs, &r, layer.as_ref().expect("made above"), c)?;
         } else {
-            io::save_image(out, &r.image, &opts)?;
+            io::save_image_with_metadata(out, &r.image, &opts, &meta)?;
         }
         if let (Some(path), Some(layer)) = (&c.caustic_out, &layer) {
             io::save_caustic_layer(path, &inputs.image, &r.image, layer, &opts)?;
