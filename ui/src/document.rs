@@ -5,7 +5,7 @@
 //! stroke's bounding rectangle (before and after values), never as full-mask copies.
 
 use caustics::edit::EditParams;
-use caustics::io::ImageInfo;
+use caustics::io::{ImageInfo, Metadata};
 use caustics::projection::Quad;
 use caustics::raster::{Image, Plane, Rect};
 use caustics::shadow::ShadowMask;
@@ -136,6 +136,8 @@ pub struct Document {
     pub image_path: Option<PathBuf>,
     pub image: Arc<Image>,
     pub image_info: Option<ImageInfo>,
+    /// The photo's ICC profile, EXIF and XMP, written again by an export.
+    pub image_meta: Arc<Metadata>,
     /// Changes whenever `image` does (the engine's cache key for it).
     pub image_key: u64,
     pub depth_source_path: Option<PathBuf>,
@@ -170,6 +172,7 @@ impl Document {
             image_path,
             image: Arc::new(image),
             image_info: None,
+            image_meta: Arc::default(),
             image_key: unique_key(),
             depth_source_path: None,
             depth_source: None,

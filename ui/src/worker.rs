@@ -97,6 +97,8 @@ pub struct ExportJob {
     pub inputs: JobInputs,
     pub path: PathBuf,
     pub options: ExportOptions,
+    /// The photo's profile, EXIF and XMP, written with it.
+    pub meta: Arc<caustics::io::Metadata>,
 }
 
 /// Which kind of job.
@@ -478,7 +480,12 @@ fn run(shared: Arc<Shared>, mut engine: Box<dyn Engine>, tx: Sender<Response>) {
                     let out = engine.render(&inputs, &job.inputs.params, &ctl)?;
                     ctl.check()?;
                     ctl.progress("writing file", 0.0);
-                    caustics::io::save_image(&job.path, &out.image, &job.options)
+                    caustics::io::save_image_with_metadata(
+                        &job.path,
+                        &out.image,
+                        &job.options,
+                        &job.meta,
+                    )
                 }));
                 let result = match r {
                     Ok(r) => r.map_err(to_job_error),

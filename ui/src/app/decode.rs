@@ -13,6 +13,7 @@ use std::sync::mpsc::{Receiver, TryRecvError};
 pub struct ProjectFiles {
     pub image: caustics::Image,
     pub info: caustics::io::ImageInfo,
+    pub meta: caustics::io::Metadata,
     pub mask: caustics::Result<caustics::Plane>,
     pub depth: Option<caustics::Result<(caustics::Image, caustics::io::ImageInfo)>>,
 }
@@ -25,6 +26,7 @@ pub enum Decoded {
         path: PathBuf,
         image: caustics::Image,
         info: caustics::io::ImageInfo,
+        meta: caustics::io::Metadata,
     },
     Project {
         path: PathBuf,
@@ -59,11 +61,13 @@ pub fn decode_for_open(path: &Path) -> Result<Decoded, String> {
             files,
         })
     } else {
-        let (image, info) = caustics::io::load_image(path).map_err(|e| e.to_string())?;
+        let (image, info, meta) =
+            caustics::io::load_image_with_metadata(path).map_err(|e| e.to_string())?;
         Ok(Decoded::Image {
             path: path.to_path_buf(),
             image,
             info,
+            meta,
         })
     }
 }
@@ -71,7 +75,8 @@ pub fn decode_for_open(path: &Path) -> Result<Decoded, String> {
 /// Decodes the image, mask and depth source `project` names. Only the image must load: a
 /// mask or depth source that does not is reported when the project is installed.
 pub fn decode_project_files(project: &Project) -> Result<ProjectFiles, String> {
-    let (image, info) = caustics::io::load_image(&project.image).map_err(|e| e.to_string())?;
+    let (image, info, meta) =
+        caustics::io::load_image_with_metadata(&project.image).map_err(|e| e.to_string())?;
     let mask = caustics::io::load_mask(&project.mask, Some(image.size()));
     let depth = project
         .depth_source
@@ -80,6 +85,7 @@ pub fn decode_project_files(project: &Project) -> Result<ProjectFiles, String> {
     Ok(ProjectFiles {
         image,
         info,
+        meta,
         mask,
         depth,
     })

@@ -105,7 +105,12 @@ impl EditorApp {
                 self.set_document(doc);
                 path
             }
-            Decoded::Image { path, image, info } => {
+            Decoded::Image {
+                path,
+                image,
+                info,
+                meta,
+            } => {
                 if info.non_finite > 0 {
                     self.notify(
                         Level::Warning,
@@ -115,8 +120,10 @@ impl EditorApp {
                         ),
                     );
                 }
+                self.warn_profile_ignored(&info);
                 let mut doc = Document::new(image, Some(path.clone()));
                 doc.image_info = Some(info);
+                doc.image_meta = std::sync::Arc::new(meta);
                 self.set_document(doc);
                 self.notify(
                     Level::Info,
@@ -167,12 +174,15 @@ impl EditorApp {
         let ProjectFiles {
             image,
             info,
+            meta,
             mask,
             depth,
         } = files;
         let size = image.size();
+        self.warn_profile_ignored(&info);
         let mut doc = Document::new(image, Some(project.image.clone()));
         doc.image_info = Some(info);
+        doc.image_meta = std::sync::Arc::new(meta);
         match mask {
             Ok(m) => doc.set_mask(m),
             Err(caustics::Error::SizeMismatch {
@@ -226,6 +236,16 @@ impl EditorApp {
         doc.project_path = (!in_demo_dir(path)).then(|| path.to_path_buf());
         doc.mark_saved();
         doc
+    }
+
+    /// Tells the user when the photo's embedded ICC profile could not be used.
+    fn warn_profile_ignored(&mut self, info: &caustics::io::ImageInfo) {
+        if info.colour == caustics::io::ColourSource::ProfileIgnored {
+            self.notify(
+                Level::Warning,
+                "the photo's embedded ICC profile cannot be used: its colours are read as sRGB",
+            );
+        }
     }
 
     /// Closes the document without asking (see [`Action::Close`](crate::state::Action)):

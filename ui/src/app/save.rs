@@ -124,10 +124,16 @@ impl EditorApp {
         if format == FileFormat::Jpeg {
             options.bits = Some(8);
         }
+        let meta = self
+            .doc
+            .as_ref()
+            .map(|d| d.image_meta.clone())
+            .unwrap_or_default();
         self.worker.export(ExportJob {
             inputs,
             path: path.to_path_buf(),
             options,
+            meta,
         });
         self.exporting = Some(ExportState {
             path: path.to_path_buf(),

@@ -5,7 +5,7 @@ use super::sliders::{sliders, Group, SESSION};
 use crate::document::{Document, Edit};
 use crate::intent::Intent;
 use crate::state::{Preview, Tool, UiState, ViewMode};
-use caustics::io::Highlights;
+use caustics::io::{ExportColour, Highlights};
 use egui::RichText;
 
 const ROLLOFF: &str = "Display tone curve: roll highlights off smoothly instead of clipping \
@@ -150,6 +150,16 @@ fn export(ui: &mut egui::Ui, u: &mut UiState, can_export: bool, intents: &mut Ve
         ui.label("highlights");
         ui.radio_value(&mut o.highlights, Highlights::Clip, "clip");
         ui.radio_value(&mut o.highlights, Highlights::Rolloff, "roll off");
+    });
+    ui.horizontal(|ui| {
+        ui.label("colour");
+        ui.radio_value(&mut o.colour, ExportColour::Source, "photo's profile")
+            .on_hover_text(
+                "PNG/JPEG/TIFF in the photo's embedded ICC profile, written into the file \
+                 (sRGB when the photo has none)",
+            );
+        ui.radio_value(&mut o.colour, ExportColour::Srgb, "sRGB")
+            .on_hover_text("converted to sRGB, no profile (colours outside sRGB are clipped)");
     });
     ui.checkbox(&mut o.exr_half, "EXR as half floats");
     sliders(ui, &SESSION, Group::Export, u);
