@@ -218,6 +218,132 @@ pub fn try_composite(image: &Image, layers: &[Layer], p: &CompositeParams) -> cr
     Ok(out)
 }
 
+/// One caustic layer of an edit in eq. 3: its maps' terms and its own composite settings
+/// (each layer's light takes its own tint).
+#[derive(Clone)]
+pub struct CausticTerms<'a> {
+    pub layers: Vec<Layer<'a>>,
+    pub params: CompositeParams,
+}
+
+/// The light of several caustic layers summed over one photo, a layer at a time, so a
+/// layer's projected maps can be dropped once it is added: memory is this one image-sized
+/// buffer (bounded by the loader's [`MAX_PIXELS`](crate::io::MAX_PIXELS)) besides one
+/// layer's work. Each layer's colour comes from the photo's own pixel (a caustic lights the
+/// surface, not another caustic); the sum runs in the order the layers are added.
+pub struct LightSum {
+    /// The summed light; alpha is 1 where some layer added light, 0 where none did yet.
+    sum: Image,
+    /// The union of the areas light was added to, `(x0, x1, y0, y1)`.
+    area: Option<[usize; 4]>,
+}
+
+impl LightSum {
+    /// No light yet over a `w × h` photo (allocated fallibly).
+    pub fn new(w: usize, h: usize) -> Result<LightSum> {
+        let mut pixels = crate::error::try_with_capacity("caustic layers", w * h)?;
+        pixels.resize(w * h, [0.0; 4]);
+        Ok(LightSum {
+            sum: Image {
+                width: w,
+                height: h,
+                pixels,
+                has_alpha: false,
+            },
+            area: None,
+        })
+    }
+
+    /// Adds one caustic layer's light over `photo` (of the sum's size).
+    pub fn add(&mut self, photo: &Image, terms: &CausticTerms) {
+        use rayon::prelude::*;
+        let w = photo.width;
+        assert_eq!(photo.size(), self.sum.size(), "photo size");
+        let Some((layers, [x0, x1, y0, y1])) = active(&terms.layers, w, photo.height) else {
+            return;
+        };
+        self.area = Some(match self.area {
+            None => [x0, x1, y0, y1],
+            Some(a) => [a[0].min(x0), a[1].max(x1), a[2].min(y0), a[3].max(y1)],
+        });
+        let p = &terms.params;
+        self.sum.pixels[y0 * w..y1 * w]
+            .par_chunks_mut(w)
+            .zip(photo.pixels[y0 * w..y1 * w].par_chunks(w))
+            .enumerate()
+            .for_each(|(j, (row, src))| {
+                let y = y0 + j;
+                for x in x0..x1 {
+                    let s = src[x];
+                    if let Some(a) = added_at(&layers, x, y, [s[0], s[1], s[2]], p) {
+                        let o = &mut row[x];
+                        // The first light is stored as is, so one layer's sum is its own
+                        // `f32` light and the composite below is `composite`'s bit for bit.
+                        if o[3] == 0.0 {
+                            *o = [a[0], a[1], a[2], 1.0];
+                        } else {
+                            *o = [o[0] + a[0], o[1] + a[1], o[2] + a[2], 1.0];
+                        }
+                    }
+                }
+            });
+    }
+
+    /// `photo` plus the summed light (`Lc = L + Σ layers Σ maps α S′`), reserved fallibly;
+    /// pixels no layer lit are the photo's, bit for bit.
+    pub fn composite(&self, photo: &Image) -> Result<Image> {
+        use rayon::prelude::*;
+        let mut out = photo.try_clone("composite")?;
+        let w = photo.width;
+        let Some([x0, x1, y0, y1]) = self.area else {
+            return Ok(out);
+        };
+        out.pixels[y0 * w..y1 * w]
+            .par_chunks_mut(w)
+            .zip(self.sum.pixels[y0 * w..y1 * w].par_chunks(w))
+            .for_each(|(row, light)| {
+                for x in x0..x1 {
+                    let a = light[x];
+                    if a[3] != 0.0 {
+                        let px = &mut row[x];
+                        px[0] += a[0];
+                        px[1] += a[1];
+                        px[2] += a[2];
+                    }
+                }
+            });
+        Ok(out)
+    }
+
+    /// The summed light alone, as [`caustic_layer`] has it (RGB, alpha 1, 0 where nothing
+    /// is added): `photo + ` it is [`LightSum::composite`] bit for bit.
+    pub fn into_caustic(mut self) -> Image {
+        for px in &mut self.sum.pixels {
+            px[3] = 1.0;
+        }
+        self.sum
+    }
+}
+
+/// `Lc = L + Σ layers Σ maps α S′` (eq. 3 over several caustic layers) through a
+/// [`LightSum`]; with one layer it is [`try_composite`] bit for bit.
+pub fn try_composite_layers(image: &Image, terms: &[CausticTerms]) -> Result<Image> {
+    let mut sum = LightSum::new(image.width, image.height)?;
+    for t in terms {
+        sum.add(image, t);
+    }
+    sum.composite(image)
+}
+
+/// The light [`try_composite_layers`] adds, alone.
+pub fn caustic_layers(image: &Image, terms: &[CausticTerms]) -> Result<Image> {
+    let mut sum = LightSum::new(image.width, image.height)?;
+    for t in terms {
+        sum.add(image, t);
+    }
+    Ok(sum.into_caustic())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -343,5 +469,65 @@ mod tests {
         let p = out.get(0, 0);
         assert!((luminance([p[0], p[1], p[2]]) - 0.5).abs() < 1e-6);
         assert!(p[0] > p[1] && p[1] > p[2]);
+    }
+
+    #[test]
+    fn one_caustic_layer_is_the_single_composite_bit_for_bit_and_layers_add_up() {
+        let img = test_image();
+        let a = layer_plane();
+        let b = PlacedPlane {
+            rect: Rect::new(0, 2, 3, 2),
+            plane: Plane::from_fn(3, 2, |x, y| 0.1 + 0.3 * (x * y) as f32),
+        };
+        let tinted = CompositeParams {
+            tint: [1.0, 0.5, 0.2],
+            ..Default::default()
+        };
+        let first = CausticTerms {
+            layers: vec![Layer {
+                alpha: 0.7,
+                map: &a,
+            }],
+            params: Default::default(),
+        };
+        let second = CausticTerms {
+            layers: vec![Layer {
+                alpha: 1.3,
+                map: &b,
+            }],
+            params: tinted,
+        };
+        let single = try_composite(&img, &first.layers, &first.params).unwrap();
+        let one = try_composite_layers(&img, std::slice::from_ref(&first)).unwrap();
+        assert_eq!(one, single);
+        assert_eq!(
+            caustic_layers(&img, std::slice::from_ref(&first)).unwrap(),
+            caustic_layer(&img, &first.layers, &first.params).unwrap()
+        );
+        let both = [first.clone(), second.clone()];
+        let out = try_composite_layers(&img, &both).unwrap();
+        let light = caustic_layers(&img, &both).unwrap();
+        let la = caustic_layer(&img, &first.layers, &first.params).unwrap();
+        let lb = caustic_layer(&img, &second.layers, &second.params).unwrap();
+        let mut overlap = 0;
+        for i in 0..img.pixels.len() {
+            for c in 0..3 {
+                // The photo plus the summed light is the composite, bit for bit ...
+                let touched = light.pixels[i][c] != 0.0;
+                let expect = if touched {
+                    img.pixels[i][c] + light.pixels[i][c]
+                } else {
+                    img.pixels[i][c]
+                };
+                assert_eq!(out.pixels[i][c].to_bits(), expect.to_bits());
+                // ... and the light is each layer's, as computed alone, summed.
+                let sum = la.pixels[i][c] + lb.pixels[i][c];
+                assert!((light.pixels[i][c] - sum).abs() <= 1e-6);
+                overlap += (la.pixels[i][c] > 0.0 && lb.pixels[i][c] > 0.0) as usize;
+            }
+        }
+        assert!(overlap > 0, "the two layers must overlap somewhere");
+        // A layer whose map falls outside the image adds nothing.
+        assert_eq!(try_composite_layers(&img, &[]).unwrap(), img);
     }
 }

@@ -18,6 +18,8 @@
 //! - [`geometry`](FrameGeometry): the frame, the pipe's factor, the filter and padding in its
 //!   pixels;
 //! - `cache`: the stage caches and the one function every stage runs through;
+//! - `layers`: several caustic layers over one photo, one pipeline each
+//!   ([`LayeredPipeline`]);
 //! - `memory`: the stated bound on a render's working memory ([`render_memory_bound`]).
 //!
 //! The edit's parameters are [`crate::edit`]'s.
@@ -26,6 +28,7 @@ mod cache;
 mod focus;
 mod geometry;
 mod inputs;
+mod layers;
 mod memory;
 
 pub use geometry::{
@@ -33,6 +36,7 @@ pub use geometry::{
     wavelength_floor_warning, FrameGeometry, FRAME_ALIGN, MIN_WAVELENGTH_PX, THETA_SEARCH_SIZE,
 };
 pub use inputs::{content_key, image_key, plane_key, prepare, try_prepare, Inputs, Prepared};
+pub use layers::{LayerEdit, LayerRender, LayeredPipeline, LayeredRender};
 pub use memory::{
     render_memory_bound, FFT_BYTES, FFT_BYTES_PER_SCALE, FIXED_BYTES, FRAME_BYTES, IMAGE_BYTES,
 };
