@@ -32,6 +32,57 @@ pub struct MapParams {
     pub alpha: f64,
 }
 
+/// One configuration of the paper's Table 1: which maps, with how many directions, the
+/// authors used for a kind of object, named by what it looks like.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Preset {
+    pub name: &'static str,
+    /// The paper's objects made with it.
+    pub objects: &'static str,
+    /// d of map 1 and, for two maps, of map 2.
+    pub d: &'static [u32],
+}
+
+/// The seven configurations of the paper's Table 1 (one or two maps and their d). Few
+/// directions give broad lobes around a focused core, many give fine rings and ripples.
+pub const TABLE_1: [Preset; 7] = [
+    Preset {
+        name: "Focused core, fine ripples",
+        objects: "mill",
+        d: &[1, 20],
+    },
+    Preset {
+        name: "Focused core with rings",
+        objects: "vase, doll, car",
+        d: &[1, 12],
+    },
+    Preset {
+        name: "Focused core, soft petals",
+        objects: "phone",
+        d: &[1, 4],
+    },
+    Preset {
+        name: "Petals and ripples",
+        objects: "skull, vertebrae, dolphin, bull",
+        d: &[4, 20],
+    },
+    Preset {
+        name: "Twin lobes",
+        objects: "can",
+        d: &[2],
+    },
+    Preset {
+        name: "Soft petals",
+        objects: "horse, sphere",
+        d: &[4],
+    },
+    Preset {
+        name: "Fine ripples",
+        objects: "elephant",
+        d: &[20],
+    },
+];
+
 /// Where the map's frame lies around the object and how far the FFT frame is padded.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -182,6 +233,22 @@ impl EditParams {
         }
     }
 
+    /// These parameters with the maps of `preset`: map 1 (and map 2 for two maps) switched
+    /// on with the preset's d, map 2 off for one map; α and everything else kept.
+    pub fn with_preset(&self, preset: &Preset) -> EditParams {
+        let mut p = self.clone();
+        for (i, m) in p.maps.iter_mut().enumerate() {
+            match preset.d.get(i) {
+                Some(&d) => {
+                    m.enabled = true;
+                    m.d = d;
+                }
+                None => m.enabled = false,
+            }
+        }
+        p
+    }
+
     /// The maps that are switched on, with their index.
     pub fn enabled_maps(&self) -> impl Iterator<Item = (usize, &MapParams)> {
         self.maps.iter().enumerate().filter(|(_, m)| m.enabled)
@@ -223,6 +290,35 @@ mod tests {
         assert!((a + b - 0.8).abs() < 1e-12 && (a / b - 0.5 / 0.3).abs() < 1e-12);
         p.maps[1].enabled = false;
         assert_eq!(p.composite_alphas(), [0.8, 0.0]);
+    }
+
+    #[test]
+    fn the_table_1_presets_are_valid_and_set_only_the_maps() {
+        let mut base = EditParams::default();
+        base.maps[0].alpha = 0.7;
+        base.theta = Some(12.0);
+        let mut seen = Vec::new();
+        for preset in &TABLE_1 {
+            let p = base.with_preset(preset);
+            p.validate().unwrap();
+            let on: Vec<u32> = p.enabled_maps().map(|(_, m)| m.d).collect();
+            assert_eq!(on, preset.d, "{}", preset.name);
+            assert_eq!(p.maps[0].alpha, 0.7);
+            assert_eq!(p.theta, Some(12.0));
+            assert!(
+                !seen.contains(&preset.name),
+                "two presets named {}",
+                preset.name
+            );
+            seen.push(preset.name);
+        }
+        // Table 1's configurations, each once.
+        let mut ds: Vec<&[u32]> = TABLE_1.iter().map(|p| p.d).collect();
+        ds.sort();
+        assert_eq!(
+            ds,
+            [&[1, 4][..], &[1, 12], &[1, 20], &[2], &[4], &[4, 20], &[20]]
+        );
     }
 
     #[test]

@@ -57,6 +57,8 @@ pub enum Intent {
     CancelPlacing,
     /// Proposes the quad from the object's cast shadow, as a draft (undoable).
     FindShadow,
+    /// Keeps the selected layer's look as a preset of the artist's, under this name.
+    SavePreset(String),
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

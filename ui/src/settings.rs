@@ -1,4 +1,5 @@
-//! Persistent settings (recent files) and the crash-recovery copy of the open project.
+//! Persistent settings (recent files, the artist's presets) and the crash-recovery copy of
+//! the open project.
 //!
 //! Both live under one state folder: `$CAUSTICS_STATE_DIR` when set (tests and portable
 //! installs), else where the platform keeps an application's state, through the
@@ -9,15 +10,48 @@
 //! //! named by process id, so two editors never overwrite each other's, and a copy whose
 //! process is gone is what a crash left behind.
 
+use crate::document::{Document, LayerSlot};
 use caustics::edit::EditParams;
-use caustics::project::{default_mask_path, Project, PROJECT_EXTENSION};
-use caustics::raster::Plane;
+use caustics::project::{layer_mask_path, MAX_LAYERS, PROJECT_EXTENSION};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
 use std::time::SystemTime;
 
 pub const MAX_RECENT: usize = 10;
+
+/// The most presets of the artist's own that are kept (the oldest go first).
+pub const MAX_PRESETS: usize = 100;
+
+/// A look the artist saved: a layer's parameters but its quad (the quad belongs to the
+/// photo, the look to the object).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct UserPreset {
+    pub name: String,
+    pub params: EditParams,
+}
+
+impl UserPreset {
+    /// `params` under `name` (trimmed, cut to the longest layer name), without the quad.
+    pub fn new(name: &str, params: &EditParams) -> UserPreset {
+        let mut params = params.clone();
+        params.projection.quad = None;
+        UserPreset {
+            name: name
+                .trim()
+                .chars()
+                .take(caustics::project::MAX_LAYER_NAME)
+                .collect(),
+            params,
+        }
+    }
+
+    /// The preset applied to a layer's `current` parameters: its look, the layer's quad.
+    pub fn applied_to(&self, current: &EditParams) -> EditParams {
+        let mut p = self.params.clone();
+        p.projection.quad = current.projection.quad;
+        p
+    }
+}
 
 /// The state folder (see the module docs).
 pub fn default_state_dir() -> PathBuf {
@@ -43,6 +77,8 @@ pub fn platform_state_dir() -> Option<PathBuf> {
 pub struct Settings {
     /// Most recent first.
     pub recent: Vec<PathBuf>,
+    /// The artist's presets, oldest first (a settings file without any loads as none).
+    pub presets: Vec<UserPreset>,
 }
 
 impl Settings {
@@ -62,6 +98,23 @@ impl Settings {
     pub fn save(&self, dir: &Path) -> caustics::Result<()> {
         std::fs::create_dir_all(dir).map_err(|e| caustics::Error::io(dir, e))?;
         write_json(&Self::path(dir), self)
+    }
+
+    /// Adds a preset, replacing one of the same name; presets with invalid parameters (a
+    /// hand-edited file) are dropped on load by [`Settings::valid_presets`].
+    pub fn add_preset(&mut self, preset: UserPreset) {
+        self.presets.retain(|p| p.name != preset.name);
+        self.presets.push(preset);
+        if self.presets.len() > MAX_PRESETS {
+            self.presets.remove(0);
+        }
+    }
+
+    /// The presets whose parameters pass validation.
+    pub fn valid_presets(&self) -> impl Iterator<Item = &UserPreset> {
+        self.presets
+            .iter()
+            .filter(|p| !p.name.is_empty() && p.params.validate().is_ok())
     }
 
     pub fn add_recent(&mut self, p: &Path) {
@@ -98,27 +151,29 @@ fn stem_for(pid: u32) -> String {
     format!("recovery-{pid}")
 }
 
-/// Writes this process's recovery copy (mask PNG, project, info). Run off the UI thread.
+/// Writes this process's recovery copy (the layers' masks, project, info). Run off the UI
+/// thread.
 pub fn write_recovery(
     state: &Path,
     image_path: &Path,
     depth_source: Option<&Path>,
-    mask: &Arc<Plane>,
-    params: &EditParams,
+    layers: &[LayerSlot],
     project_path: Option<&Path>,
 ) -> caustics::Result<PathBuf> {
     let dir = recovery_dir(state);
     std::fs::create_dir_all(&dir).map_err(|e| caustics::Error::io(&dir, e))?;
     let stem = stem_for(std::process::id());
     let proj_path = dir.join(format!("{stem}.{PROJECT_EXTENSION}"));
-    let mask_path = default_mask_path(&proj_path);
-    caustics::io::save_mask_png(&mask_path, mask)?;
-    let project = Project {
-        image: image_path.to_path_buf(),
-        depth_source: depth_source.map(Path::to_path_buf),
-        mask: mask_path,
-        params: params.clone(),
-    };
+    let (project, masks) = Document::project_of(
+        layers,
+        image_path.to_path_buf(),
+        depth_source.map(Path::to_path_buf),
+        &proj_path,
+    );
+    project.validate()?;
+    for (p, m) in &masks {
+        caustics::io::save_mask_png(p, m)?;
+    }
     project.save(&proj_path)?;
     let info = RecoveryInfo {
         project_path: project_path.map(Path::to_path_buf),
@@ -182,11 +237,10 @@ pub fn clear_recovery(state: &Path, pid: u32) {
     let dir = recovery_dir(state);
     let stem = stem_for(pid);
     let project = dir.join(format!("{stem}.{PROJECT_EXTENSION}"));
-    for file in [
-        default_mask_path(&project),
-        project.with_extension("json"),
-        project,
-    ] {
+    for n in 0..MAX_LAYERS {
+        let _ = std::fs::remove_file(layer_mask_path(&project, n));
+    }
+    for file in [project.with_extension("json"), project] {
         let _ = std::fs::remove_file(file);
     }
 }
@@ -239,15 +293,47 @@ mod tests {
     }
 
     #[test]
+    fn presets_are_saved_and_reloaded_without_their_quad() {
+        let d = tempfile::tempdir().unwrap();
+        let mut p = EditParams::default();
+        p.maps[0].d = 12;
+        p.projection.quad = Some([[0.0, 0.0], [9.0, 0.0], [9.0, 9.0], [0.0, 9.0]]);
+        let mut s = Settings::default();
+        s.add_preset(UserPreset::new("  Tumbler  ", &p));
+        p.maps[0].d = 3;
+        s.add_preset(UserPreset::new("Tumbler", &p));
+        s.save(d.path()).unwrap();
+        let back = Settings::load(d.path());
+        assert_eq!(back.presets.len(), 1);
+        assert_eq!(back.presets[0].name, "Tumbler");
+        assert_eq!(back.presets[0].params.maps[0].d, 3);
+        assert_eq!(back.presets[0].params.projection.quad, None);
+        // Applied, the layer keeps its own quad.
+        let mut here = EditParams::default();
+        here.projection.quad = Some([[1.0, 1.0], [5.0, 1.0], [5.0, 5.0], [1.0, 5.0]]);
+        let applied = back.presets[0].applied_to(&here);
+        assert_eq!(applied.projection.quad, here.projection.quad);
+        assert_eq!(applied.maps[0].d, 3);
+        // A settings file from before presets loads with none.
+        std::fs::write(d.path().join("settings.json"), r#"{"recent": []}"#).unwrap();
+        assert!(Settings::load(d.path()).presets.is_empty());
+        // A hand-broken preset is not offered.
+        let mut bad = back.clone();
+        bad.presets[0].params.maps[0].d = 99;
+        assert_eq!(bad.valid_presets().count(), 0);
+    }
+
+    #[test]
     fn a_recovery_copy_is_written_whole_and_cleared_whole() {
         let d = tempfile::tempdir().unwrap();
-        let mask = Arc::new(Plane::filled(4, 3, 1.0));
+        let mut doc = Document::new(caustics::Image::new(4, 3), None);
+        doc.set_mask(caustics::raster::Plane::filled(4, 3, 1.0));
+        doc.apply(crate::document::Edit::AddLayer);
         let proj = write_recovery(
             d.path(),
             Path::new("/x/photo.png"),
             None,
-            &mask,
-            &EditParams::default(),
+            &doc.layers(),
             None,
         )
         .unwrap();
@@ -258,13 +344,13 @@ mod tests {
             [
                 format!("{stem}.caustics"),
                 format!("{stem}.json"),
+                format!("{stem}.layer2.mask.png"),
                 format!("{stem}.mask.png")
             ]
         );
-        assert_eq!(
-            Project::load(&proj).unwrap().mask,
-            dir.join(format!("{stem}.mask.png"))
-        );
+        let back = caustics::project::Project::load(&proj).unwrap();
+        assert_eq!(back.layers[0].mask, dir.join(format!("{stem}.mask.png")));
+        assert_eq!(back.layers.len(), 2);
         clear_recovery(d.path(), std::process::id());
         assert!(listing(&dir).is_empty());
     }

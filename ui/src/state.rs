@@ -109,7 +109,12 @@ pub struct Preview {
     /// Generation of the result shown (0: none yet).
     pub generation: u64,
     pub kind: Option<JobKind>,
+    /// The selected layer's maps (what the panels show).
     pub maps: Option<Arc<MapsOutput>>,
+    /// The id of the layer `maps` are of.
+    pub maps_layer: u64,
+    /// Every visible layer's maps, by layer id (what the GPU composites).
+    pub layers: Vec<(u64, Arc<MapsOutput>)>,
     /// The worker's error for the newest generation (the document stays editable).
     pub error: Option<String>,
     /// The error is only a hint (nothing to compute yet: the mask is empty).

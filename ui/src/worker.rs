@@ -1,6 +1,10 @@
-//! The background worker: owns the engine's cached pipeline and runs every FFT and filter
-//! off the UI thread.
+//! The background worker: owns the engine's cached pipelines (one per caustic layer) and
+//! runs every FFT and filter off the UI thread.
 //!
+//! - **Layers**: a request carries every layer; the selected one (being edited) is computed
+//!   first and always (hidden or not: its maps are what the panels show), the other
+//!   visible layers after it, each through its own pipeline, so a change to one layer
+//!   recomputes that layer only.
 //! - **Mailbox**: one slot for the latest preview request (a newer one replaces it: requests
 //!   coalesce, the queue never grows) and one for an export.
 //! - **Cancellation**: submitting a request cancels the running preview job (its inputs
@@ -15,8 +19,8 @@
 use caustics::control::Control;
 use caustics::edit::EditParams;
 use caustics::io::ExportOptions;
-use caustics::pipeline::{Inputs, MapsOutput, Pipeline, RenderOutput};
-use caustics::raster::Plane;
+use caustics::pipeline::{Inputs, LayerEdit, LayeredPipeline, MapsOutput};
+use caustics::raster::{Image, Plane};
 use std::panic::AssertUnwindSafe;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -27,44 +31,54 @@ use std::time::{Duration, Instant};
 /// How long the artist must pause before the full-resolution refine starts.
 pub const REFINE_DELAY: Duration = Duration::from_millis(300);
 
-/// What the worker runs the edit with; the real one is the engine's [`Pipeline`], tests
-/// inject slow, failing or panicking ones.
+/// What the worker runs the edit with; the real one is the engine's [`LayeredPipeline`],
+/// tests inject slow, failing or panicking ones.
 pub trait Engine: Send + 'static {
+    /// The maps of layer `layer` (through that layer's caches).
     fn maps(
         &mut self,
+        layer: u64,
         inputs: &Inputs,
         params: &EditParams,
         factor: usize,
         ctl: &Control,
     ) -> caustics::Result<MapsOutput>;
+    /// Every visible layer at full resolution, composited (the export).
     fn render(
         &mut self,
-        inputs: &Inputs,
-        params: &EditParams,
+        layers: &[LayerEdit],
+        first: u64,
         ctl: &Control,
-    ) -> caustics::Result<RenderOutput>;
+    ) -> caustics::Result<Image>;
+    /// Drops the caches of the layers not in `ids` (deleted layers).
+    fn retain(&mut self, _ids: &[u64]) {}
     /// Drops every cache (after a panic left them in an unknown state).
     fn reset(&mut self);
 }
 
-impl Engine for Pipeline {
+impl Engine for LayeredPipeline {
     fn maps(
         &mut self,
+        layer: u64,
         inputs: &Inputs,
         params: &EditParams,
         factor: usize,
         ctl: &Control,
     ) -> caustics::Result<MapsOutput> {
-        Pipeline::maps(self, inputs, params, factor, ctl)
+        self.pipe(layer).maps(inputs, params, factor, ctl)
     }
 
     fn render(
         &mut self,
-        inputs: &Inputs,
-        params: &EditParams,
+        layers: &[LayerEdit],
+        first: u64,
         ctl: &Control,
-    ) -> caustics::Result<RenderOutput> {
-        Pipeline::render(self, inputs, params, ctl)
+    ) -> caustics::Result<Image> {
+        Ok(LayeredPipeline::render(self, layers, Some(first), false, ctl)?.image)
+    }
+
+    fn retain(&mut self, ids: &[u64]) {
+        LayeredPipeline::retain(self, |id| ids.contains(&id));
     }
 
     fn reset(&mut self) {
@@ -72,13 +86,38 @@ impl Engine for Pipeline {
     }
 }
 
-/// The document state a job is computed for: the engine's inputs and the edit.
+/// One layer of a job.
 #[derive(Clone)]
-pub struct JobInputs {
-    /// The document's keys: its image generations, and as `mask_key` its mask generation,
-    /// which the worker replaces by the mask's content key (see `MaskKeys`).
+pub struct JobLayer {
+    pub id: u64,
+    pub name: String,
+    pub visible: bool,
+    /// The document's keys: its image generations, and as `mask_key` the layer's mask
+    /// generation, which the worker replaces by the mask's content key (see `MaskKeys`).
     pub inputs: Inputs,
     pub params: EditParams,
+}
+
+/// The document state a job is computed for: every layer, and which is selected.
+#[derive(Clone)]
+pub struct JobInputs {
+    pub layers: Vec<JobLayer>,
+    pub selected: usize,
+}
+
+impl JobInputs {
+    /// The selected layer.
+    pub fn selected(&self) -> &JobLayer {
+        &self.layers[self.selected]
+    }
+}
+
+/// A preview's maps: the selected layer's, and every visible layer's by id (for the GPU).
+#[derive(Clone, Debug)]
+pub struct LayersMaps {
+    pub selected: Arc<MapsOutput>,
+    pub selected_id: u64,
+    pub layers: Vec<(u64, Arc<MapsOutput>)>,
 }
 
 /// A preview request.
@@ -112,7 +151,7 @@ pub enum Response {
     Maps {
         generation: u64,
         kind: JobKind,
-        result: Result<Arc<MapsOutput>, JobError>,
+        result: Result<Arc<LayersMaps>, JobError>,
         elapsed: Duration,
     },
     Export {
@@ -192,7 +231,7 @@ pub struct Worker {
 impl Worker {
     /// Starts the worker thread over the engine's pipeline.
     pub fn spawn(repaint: impl Fn() + Send + Sync + 'static) -> Worker {
-        Self::with_engine(Box::new(Pipeline::new()), repaint)
+        Self::with_engine(Box::new(LayeredPipeline::new()), repaint)
     }
 
     pub fn with_engine(
@@ -348,23 +387,34 @@ fn to_job_error(e: caustics::Error) -> JobError {
     }
 }
 
-/// The mask's content key, hashed here rather than on the UI thread (so an undo back to an
-/// earlier mask finds its cached stages); hashed once per mask generation.
+/// The masks' content keys, hashed here rather than on the UI thread (so an undo back to an
+/// earlier mask finds its cached stages); hashed once per mask generation, for the last
+/// [`MASK_KEYS`] generations (every layer's current mask fits).
 struct MaskKeys {
-    /// (generation, content key) of the last mask.
-    last: Option<(u64, u64)>,
+    /// (generation, content key), most recent last.
+    last: Vec<(u64, u64)>,
 }
 
+/// How many mask generations [`MaskKeys`] remembers: more than a project has layers.
+const MASK_KEYS: usize = 2 * caustics::project::MAX_LAYERS;
+
 impl MaskKeys {
-    /// The engine's inputs for a job: the job's, with the mask's generation replaced by its
+    /// The engine's inputs for a layer: the job's, with the mask's generation replaced by its
     /// content key.
     fn engine_inputs(&mut self, i: &Inputs) -> Inputs {
         let generation = i.mask_key;
-        let mask_key = match self.last {
-            Some((g, k)) if g == generation => k,
-            _ => {
+        let mask_key = match self.last.iter().position(|(g, _)| *g == generation) {
+            Some(n) => {
+                let e = self.last.remove(n);
+                self.last.push(e);
+                e.1
+            }
+            None => {
                 let k = caustics::pipeline::plane_key(&i.mask);
-                self.last = Some((generation, k));
+                if self.last.len() >= MASK_KEYS {
+                    self.last.remove(0);
+                }
+                self.last.push((generation, k));
                 k
             }
         };
@@ -373,6 +423,46 @@ impl MaskKeys {
             ..i.clone()
         }
     }
+}
+
+/// The maps of every layer a preview shows: the selected layer first (its error is the
+/// job's), then each other visible layer (an empty mask there is skipped, another error
+/// becomes a warning of the selected layer's naming the layer).
+fn layers_maps(
+    engine: &mut dyn Engine,
+    keys: &mut MaskKeys,
+    job: &JobInputs,
+    factor: usize,
+    ctl: &Control,
+) -> caustics::Result<LayersMaps> {
+    let sel = job.selected();
+    let inputs = keys.engine_inputs(&sel.inputs);
+    let mut selected = engine.maps(sel.id, &inputs, &sel.params, factor, ctl)?;
+    let mut layers = Vec::new();
+    let mut notes = Vec::new();
+    for (i, l) in job.layers.iter().enumerate() {
+        if i == job.selected || !l.visible {
+            continue;
+        }
+        let inputs = keys.engine_inputs(&l.inputs);
+        match engine.maps(l.id, &inputs, &l.params, factor, ctl) {
+            Ok(m) => layers.push((i, l.id, Arc::new(m))),
+            Err(e) if e.is_cancelled() => return Err(e),
+            Err(caustics::Error::EmptyMask) => {}
+            Err(e) => notes.push(format!("layer {}: {e}", l.name)),
+        }
+    }
+    selected.warnings.extend(notes);
+    let selected = Arc::new(selected);
+    if sel.visible {
+        layers.push((job.selected, sel.id, selected.clone()));
+    }
+    layers.sort_by_key(|(i, _, _)| *i);
+    Ok(LayersMaps {
+        selected,
+        selected_id: sel.id,
+        layers: layers.into_iter().map(|(_, id, m)| (id, m)).collect(),
+    })
 }
 
 fn control(shared: &Arc<Shared>, cancel: Arc<AtomicBool>) -> Control {
@@ -396,7 +486,7 @@ fn control(shared: &Arc<Shared>, cancel: Arc<AtomicBool>) -> Control {
 }
 
 fn run(shared: Arc<Shared>, mut engine: Box<dyn Engine>, tx: Sender<Response>) {
-    let mut keys = MaskKeys { last: None };
+    let mut keys = MaskKeys { last: Vec::new() };
     while let Some(job) = next_job(&shared) {
         shared.started.fetch_add(1, Ordering::Relaxed);
         let cancel = Arc::new(AtomicBool::new(false));
@@ -430,34 +520,36 @@ fn run(shared: Arc<Shared>, mut engine: Box<dyn Engine>, tx: Sender<Response>) {
                 let factor = match kind {
                     JobKind::Refine => 1,
                     _ => req.preview_factor.unwrap_or_else(|| {
-                        preview_factor_for(&req.inputs.inputs.mask, &req.inputs.params)
+                        let sel = req.inputs.selected();
+                        preview_factor_for(&sel.inputs.mask, &sel.params)
                     }),
                 };
                 shared.status.lock().unwrap().factor = factor;
+                let ids: Vec<u64> = req.inputs.layers.iter().map(|l| l.id).collect();
+                engine.retain(&ids);
                 let r = std::panic::catch_unwind(AssertUnwindSafe(|| {
-                    let inputs = keys.engine_inputs(&req.inputs.inputs);
-                    engine.maps(&inputs, &req.inputs.params, factor, &ctl)
+                    layers_maps(&mut *engine, &mut keys, &req.inputs, factor, &ctl)
                 }));
                 let result = match r {
                     Ok(Ok(m)) => {
                         let st = &mut shared.status.lock().unwrap();
-                        if let Some((name, d)) = m.stats.computed.last() {
+                        if let Some((name, d)) = m.selected.stats.computed.last() {
                             st.last_stage = Some((name.clone(), *d));
                         }
-                        st.factor = m.geometry.factor;
+                        st.factor = m.selected.geometry.factor;
                         Ok(Arc::new(m))
                     }
                     Ok(Err(e)) => Err(to_job_error(e)),
                     Err(p) => {
                         engine.reset();
-                        keys.last = None;
+                        keys.last.clear();
                         Err(JobError::Panicked(caustics::error::panic_message(&*p)))
                     }
                 };
                 // Schedule the refine of a successful preview unless it already was full size.
                 if kind == JobKind::Preview {
                     if let Ok(m) = &result {
-                        if m.geometry.factor > 1 {
+                        if m.selected.geometry.factor > 1 {
                             let mut s = shared.slots.lock().unwrap();
                             if s.latest.is_none() {
                                 s.refine = Some((req.clone(), Instant::now()));
@@ -474,17 +566,34 @@ fn run(shared: Arc<Shared>, mut engine: Box<dyn Engine>, tx: Sender<Response>) {
             }
             Job::Export(job) => {
                 let r = std::panic::catch_unwind(AssertUnwindSafe(|| -> caustics::Result<()> {
-                    let inputs = keys.engine_inputs(&job.inputs.inputs);
-                    let out = engine.render(&inputs, &job.inputs.params, &ctl)?;
+                    let inputs: Vec<Inputs> = job
+                        .inputs
+                        .layers
+                        .iter()
+                        .map(|l| keys.engine_inputs(&l.inputs))
+                        .collect();
+                    let edits: Vec<LayerEdit> = job
+                        .inputs
+                        .layers
+                        .iter()
+                        .zip(&inputs)
+                        .map(|(l, inputs)| LayerEdit {
+                            id: l.id,
+                            visible: l.visible,
+                            inputs,
+                            params: &l.params,
+                        })
+                        .collect();
+                    let image = engine.render(&edits, job.inputs.selected().id, &ctl)?;
                     ctl.check()?;
                     ctl.progress("writing file", 0.0);
-                    caustics::io::save_image(&job.path, &out.image, &job.options)
+                    caustics::io::save_image(&job.path, &image, &job.options)
                 }));
                 let result = match r {
                     Ok(r) => r.map_err(to_job_error),
                     Err(p) => {
                         engine.reset();
-                        keys.last = None;
+                        keys.last.clear();
                         Err(JobError::Panicked(caustics::error::panic_message(&*p)))
                     }
                 };

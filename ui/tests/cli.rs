@@ -226,9 +226,10 @@ fn render_with_saved_project_reproduces_the_same_pixels() {
     assert!(!same_bits(&a, &src), "the render changed nothing");
     // The project holds what the flags said.
     let p = Project::load(&proj).unwrap();
-    assert_eq!(p.params.maps[0].d, 6);
-    assert_eq!(p.params.maps[0].alpha, 0.7);
-    assert!(p.params.maps[1].enabled && p.params.maps[1].d == 16);
+    let params = &p.layers[0].params;
+    assert_eq!(params.maps[0].d, 6);
+    assert_eq!(params.maps[0].alpha, 0.7);
+    assert!(params.maps[1].enabled && params.maps[1].d == 16);
     assert_eq!(p.image, ip, "the project stores the image's absolute path");
     // In-process, the same command succeeds too.
     let out3 = dir.path().join("out3.png");
@@ -568,18 +569,13 @@ fn project_save_load_save_is_byte_identical() {
     params.filter.noise_threshold = Some(1e-3);
     params.projection.quad = Some([[1.5, 2.25], [100.0, 3.0], [99.0, 80.125], [0.5, 79.0]]);
     params.composite.tint = [1.0, 0.9, 0.7];
-    let p = Project {
-        image: ip.clone(),
-        depth_source: Some(ip.clone()),
-        mask: mp.clone(),
-        params,
-    };
+    let p = Project::single(ip.clone(), Some(ip.clone()), mp.clone(), params);
     let f1 = dir.path().join("a.caustics");
     let f2 = dir.path().join("b.caustics");
     p.save(&f1).unwrap();
     let loaded = Project::load(&f1).unwrap();
     assert_eq!(
-        loaded.params, p.params,
+        loaded.layers[0].params, p.layers[0].params,
         "parameters changed in a round trip"
     );
     loaded.save(&f2).unwrap();

@@ -8,7 +8,8 @@ mod scenes;
 use caustics::control::Control;
 use caustics::edit::EditParams;
 use caustics::lens::Mode;
-use caustics::pipeline::{Inputs, MapsOutput, RenderOutput};
+use caustics::pipeline::{Inputs, LayerEdit, MapsOutput};
+use caustics::raster::Image;
 use caustics_editor::app::AppOptions;
 use caustics_editor::document::Edit;
 use caustics_editor::intent::Intent;
@@ -217,12 +218,13 @@ fn four_clicks_place_the_quad_then_a_corner_drags_and_esc_cancels() {
 struct GatedEngine {
     gate: Arc<Mutex<usize>>,
     calls: Arc<AtomicUsize>,
-    inner: caustics::pipeline::Pipeline,
+    inner: caustics::pipeline::LayeredPipeline,
 }
 
 impl Engine for GatedEngine {
     fn maps(
         &mut self,
+        layer: u64,
         i: &Inputs,
         p: &EditParams,
         f: usize,
@@ -235,15 +237,10 @@ impl Engine for GatedEngine {
             }
             std::thread::sleep(Duration::from_millis(5));
         }
-        self.inner.maps(i, p, f, &Control::default())
+        self.inner.maps(layer, i, p, f, &Control::default())
     }
-    fn render(
-        &mut self,
-        i: &Inputs,
-        p: &EditParams,
-        c: &Control,
-    ) -> caustics::Result<RenderOutput> {
-        self.inner.render(i, p, c)
+    fn render(&mut self, layers: &[LayerEdit], first: u64, c: &Control) -> caustics::Result<Image> {
+        Engine::render(&mut self.inner, layers, first, c)
     }
     fn reset(&mut self) {}
 }
@@ -258,7 +255,7 @@ fn moving_a_slider_sends_a_job_and_a_stale_result_is_discarded() {
         engine: Some(Box::new(GatedEngine {
             gate: gate.clone(),
             calls: calls.clone(),
-            inner: caustics::pipeline::Pipeline::new(),
+            inner: caustics::pipeline::LayeredPipeline::new(),
         })),
         ..setup.options()
     };
@@ -449,12 +446,13 @@ fn a_thousand_rapid_changes_coalesce_and_the_final_state_is_shown() {
 
 struct PanickyEngine {
     calls: usize,
-    inner: caustics::pipeline::Pipeline,
+    inner: caustics::pipeline::LayeredPipeline,
 }
 
 impl Engine for PanickyEngine {
     fn maps(
         &mut self,
+        layer: u64,
         i: &Inputs,
         p: &EditParams,
         f: usize,
@@ -464,18 +462,13 @@ impl Engine for PanickyEngine {
         if self.calls == 1 {
             panic!("injected failure");
         }
-        self.inner.maps(i, p, f, c)
+        self.inner.maps(layer, i, p, f, c)
     }
-    fn render(
-        &mut self,
-        i: &Inputs,
-        p: &EditParams,
-        c: &Control,
-    ) -> caustics::Result<RenderOutput> {
-        self.inner.render(i, p, c)
+    fn render(&mut self, layers: &[LayerEdit], first: u64, c: &Control) -> caustics::Result<Image> {
+        Engine::render(&mut self.inner, layers, first, c)
     }
     fn reset(&mut self) {
-        self.inner = caustics::pipeline::Pipeline::new();
+        self.inner = caustics::pipeline::LayeredPipeline::new();
     }
 }
 
@@ -486,7 +479,7 @@ fn the_worker_survives_a_panic_and_errors_are_shown() {
     let opts = AppOptions {
         engine: Some(Box::new(PanickyEngine {
             calls: 0,
-            inner: caustics::pipeline::Pipeline::new(),
+            inner: caustics::pipeline::LayeredPipeline::new(),
         })),
         ..setup.options()
     };
@@ -641,12 +634,7 @@ fn a_mask_of_the_wrong_size_gives_a_clear_message() {
     let (img, _) = write_scene(setup.dir.path());
     let small = setup.dir.path().join("small.png");
     caustics::io::save_mask_png(&small, &caustics::raster::Plane::filled(10, 10, 1.0)).unwrap();
-    let project = caustics::project::Project {
-        image: img,
-        depth_source: None,
-        mask: small,
-        params: EditParams::default(),
-    };
+    let project = caustics::project::Project::single(img, None, small, EditParams::default());
     let path = setup.dir.path().join("bad.caustics");
     project.save(&path).unwrap();
     let mut h = harness(setup.options());
@@ -717,7 +705,7 @@ fn a_recovery_copy_is_offered_after_a_crash() {
     // The project references the recovery mask by its old name: point it at the new one.
     let proj = rec.join(format!("recovery-{dead}.caustics"));
     let mut pr = caustics::project::Project::load(&proj).unwrap();
-    pr.mask = rec.join(format!("recovery-{dead}.mask.png"));
+    pr.layers[0].mask = rec.join(format!("recovery-{dead}.mask.png"));
     pr.save(&proj).unwrap();
     drop(h);
     let mut h = harness(AppOptions {
@@ -944,14 +932,9 @@ fn a_file_named_at_start_is_decoded_while_the_window_keeps_drawing() {
         eprintln!("SKIPPED: mkfifo is not available");
         return;
     }
-    let text = caustics::project::Project {
-        image: img,
-        depth_source: None,
-        mask,
-        params: EditParams::default(),
-    }
-    .to_json(&fifo)
-    .unwrap();
+    let text = caustics::project::Project::single(img, None, mask, EditParams::default())
+        .to_json(&fifo)
+        .unwrap();
     // The writer waits for the go, or 10 s: an editor that read the file on the UI thread
     // would be released by the timeout and then fail the asserts instead of hanging.
     let (go, wait) = std::sync::mpsc::channel::<()>();

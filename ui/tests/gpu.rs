@@ -12,7 +12,7 @@ use caustics::pipeline::composite_projected;
 use caustics::projection;
 use caustics::raster::{Image, Plane};
 use caustics_editor::app::AppOptions;
-use caustics_editor::gpu::{Display, GpuCompositor, ShaderMode, UniformInputs};
+use caustics_editor::gpu::{Display, GpuCompositor, GpuLayer, ShaderMode, UniformInputs};
 use caustics_editor::state::ViewMode;
 use common::*;
 use std::sync::Arc;
@@ -151,15 +151,19 @@ fn gpu_composite_matches_the_engine_cpu_composite() {
         let k = gpu.set_image(&rs.device, &rs.queue, original, 1);
         assert_eq!(k, if limit.is_some() { 2 } else { 1 });
         assert_eq!(gpu.image_size(), (w, h));
-        gpu.update_mask(&rs.queue, original_mask, None, 1);
-        gpu.set_map(&rs.device, &rs.queue, 0, Some(&map1));
-        gpu.set_map(&rs.device, &rs.queue, 1, Some(&map2));
+        gpu.update_mask(&rs.queue, 0, original_mask, None, (1, 1));
+        gpu.set_map(&rs.device, &rs.queue, 0, 0, Some(&map1));
+        gpu.set_map(&rs.device, &rs.queue, 0, 1, Some(&map2));
         let out = gpu.render_linear(
             &rs.device,
             &rs.queue,
             &UniformInputs {
-                params: &params,
-                maps_present: [true, true],
+                layers: vec![GpuLayer {
+                    params: &params,
+                    visible: true,
+                    maps_present: [true, true],
+                    map_sizes: gpu.map_sizes(0),
+                }],
                 mode: ShaderMode::Composite,
                 display: Display::default(),
                 overlay: None,
@@ -272,4 +276,122 @@ fn snapshot_of_the_editor_on_the_demo_scene() {
         img.pixels().any(|p| p[0] > 40),
         "the projected caustic is visible"
     );
+}
+
+#[test]
+fn gpu_composite_of_two_layers_matches_the_engine_light_sum() {
+    use caustics::composite::{try_composite_layers, CausticTerms, Layer};
+    let Some(rs) = render_state() else { return };
+    let (w, h) = (200usize, 150usize);
+    let image = Image::from_fn(w, h, |x, y| {
+        let v = 0.05 + 0.5 * (x as f32 / w as f32) * (y as f32 / h as f32);
+        [v, v * 0.8, v * 0.6 + 0.02, 1.0]
+    });
+    let disc = |cx: f32, cy: f32, r: f32| {
+        Plane::from_fn(w, h, move |x, y| {
+            let d = ((x as f32 - cx).powi(2) + (y as f32 - cy).powi(2)).sqrt();
+            (r + 0.5 - d).clamp(0.0, 1.0)
+        })
+    };
+    let masks = [disc(60.0, 50.0, 20.0), disc(140.0, 60.0, 18.0)];
+    let maps = [
+        [
+            Plane::from_fn(40, 30, |x, y| ((x * 3 + y * 5) % 11) as f32 / 10.0),
+            Plane::from_fn(50, 40, |x, y| ((x + y) % 7) as f32 / 6.0),
+        ],
+        [
+            Plane::from_fn(36, 36, |x, y| ((x * y) % 13) as f32 / 12.0),
+            Plane::new(1, 1),
+        ],
+    ];
+    let mut a = params_with_quad();
+    a.projection.quad = Some([[30.0, 70.0], [150.0, 75.0], [160.0, 140.0], [20.0, 130.0]]);
+    let mut b = params_with_quad();
+    b.projection.quad = Some([[90.0, 60.0], [195.0, 70.0], [190.0, 148.0], [100.0, 140.0]]);
+    b.maps[1].enabled = false;
+    b.composite.tint = [1.0, 0.6, 0.3];
+    let params = [a, b];
+    // The CPU: each layer projected, the light summed (the export's path).
+    let projected: Vec<Vec<projection::PlacedPlane>> = (0..2)
+        .map(|k| {
+            let p = &params[k];
+            let quad = p.projection.quad.unwrap();
+            p.enabled_maps()
+                .map(|(i, _)| {
+                    projection::project(
+                        &maps[k][i],
+                        &quad,
+                        p.projection.feather,
+                        Some(&masks[k]),
+                        w,
+                        h,
+                    )
+                    .unwrap()
+                })
+                .collect()
+        })
+        .collect();
+    let terms: Vec<CausticTerms> = (0..2)
+        .map(|k| {
+            let alphas = params[k].composite_alphas();
+            CausticTerms {
+                layers: params[k]
+                    .enabled_maps()
+                    .zip(&projected[k])
+                    .map(|((i, _), map)| Layer {
+                        alpha: alphas[i] as f32,
+                        map,
+                    })
+                    .collect(),
+                params: params[k].composite,
+            }
+        })
+        .collect();
+    let cpu = try_composite_layers(&image, &terms).unwrap();
+    let mut gpu = GpuCompositor::new(&rs.device, &rs.queue);
+    gpu.set_image(&rs.device, &rs.queue, &image, 1);
+    for k in 0..2 {
+        gpu.update_mask(&rs.queue, k, &masks[k], None, (k as u64 + 1, 1));
+        for i in 0..2 {
+            let on = params[k].maps[i].enabled;
+            gpu.set_map(&rs.device, &rs.queue, k, i, on.then_some(&maps[k][i]));
+        }
+    }
+    let layers = (0..2)
+        .map(|k| GpuLayer {
+            params: &params[k],
+            visible: true,
+            maps_present: gpu.maps_present(k),
+            map_sizes: gpu.map_sizes(k),
+        })
+        .collect();
+    let out = gpu.render_linear(
+        &rs.device,
+        &rs.queue,
+        &UniformInputs {
+            layers,
+            mode: ShaderMode::Composite,
+            display: Display::default(),
+            overlay: None,
+            background: [0.0; 3],
+            target_is_srgb: false,
+        },
+    );
+    let mut worst = 0.0f32;
+    let mut both = 0;
+    for (i, (g, c)) in out.iter().zip(&cpu.pixels).enumerate() {
+        for k in 0..3 {
+            worst = worst.max((g[k] - c[k]).abs());
+        }
+        let (x, y) = ((i % w) as f64, (i / w) as f64);
+        both +=
+            (x > 110.0 && x < 145.0 && y > 80.0 && y < 125.0 && c[0] > image.pixels[i][0] + 0.05)
+                as usize;
+    }
+    eprintln!("two layers: largest |GPU − CPU| = {worst:.2e}");
+    assert!(
+        both > 50,
+        "the layers must overlap with light ({both} pixels)"
+    );
+    assert!(worst <= TOLERANCE, "largest difference {worst}");
 }

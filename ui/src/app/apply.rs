@@ -23,6 +23,16 @@ impl EditorApp {
                 }
             }
             Intent::FindShadow => self.find_shadow(false),
+            Intent::SavePreset(name) => {
+                if let Some(d) = &self.doc {
+                    let preset = settings::UserPreset::new(&name, &d.params);
+                    self.settings.add_preset(preset);
+                    match self.settings.save(&self.state_dir) {
+                        Ok(()) => self.notify(Level::Info, format!("look saved as {name}")),
+                        Err(e) => self.notify(Level::Error, format!("the look was not saved: {e}")),
+                    }
+                }
+            }
             Intent::Seal => {
                 if let Some(d) = self.doc.as_mut() {
                     d.seal();

@@ -13,7 +13,8 @@ use std::sync::mpsc::{Receiver, TryRecvError};
 pub struct ProjectFiles {
     pub image: caustics::Image,
     pub info: caustics::io::ImageInfo,
-    pub mask: caustics::Result<caustics::Plane>,
+    /// Each layer's mask, in the project's order.
+    pub masks: Vec<caustics::Result<caustics::Plane>>,
     pub depth: Option<caustics::Result<(caustics::Image, caustics::io::ImageInfo)>>,
 }
 
@@ -68,11 +69,15 @@ pub fn decode_for_open(path: &Path) -> Result<Decoded, String> {
     }
 }
 
-/// Decodes the image, mask and depth source `project` names. Only the image must load: a
+/// Decodes the image, masks and depth source `project` names. Only the image must load: a
 /// mask or depth source that does not is reported when the project is installed.
 pub fn decode_project_files(project: &Project) -> Result<ProjectFiles, String> {
     let (image, info) = caustics::io::load_image(&project.image).map_err(|e| e.to_string())?;
-    let mask = caustics::io::load_mask(&project.mask, Some(image.size()));
+    let masks = project
+        .layers
+        .iter()
+        .map(|l| caustics::io::load_mask(&l.mask, Some(image.size())))
+        .collect();
     let depth = project
         .depth_source
         .as_deref()
@@ -80,7 +85,7 @@ pub fn decode_project_files(project: &Project) -> Result<ProjectFiles, String> {
     Ok(ProjectFiles {
         image,
         info,
-        mask,
+        masks,
         depth,
     })
 }

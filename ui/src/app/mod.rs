@@ -269,7 +269,11 @@ impl eframe::App for EditorApp {
             self.apply(Intent::Request(Action::Open(p)));
         }
         let blocked = self.modal.is_some() || self.exporting.is_some();
-        let keys = shortcuts::shortcuts(&ctx, &self.ui_state, blocked, self.doc.is_some());
+        let layers = self
+            .doc
+            .as_ref()
+            .map(|d| (d.selected_layer(), d.layer_count()));
+        let keys = shortcuts::shortcuts(&ctx, &self.ui_state, blocked, layers);
         self.apply_all(keys);
         let menu = panels::menu::show(ui, self.doc.as_ref(), &self.ui_state, &self.settings.recent);
         self.apply_all(menu);
@@ -282,6 +286,7 @@ impl eframe::App for EditorApp {
             &worker,
             &self.preview,
         );
+        let presets: Vec<_> = self.settings.valid_presets().collect();
         let side = panels::side::show(
             ui,
             self.doc.as_ref(),
@@ -289,6 +294,7 @@ impl eframe::App for EditorApp {
             &self.preview,
             self.canvas.placing.len(),
             self.exporting.is_some(),
+            &presets,
         );
         self.apply_all(side);
         egui::CentralPanel::no_frame().show(ui, |ui| {

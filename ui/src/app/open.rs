@@ -167,32 +167,56 @@ impl EditorApp {
         let ProjectFiles {
             image,
             info,
-            mask,
+            masks,
             depth,
         } = files;
         let size = image.size();
         let mut doc = Document::new(image, Some(project.image.clone()));
         doc.image_info = Some(info);
-        match mask {
-            Ok(m) => doc.set_mask(m),
-            Err(caustics::Error::SizeMismatch {
-                got_w,
-                got_h,
-                want_w,
-                want_h,
-                ..
-            }) => self.notify(
-                Level::Error,
-                format!(
-                    "The mask {} is {got_w}×{got_h} pixels but the image is {want_w}×{want_h}: \
-                     it was not loaded. Paint a new mask, or open a mask made for this image.",
-                    project.mask.display()
-                ),
-            ),
-            Err(e) => self.notify(
-                Level::Error,
-                format!("the mask was not loaded ({e}); the mask is empty"),
-            ),
+        let mut layers = Vec::new();
+        for (l, mask) in project.layers.iter().zip(masks) {
+            let mask = match mask {
+                Ok(m) => Some(m),
+                Err(caustics::Error::SizeMismatch {
+                    got_w,
+                    got_h,
+                    want_w,
+                    want_h,
+                    ..
+                }) => {
+                    self.notify(
+                        Level::Error,
+                        format!(
+                            "The mask {} is {got_w}×{got_h} pixels but the image is \
+                             {want_w}×{want_h}: it was not loaded. Paint a new mask, or open a \
+                             mask made for this image.",
+                            l.mask.display()
+                        ),
+                    );
+                    None
+                }
+                Err(e) => {
+                    self.notify(
+                        Level::Error,
+                        format!("the mask was not loaded ({e}); the mask is empty"),
+                    );
+                    None
+                }
+            };
+            let params = match l.params.validate() {
+                Ok(()) => l.params.clone(),
+                Err(e) => {
+                    self.notify(
+                        Level::Error,
+                        format!("the project's parameters were refused ({e}); defaults used"),
+                    );
+                    Default::default()
+                }
+            };
+            layers.push((l.name.clone(), l.visible, mask, params));
+        }
+        if !layers.is_empty() {
+            doc.set_layers(layers);
         }
         if let (Some(ds), Some(result)) = (&project.depth_source, depth) {
             match result {
@@ -215,13 +239,6 @@ impl EditorApp {
                     format!("the depth source was not loaded: {e}"),
                 ),
             }
-        }
-        match project.params.validate() {
-            Ok(()) => doc.params = project.params.clone(),
-            Err(e) => self.notify(
-                Level::Error,
-                format!("the project's parameters were refused ({e}); defaults used"),
-            ),
         }
         doc.project_path = (!in_demo_dir(path)).then(|| path.to_path_buf());
         doc.mark_saved();

@@ -41,11 +41,7 @@ impl EditorApp {
         let Some(image) = doc.image_path.clone() else {
             return;
         };
-        let (mask, params, depth) = (
-            doc.mask.clone(),
-            doc.params.clone(),
-            doc.depth_source_path.clone(),
-        );
+        let (layers, depth) = (doc.layers(), doc.depth_source_path.clone());
         let project = doc.project_path.clone();
         let state = self.state_dir.clone();
         self.autosave.last_revision = doc.revision();
@@ -55,8 +51,7 @@ impl EditorApp {
                 &state,
                 &image,
                 depth.as_deref(),
-                &mask,
-                &params,
+                &layers,
                 project.as_deref(),
             )
         }));

@@ -2,10 +2,10 @@
 
 use super::paths::{default_dir, with_project_extension};
 use super::EditorApp;
+use crate::document::Document;
 use crate::state::{Action, ExportState, Level, Modal, PathPurpose};
 use crate::worker::ExportJob;
 use caustics::io::FileFormat;
-use caustics::project::Project;
 use caustics::project::PROJECT_EXTENSION;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -68,19 +68,23 @@ impl EditorApp {
         }
     }
 
-    /// Writes the project at `path` and its mask next to it as `<name>.mask.png`.
+    /// Writes the project at `path` and its layers' masks next to it as `<name>.mask.png`,
+    /// `<name>.layer2.mask.png`…
     pub fn save_project_to(&mut self, path: &Path) -> Result<(), String> {
         let doc = self.doc.as_mut().ok_or("no document")?;
         let image = doc.image_path.clone().ok_or("the image has no file")?;
         let path = std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf());
-        let mask_path = caustics::project::default_mask_path(&path);
-        caustics::io::save_mask_png(&mask_path, &doc.mask).map_err(|e| e.to_string())?;
-        let project = Project {
-            image: std::path::absolute(&image).unwrap_or(image),
-            depth_source: doc.depth_source_path.clone(),
-            mask: mask_path,
-            params: doc.params.clone(),
-        };
+        let (project, masks) = Document::project_of(
+            &doc.layers(),
+            std::path::absolute(&image).unwrap_or(image),
+            doc.depth_source_path.clone(),
+            &path,
+        );
+        // Checked before any mask is written: a project that cannot be saved leaves no file.
+        project.validate().map_err(|e| e.to_string())?;
+        for (p, m) in &masks {
+            caustics::io::save_mask_png(p, m).map_err(|e| e.to_string())?;
+        }
         project.save(&path).map_err(|e| e.to_string())?;
         doc.project_path = Some(path.clone());
         doc.mark_saved();
@@ -116,9 +120,33 @@ impl EditorApp {
     /// Exports the full-resolution composite (the engine's exact path) to `path`.
     pub fn start_export(&mut self, path: &Path) -> Result<(), String> {
         let format = FileFormat::from_path(path).map_err(|e| e.to_string())?;
-        let inputs = self.job_inputs().ok_or("no document")?;
-        if inputs.params.projection.quad.is_none() {
+        let mut inputs = self.job_inputs().ok_or("no document")?;
+        if inputs.selected().visible && inputs.selected().params.projection.quad.is_none() {
             return Err("place the quad first (Q, then click its four corners)".into());
+        }
+        // A visible layer with nothing to compute yet (no quad, an empty mask) is left out,
+        // and the artist told, rather than failing the whole export.
+        let mut left_out = Vec::new();
+        for l in &mut inputs.layers {
+            if l.visible
+                && (l.params.projection.quad.is_none()
+                    || caustics::raster::bounding_box(&l.inputs.mask, 0.0).is_none())
+            {
+                l.visible = false;
+                left_out.push(l.name.clone());
+            }
+        }
+        if !inputs.layers.iter().any(|l| l.visible) {
+            return Err("no layer has a mask and a quad to export".into());
+        }
+        if !left_out.is_empty() {
+            self.notify(
+                Level::Warning,
+                format!(
+                    "not exported (no mask or no quad yet): {}",
+                    left_out.join(", ")
+                ),
+            );
         }
         let mut options = self.ui_state.export;
         if format == FileFormat::Jpeg {

@@ -1,6 +1,6 @@
 //! The keyboard: this frame's shortcuts as intents.
 
-use crate::document::Brush;
+use crate::document::{Brush, Edit};
 use crate::intent::Intent;
 use crate::state::{Action, Tool, UiState};
 use egui::{Key, KeyboardShortcut, Modifiers};
@@ -8,7 +8,16 @@ use egui::{Key, KeyboardShortcut, Modifiers};
 /// The intents of this frame's keys. Command shortcuts are consumed even when `blocked`
 /// (a prompt or an export is shown), so a prompt's text field never receives them; the
 /// single keys wait while a text field has the keyboard.
-pub fn shortcuts(ctx: &egui::Context, look: &UiState, blocked: bool, has_doc: bool) -> Vec<Intent> {
+/// `layers`: the selected layer and how many there are, when a document is open. The layer
+/// keys follow image editors: Ctrl+Shift+N new layer, Ctrl+J duplicate, Ctrl+] / Ctrl+[
+/// move up / down, Alt+] / Alt+[ select the layer above / below, Ctrl+Delete delete.
+pub fn shortcuts(
+    ctx: &egui::Context,
+    look: &UiState,
+    blocked: bool,
+    layers: Option<(usize, usize)>,
+) -> Vec<Intent> {
+    let has_doc = layers.is_some();
     let cmd = Modifiers::COMMAND;
     let sc = |m: Modifiers, k: Key| KeyboardShortcut::new(m, k);
     let (redo, redo_y, undo, save_as, save, export, open, close) = ctx.input_mut(|i| {
@@ -23,11 +32,46 @@ pub fn shortcuts(ctx: &egui::Context, look: &UiState, blocked: bool, has_doc: bo
             i.consume_shortcut(&sc(cmd, Key::W)),
         )
     });
+    let alt = Modifiers::ALT;
+    let (new_layer, duplicate, raise, lower, above, below, delete) = ctx.input_mut(|i| {
+        (
+            i.consume_shortcut(&sc(cmd | Modifiers::SHIFT, Key::N)),
+            i.consume_shortcut(&sc(cmd, Key::J)),
+            i.consume_shortcut(&sc(cmd, Key::CloseBracket)),
+            i.consume_shortcut(&sc(cmd, Key::OpenBracket)),
+            i.consume_shortcut(&sc(alt, Key::CloseBracket)),
+            i.consume_shortcut(&sc(alt, Key::OpenBracket)),
+            i.consume_shortcut(&sc(cmd, Key::Delete)),
+        )
+    });
     let mut intents = Vec::new();
     if blocked {
         return intents;
     }
     let typing = ctx.egui_wants_keyboard_input();
+    if let (Some((sel, n)), false) = (layers, typing) {
+        if new_layer {
+            intents.push(Edit::AddLayer.into());
+        }
+        if duplicate {
+            intents.push(Edit::DuplicateLayer.into());
+        }
+        if raise && sel > 0 {
+            intents.push(Edit::MoveLayer(sel - 1).into());
+        }
+        if lower && sel + 1 < n {
+            intents.push(Edit::MoveLayer(sel + 1).into());
+        }
+        if above && sel > 0 {
+            intents.push(Edit::SelectLayer(sel - 1).into());
+        }
+        if below && sel + 1 < n {
+            intents.push(Edit::SelectLayer(sel + 1).into());
+        }
+        if delete {
+            intents.push(Edit::DeleteLayer.into());
+        }
+    }
     if !typing {
         if redo || redo_y {
             intents.push(Intent::Redo);

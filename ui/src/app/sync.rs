@@ -2,9 +2,9 @@
 //! the GPU's copy of the image, the mask and the maps.
 
 use super::{EditorApp, STROKE_PREVIEW_INTERVAL};
-use crate::gpu::GpuCompositor;
+use crate::gpu::{GpuCompositor, GPU_LAYERS};
 use crate::state::Level;
-use crate::worker::{JobError, JobInputs, Request, Response};
+use crate::worker::{JobError, JobInputs, JobLayer, Request, Response};
 use std::time::Instant;
 
 impl EditorApp {
@@ -32,7 +32,9 @@ impl EditorApp {
                     Ok(m) => {
                         self.preview.generation = generation;
                         self.preview.kind = Some(kind);
-                        self.preview.maps = Some(m);
+                        self.preview.maps = Some(m.selected.clone());
+                        self.preview.maps_layer = m.selected_id;
+                        self.preview.layers = m.layers.clone();
                         self.preview.error = None;
                         self.preview.elapsed = Some(elapsed);
                         self.gpu_maps_uploaded = false;
@@ -42,6 +44,7 @@ impl EditorApp {
                         self.preview.generation = generation;
                         self.preview.kind = Some(kind);
                         self.preview.maps = None;
+                        self.preview.layers.clear();
                         self.preview.error_is_hint = matches!(e, JobError::Hint(_));
                         self.preview.error = Some(e.to_string());
                         self.gpu_maps_uploaded = false;
@@ -72,16 +75,27 @@ impl EditorApp {
 
     pub(super) fn job_inputs(&self) -> Option<JobInputs> {
         let d = self.doc.as_ref()?;
+        let layers = d
+            .layers()
+            .into_iter()
+            .map(|l| JobLayer {
+                id: l.id,
+                name: l.name,
+                visible: l.visible,
+                inputs: caustics::pipeline::Inputs {
+                    image: d.image.clone(),
+                    image_key: d.image_key,
+                    depth_source: d.depth_source.clone(),
+                    depth_source_key: d.depth_source_key,
+                    mask: l.mask,
+                    mask_key: l.mask_gen,
+                },
+                params: l.params,
+            })
+            .collect();
         Some(JobInputs {
-            inputs: caustics::pipeline::Inputs {
-                image: d.image.clone(),
-                image_key: d.image_key,
-                depth_source: d.depth_source.clone(),
-                depth_source_key: d.depth_source_key,
-                mask: d.mask.clone(),
-                mask_key: d.mask_gen,
-            },
-            params: d.params.clone(),
+            layers,
+            selected: d.selected_layer(),
         })
     }
 
@@ -145,19 +159,43 @@ impl EditorApp {
                     doc.image.width, doc.image.height, comp.max_side
                 ));
             }
-            comp.mask_gen = 0;
             self.gpu_maps_uploaded = false;
         }
-        if comp.mask_gen != doc.mask_gen {
-            let damage = doc.take_mask_damage();
-            // A fresh texture (after a new image) gets the whole mask.
-            let rect = if comp.mask_gen == 0 { None } else { damage };
-            comp.update_mask(&rs.queue, &doc.mask, rect, doc.mask_gen);
+        let sel = doc.selected_layer();
+        let slots = doc.preview_order(GPU_LAYERS);
+        for (slot, &i) in slots.iter().enumerate() {
+            let l = doc.layer(i);
+            if comp.mask_keys[slot] == (l.id, l.mask_gen) {
+                continue;
+            }
+            // The selected layer's strokes upload their rectangle; anything else (another
+            // layer in this slot, a fresh texture) the whole mask.
+            let rect = if i == sel && comp.mask_keys[slot].0 == l.id {
+                doc.take_mask_damage()
+            } else {
+                None
+            };
+            comp.update_mask(&rs.queue, slot, &l.mask, rect, (l.id, l.mask_gen));
+            self.gpu_maps_uploaded = false;
         }
         if !self.gpu_maps_uploaded {
-            for i in 0..2 {
-                let m = self.preview.maps.as_ref().and_then(|m| m.maps[i].clone());
-                comp.set_map(&rs.device, &rs.queue, i, m.as_ref().map(|m| &m.map));
+            for slot in 0..GPU_LAYERS {
+                let id = slots.get(slot).map(|&i| doc.layer_id(i));
+                let maps = id.and_then(|id| {
+                    if id == self.preview.maps_layer {
+                        self.preview.maps.clone()
+                    } else {
+                        self.preview
+                            .layers
+                            .iter()
+                            .find(|(k, _)| *k == id)
+                            .map(|(_, m)| m.clone())
+                    }
+                });
+                for i in 0..2 {
+                    let m = maps.as_ref().and_then(|m| m.maps[i].clone());
+                    comp.set_map(&rs.device, &rs.queue, slot, i, m.as_ref().map(|m| &m.map));
+                }
             }
             self.gpu_maps_uploaded = true;
         }

@@ -4,7 +4,10 @@
 
 use super::view::ViewTransform;
 use crate::document::Document;
-use crate::gpu::{CanvasCallback, GpuCompositor, Placement, ShaderMode, UniformInputs, Uniforms};
+use crate::gpu::{
+    CanvasCallback, GpuCompositor, GpuLayer, Placement, ShaderMode, UniformInputs, Uniforms,
+    GPU_LAYERS,
+};
 use crate::palette;
 use crate::state::{Preview, Tool, UiState, ViewMode};
 use caustics::pipeline::MapsOutput;
@@ -88,9 +91,26 @@ pub fn image(
         let Some(comp) = renderer.callback_resources.get::<GpuCompositor>() else {
             return;
         };
+        let layers: Vec<_> = doc
+            .preview_order(GPU_LAYERS)
+            .into_iter()
+            .map(|i| (i, doc.layer(i)))
+            .collect();
         let inputs = UniformInputs {
-            params: &doc.params,
-            maps_present: comp.maps_present(),
+            layers: layers
+                .iter()
+                .enumerate()
+                .map(|(slot, (i, l))| GpuLayer {
+                    params: if *i == doc.selected_layer() {
+                        &doc.params
+                    } else {
+                        &l.params
+                    },
+                    visible: l.visible,
+                    maps_present: comp.maps_present(slot),
+                    map_sizes: comp.map_sizes(slot),
+                })
+                .collect(),
             mode: shader_mode,
             display: look.display,
             overlay: (look.show_overlay
@@ -115,14 +135,7 @@ pub fn image(
         } else {
             1
         };
-        let uniforms = Uniforms::new(
-            &inputs,
-            doc.size(),
-            comp.texture_size(),
-            comp.map_sizes(),
-            pl,
-            ss,
-        );
+        let uniforms = Uniforms::new(&inputs, doc.size(), comp.texture_size(), pl, ss);
         drop(renderer);
         ui.painter()
             .add(eframe::egui_wgpu::Callback::new_paint_callback(
@@ -207,6 +220,21 @@ pub fn overlays(
             mesh.add_colored_rect(Rect::from_two_pos(a, b), palette::SHADOW_OVERLAY);
         }
         painter.add(Shape::mesh(mesh));
+    }
+    // The other layers' quads, dimmed: where their light falls, not editable here.
+    if show_quad {
+        for i in (0..doc.layer_count()).filter(|&i| i != doc.selected_layer()) {
+            let l = doc.layer(i);
+            let Some(q) = l.params.projection.quad else {
+                continue;
+            };
+            let pts: Vec<Pos2> = q.iter().map(|c| to_s(*c)).collect();
+            let alpha = if l.visible { 0.45 } else { 0.2 };
+            painter.add(Shape::closed_line(
+                pts,
+                Stroke::new(1.0, palette::QUAD.gamma_multiply(alpha)),
+            ));
+        }
     }
     if let (Some(q), true) = (doc.params.projection.quad, show_quad) {
         let pts: Vec<Pos2> = q.iter().map(|c| to_s(*c)).collect();

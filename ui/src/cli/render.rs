@@ -1,12 +1,13 @@
-//! `caustics render`: the whole edit (depth, maps, projection, composite) from flags or a
-//! project, written as an image and/or a project.
+//! `caustics render`: the whole edit (depth, maps, projection, composite) from flags, a
+//! project (of one or several caustic layers), or several projects' layers over one photo
+//! (`--layer A.caustics --layer B.caustics`), written as an image and/or a project.
 
 use super::args::{parse_quad, parse_tint, progress_control, warn_non_finite};
 use super::args::{DepthArgs, FilterArgs, HighlightArg};
 use caustics::edit::{EditParams, MapParams};
 use caustics::lens::Mode;
-use caustics::pipeline::{self, Inputs, Pipeline, RenderOutput};
-use caustics::project::Project;
+use caustics::pipeline::{plane_key, Inputs, LayerEdit, LayeredPipeline, LayeredRender};
+use caustics::project::{Project, FIRST_LAYER_NAME};
 use caustics::raster::{Image, Plane};
 use caustics::{io, Error, Result};
 use clap::Args;
@@ -18,16 +19,25 @@ pub struct RenderCmd {
     /// The photograph the caustic is added to.
     #[arg(required_unless_present = "project")]
     pub image: Option<PathBuf>,
-    /// A project file holding the whole edit.
+    /// A project file holding the whole edit (one caustic layer or several).
     #[arg(long, conflicts_with_all = ["image", "mask", "quad", "auto_quad", "depth_source"])]
     pub project: Option<PathBuf>,
-    #[arg(long, required_unless_present = "project")]
+    /// A project whose caustic layers are composited over IMAGE (repeat it: every
+    /// project's layers, in order, make one edit; their own photos are not read).
+    #[arg(
+        long = "layer",
+        value_name = "PROJECT",
+        requires = "image",
+        conflicts_with_all = ["project", "mask", "quad", "auto_quad", "depth_source"]
+    )]
+    pub layers: Vec<PathBuf>,
+    #[arg(long, required_unless_present_any = ["project", "layers"])]
     pub mask: Option<PathBuf>,
     /// Corners "x1,y1 x2,y2 x3,y3 x4,y4" in image pixels: top-left, top-right,
     /// bottom-right, bottom-left of the map.
     #[arg(
         long,
-        required_unless_present_any = ["project", "auto_quad"],
+        required_unless_present_any = ["project", "auto_quad", "layers"],
         allow_hyphen_values = true
     )]
     pub quad: Option<String>,
@@ -162,18 +172,77 @@ fn apply_render_flags(c: &RenderCmd, p: &mut EditParams) -> Result<()> {
     p.validate()
 }
 
+/// The edit the command line names: flags, a project, or several projects' layers.
+fn edit_of(c: &RenderCmd) -> Result<Project> {
+    if let Some(path) = &c.project {
+        return Project::load(path);
+    }
+    let image = absolute(c.image.as_ref().expect("clap requires it"));
+    if c.layers.is_empty() {
+        return Ok(Project::single(
+            image,
+            c.depth_source.as_ref().map(|p| absolute(p)),
+            absolute(c.mask.as_ref().expect("clap requires it")),
+            EditParams::default(),
+        ));
+    }
+    merge_layers(image, &c.layers)
+}
+
+/// One edit of every layer of `projects`, in order, over `image`. The projects must agree on
+/// the depth source (one per photo); a project's one layer still named
+/// [`FIRST_LAYER_NAME`] takes the project's file name, so the merged layers say where they
+/// came from.
+fn merge_layers(image: PathBuf, projects: &[PathBuf]) -> Result<Project> {
+    let mut merged = Project {
+        image,
+        depth_source: None,
+        layers: Vec::new(),
+    };
+    for (n, path) in projects.iter().enumerate() {
+        let p = Project::load(path)?;
+        if n == 0 {
+            merged.depth_source = p.depth_source.clone();
+        } else if p.depth_source != merged.depth_source {
+            return Err(Error::param(
+                "layer",
+                path.display(),
+                format!(
+                    "its depth source ({}) differs from the first project's ({}): the layers \
+                     of one edit share the photo's depth source",
+                    describe(&p.depth_source),
+                    describe(&merged.depth_source)
+                ),
+            ));
+        }
+        let single = p.layers.len() == 1;
+        for mut l in p.layers {
+            if single && l.name == FIRST_LAYER_NAME {
+                if let Some(stem) = path.file_stem().and_then(|s| s.to_str()) {
+                    l.name = stem.to_string();
+                }
+            }
+            merged.layers.push(l);
+        }
+    }
+    merged.validate()?;
+    Ok(merged)
+}
+
+fn describe(p: &Option<PathBuf>) -> String {
+    match p {
+        Some(p) => p.display().to_string(),
+        None => "the photo itself".into(),
+    }
+}
+
 /// Runs `caustics render`.
 pub fn run(c: &RenderCmd) -> Result<()> {
-    let mut project = match &c.project {
-        Some(path) => Project::load(path)?,
-        None => Project {
-            image: absolute(c.image.as_ref().expect("clap requires it")),
-            depth_source: c.depth_source.as_ref().map(|p| absolute(p)),
-            mask: absolute(c.mask.as_ref().expect("clap requires it")),
-            params: EditParams::default(),
-        },
-    };
-    apply_render_flags(c, &mut project.params)?;
+    let mut project = edit_of(c)?;
+    // Flags given with a project apply to each of its layers.
+    for l in &mut project.layers {
+        apply_render_flags(c, &mut l.params)?;
+    }
     if c.output.is_none() && c.save_project.is_none() {
         return Err(Error::param(
             "output",
@@ -205,26 +274,71 @@ pub fn run(c: &RenderCmd) -> Result<()> {
         }
         None => None,
     };
-    let mask = io::load_mask(&project.mask, Some(image.size()))?;
-    if c.auto_quad {
-        let e = super::suggest::estimate(&image, &mask)?;
-        println!("{}", super::suggest::report(&e));
-        // The quad as printed (0.1 px), so `--auto-quad` renders what `--quad` with
-        // `suggest-quad`'s line renders, bit for bit.
-        project.params.projection.quad = Some(parse_quad(&super::suggest::format_quad(&e.quad))?);
+    // The photo's content key is computed once; each layer brings its mask.
+    let (w, h) = image.size();
+    let base = Inputs::new(Arc::new(image), depth_source, Arc::new(Plane::new(w, h)))?;
+    let mut inputs = Vec::new();
+    for l in &mut project.layers {
+        let mask = io::load_mask(&l.mask, Some(base.image.size()))?;
+        if c.auto_quad {
+            let e = super::suggest::estimate(&base.image, &mask)?;
+            println!("{}", super::suggest::report(&e));
+            // The quad as printed (0.1 px), so `--auto-quad` renders what `--quad` with
+            // `suggest-quad`'s line renders, bit for bit.
+            l.params.projection.quad = Some(parse_quad(&super::suggest::format_quad(&e.quad))?);
+        }
+        inputs.push(Inputs {
+            mask_key: plane_key(&mask),
+            mask: Arc::new(mask),
+            ..base.clone()
+        });
     }
-    let inputs = Inputs::new(Arc::new(image), depth_source, Arc::new(mask))?;
     if let (Some(p), None) = (&c.save_project, &c.output) {
         project.save(p)?;
     }
     if let Some(out) = &c.output {
+        let edits: Vec<LayerEdit> = project
+            .layers
+            .iter()
+            .zip(&inputs)
+            .enumerate()
+            .map(|(i, (l, inputs))| LayerEdit {
+                id: i as u64,
+                visible: l.visible,
+                inputs,
+                params: &l.params,
+            })
+            .collect();
+        if let Some(l) = edits
+            .iter()
+            .find(|l| l.visible && l.params.projection.quad.is_none())
+        {
+            return Err(Error::param(
+                "quad",
+                "none",
+                format!(
+                    "layer {} ({}) has no quad: place the four corners of the quad first",
+                    l.id + 1,
+                    project.layers[l.id as usize].name
+                ),
+            ));
+        }
         let (ctl, bar) = progress_control();
-        let r = Pipeline::new().render(&inputs, &project.params, &ctl)?;
+        let with_caustic = c.caustic_out.is_some() || c.exr_layers;
+        let r = LayeredPipeline::new().render(&edits, None, with_caustic, &ctl)?;
         if let Some(b) = bar {
             b.finish_and_clear();
         }
-        for w in &r.maps.warnings {
-            eprintln!("warning: {w}");
+        let several = project.layers.len() > 1;
+        for l in &r.layers {
+            let name = &project.layers[l.id as usize].name;
+            for w in &l.maps.warnings {
+                if several {
+                    eprintln!("warning: layer {name}: {w}");
+                } else {
+                    eprintln!("warning: {w}");
+                }
+            }
         }
         let opts = io::ExportOptions {
             bits: c.bits,
@@ -235,70 +349,81 @@ pub fn run(c: &RenderCmd) -> Result<()> {
             },
             ..io::ExportOptions::default()
         };
-        let layer = if c.caustic_out.is_some() || c.exr_layers {
-            Some(pipeline::caustic_layer(
-                &inputs.image,
-                &r.projected,
-                &project.params,
-            )?)
-        } else {
-            None
-        };
         if c.exr_layers {
-            write_exr_layers(out, &inputs, &r, layer.as_ref().expect("made above"), c)?;
+            write_exr_layers(out, &base.image, &inputs, &r, c)?;
         } else {
             io::save_image(out, &r.image, &opts)?;
         }
-        if let (Some(path), Some(layer)) = (&c.caustic_out, &layer) {
-            io::save_caustic_layer(path, &inputs.image, &r.image, layer, &opts)?;
+        if let (Some(path), Some(layer)) = (&c.caustic_out, &r.caustic) {
+            io::save_caustic_layer(path, &base.image, &r.image, layer, &opts)?;
         }
         // Only an edit that rendered is worth a project file.
         if let Some(p) = &c.save_project {
             project.save(p)?;
         }
-        println!("theta: {}", r.maps.theta);
-        println!("mode: {}", project.params.mode.name());
-        if let Some(l) = &r.maps.light {
-            println!(
-                "light: shadow towards {:.0}° elevation {:.0}° (fit IoU {:.2})",
-                l.light
-                    .image_direction_deg(caustics::lens::CAMERA_TILT_DEG.to_radians().sin()),
-                l.light.elevation.to_degrees(),
-                l.light.iou
-            );
+        for l in &r.layers {
+            let layer = &project.layers[l.id as usize];
+            if several {
+                println!("layer: {}", layer.name);
+            }
+            println!("theta: {}", l.maps.theta);
+            println!("mode: {}", layer.params.mode.name());
+            if let Some(light) = &l.maps.light {
+                println!(
+                    "light: shadow towards {:.0}° elevation {:.0}° (fit IoU {:.2})",
+                    light
+                        .light
+                        .image_direction_deg(caustics::lens::CAMERA_TILT_DEG.to_radians().sin()),
+                    light.light.elevation.to_degrees(),
+                    light.light.iou
+                );
+            }
         }
     }
     Ok(())
 }
 
-/// `render --exr-layers`: the composite, the caustic, the mask, the depth placed into its
-/// frame and each projected map S'ᵢ (0 for a map switched off), all at the image's size.
+/// `render --exr-layers`: the composite, the caustic, and for each visible layer its mask,
+/// its depth placed into its frame and each projected map S'ᵢ (0 for a map switched off),
+/// all at the image's size. One layer's are `mask`, `depth`, `map1`, `map2`; with several,
+/// the `n`th (from 1, in the project's order) has them as `layerN.mask` and so on.
 fn write_exr_layers(
     out: &Path,
-    inputs: &Inputs,
-    r: &RenderOutput,
-    caustic: &Image,
+    photo: &Image,
+    inputs: &[Inputs],
+    r: &LayeredRender,
     c: &RenderCmd,
 ) -> Result<()> {
-    let (w, h) = inputs.image.size();
-    let frame = r.maps.geometry.frame;
-    let depth = r.maps.depth.placed(frame.x, frame.y, w, h)?;
-    let mut maps = Vec::new();
-    for p in &r.projected {
-        maps.push(match p {
-            Some(p) => p.plane.placed(p.rect.x, p.rect.y, w, h)?,
-            None => Plane::new(0, 0).placed(0, 0, w, h)?,
-        });
+    let (w, h) = photo.size();
+    let caustic = r.caustic.as_ref().expect("asked for");
+    let prefix = |id: u64, what: &str| {
+        if inputs.len() > 1 {
+            format!("layer{}.{what}", id + 1)
+        } else {
+            what.to_string()
+        }
+    };
+    let mut planes: Vec<(String, Plane)> = Vec::new();
+    for l in &r.layers {
+        let frame = l.maps.geometry.frame;
+        planes.push((prefix(l.id, "mask"), (*inputs[l.id as usize].mask).clone()));
+        planes.push((
+            prefix(l.id, "depth"),
+            l.maps.depth.placed(frame.x, frame.y, w, h)?,
+        ));
+        for (i, p) in l.projected.iter().enumerate() {
+            let placed = match p {
+                Some(p) => p.plane.placed(p.rect.x, p.rect.y, w, h)?,
+                None => Plane::new(0, 0).placed(0, 0, w, h)?,
+            };
+            planes.push((prefix(l.id, ["map1", "map2"][i]), placed));
+        }
     }
+    let named: Vec<(&str, &Plane)> = planes.iter().map(|(n, p)| (n.as_str(), p)).collect();
     io::save_exr_layers(
         out,
         &[("", &r.image), ("caustic", caustic)],
-        &[
-            ("mask", &inputs.mask),
-            ("depth", &depth),
-            ("map1", &maps[0]),
-            ("map2", &maps[1]),
-        ],
+        &named,
         c.exr_half,
     )
 }

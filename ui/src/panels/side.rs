@@ -1,9 +1,10 @@
-//! The side panel: tools, the caustic's parameters, the view and the export settings.
+//! The side panel: tools, the layers, the caustic's parameters, the view and the export settings.
 
-use super::params;
 use super::sliders::{sliders, Group, SESSION};
+use super::{layers, params};
 use crate::document::{Document, Edit};
 use crate::intent::Intent;
+use crate::settings::UserPreset;
 use crate::state::{Preview, Tool, UiState, ViewMode};
 use caustics::io::Highlights;
 use egui::RichText;
@@ -20,6 +21,7 @@ pub fn show(
     preview: &Preview,
     placing: usize,
     exporting: bool,
+    presets: &[&UserPreset],
 ) -> Vec<Intent> {
     let mut intents = Vec::new();
     let mut u = *look;
@@ -32,6 +34,8 @@ pub fn show(
                 tools(ui, &mut u, placing, draft, &mut intents);
                 ui.separator();
                 if let Some(doc) = doc {
+                    intents.extend(layers::show(ui, doc, presets));
+                    ui.separator();
                     intents.extend(params::show(ui, &doc.params, preview));
                     ui.separator();
                 }

@@ -1,42 +1,59 @@
-// The live preview of eq. 3 on the GPU: for every image pixel under a screen pixel,
-// S'_i = bilinear(S_i at H^-1(pixel centre)) * feather * (1 - mask), dL = sum alpha_i S'_i,
-// rgb' = rgb + dL * added_colour(rgb) -- the same arithmetic as the engine's
-// projection::project and composite::composite -- then exposure, tone curve and the sRGB
-// encoding for display. The data stay linear; only the display transform is applied here.
+// The live preview of eq. 3 on the GPU: for every image pixel under a screen pixel and
+// every caustic layer, S'_i = bilinear(S_i at H^-1(pixel centre)) * feather * (1 - mask),
+// dL = sum alpha_i S'_i, rgb' = rgb + sum over layers dL * added_colour(rgb) -- the same
+// arithmetic as the engine's projection::project and composite::LightSum -- then exposure,
+// tone curve and the sRGB encoding for display. The data stay linear; only the display transform is applied here.
 
-struct U {
+// One caustic layer.
+struct L {
     // Inverse homography (image pixels, relative to `centre`, to the map's unit square), rows.
     m0: vec4<f32>,
     m1: vec4<f32>,
     m2: vec4<f32>,
     // centre.xy: the point the homography's input is taken relative to.
     centre: vec4<f32>,
-    // Framebuffer px of image (0, 0); framebuffer px per image px; supersampling n (n x n).
-    view: vec4<f32>,
     // alpha_1, alpha_2 (0 where the map is absent), feather, on_object (1 or 0).
     alpha: vec4<f32>,
     // tint rgb, black_level.
     tint: vec4<f32>,
+    // map 1 width, height, map 2 width, height.
+    map_sizes: vec4<f32>,
+    // adds light (has a quad and is visible: 1/0), tint is white (1/0).
+    flags: vec4<f32>,
+};
+
+struct U {
+    // Framebuffer px of image (0, 0); framebuffer px per image px; supersampling n (n x n).
+    view: vec4<f32>,
     // exposure multiplier, tone (0 clip, 1 roll-off), encode sRGB (1) or not (0), mode.
     display: vec4<f32>,
     // overlay rgb (display-referred), opacity (0: hidden).
     overlay: vec4<f32>,
-    // image width, height, has quad (1/0), raw linear output (1/0).
+    // image width, height, layers in use, raw linear output (1/0).
     sizes: vec4<f32>,
-    // map 1 width, height, map 2 width, height.
-    map_sizes: vec4<f32>,
-    // canvas background (display-referred rgb), tint is white (1/0).
+    // canvas background (display-referred rgb).
     bg: vec4<f32>,
     // image and mask texels per image pixel, x and y (1 unless the image exceeds the GPU's
     // texture limit and was uploaded reduced).
     texels: vec4<f32>,
+    // Slot 0 is the selected layer (its mask is the overlay's).
+    layers: array<L, 4>,
 };
 
 @group(0) @binding(0) var<uniform> u: U;
 @group(0) @binding(1) var image_tex: texture_2d<f32>;
-@group(0) @binding(2) var mask_tex: texture_2d<f32>;
-@group(0) @binding(3) var map1_tex: texture_2d<f32>;
-@group(0) @binding(4) var map2_tex: texture_2d<f32>;
+@group(0) @binding(2) var mask0_tex: texture_2d<f32>;
+@group(0) @binding(3) var mask1_tex: texture_2d<f32>;
+@group(0) @binding(4) var mask2_tex: texture_2d<f32>;
+@group(0) @binding(5) var mask3_tex: texture_2d<f32>;
+@group(0) @binding(6) var map01_tex: texture_2d<f32>;
+@group(0) @binding(7) var map02_tex: texture_2d<f32>;
+@group(0) @binding(8) var map11_tex: texture_2d<f32>;
+@group(0) @binding(9) var map12_tex: texture_2d<f32>;
+@group(0) @binding(10) var map21_tex: texture_2d<f32>;
+@group(0) @binding(11) var map22_tex: texture_2d<f32>;
+@group(0) @binding(12) var map31_tex: texture_2d<f32>;
+@group(0) @binding(13) var map32_tex: texture_2d<f32>;
 
 const LUMA: vec3<f32> = vec3<f32>(0.2126, 0.7152, 0.0722);
 
@@ -79,57 +96,57 @@ fn feather_weight(uv: vec2<f32>, feather: f32) -> f32 {
 }
 
 // The map's unit-square coordinates of image pixel (ix, iy)'s centre; x < 0 when outside.
-fn unit_coords(ix: i32, iy: i32) -> vec2<f32> {
-    let p = vec3<f32>(f32(ix) + 0.5 - u.centre.x, f32(iy) + 0.5 - u.centre.y, 1.0);
-    let w = dot(u.m2.xyz, p);
+fn unit_coords(l: L, ix: i32, iy: i32) -> vec2<f32> {
+    let p = vec3<f32>(f32(ix) + 0.5 - l.centre.x, f32(iy) + 0.5 - l.centre.y, 1.0);
+    let w = dot(l.m2.xyz, p);
     if abs(w) < 1e-20 {
         return vec2<f32>(-1.0, -1.0);
     }
-    let uv = vec2<f32>(dot(u.m0.xyz, p), dot(u.m1.xyz, p)) / w;
+    let uv = vec2<f32>(dot(l.m0.xyz, p), dot(l.m1.xyz, p)) / w;
     if uv.x < 0.0 || uv.x > 1.0 || uv.y < 0.0 || uv.y > 1.0 {
         return vec2<f32>(-1.0, -1.0);
     }
     return uv;
 }
 
-// dL = sum alpha_i S'_i at image pixel (ix, iy).
-fn delta_l(ix: i32, iy: i32, mask: f32) -> f32 {
-    if u.sizes.z < 0.5 {
+// dL = sum alpha_i S'_i of layer l at image pixel (ix, iy), its mask's value there `mask`.
+fn delta_l(l: L, map1: texture_2d<f32>, map2: texture_2d<f32>, ix: i32, iy: i32, mask: f32) -> f32 {
+    if l.flags.x < 0.5 {
         return 0.0;
     }
-    let uv = unit_coords(ix, iy);
+    let uv = unit_coords(l, ix, iy);
     if uv.x < 0.0 {
         return 0.0;
     }
-    var weight = feather_weight(uv, u.alpha.z);
-    if u.alpha.w < 0.5 {
+    var weight = feather_weight(uv, l.alpha.z);
+    if l.alpha.w < 0.5 {
         weight = weight * (1.0 - clamp(mask, 0.0, 1.0));
     }
     var dl = 0.0;
-    if u.alpha.x != 0.0 {
-        let s = bilinear(map1_tex, uv * u.map_sizes.xy, i32(u.map_sizes.x), i32(u.map_sizes.y));
-        dl = dl + u.alpha.x * (s * weight);
+    if l.alpha.x != 0.0 {
+        let s = bilinear(map1, uv * l.map_sizes.xy, i32(l.map_sizes.x), i32(l.map_sizes.y));
+        dl = dl + l.alpha.x * (s * weight);
     }
-    if u.alpha.y != 0.0 {
-        let s = bilinear(map2_tex, uv * u.map_sizes.zw, i32(u.map_sizes.z), i32(u.map_sizes.w));
-        dl = dl + u.alpha.y * (s * weight);
+    if l.alpha.y != 0.0 {
+        let s = bilinear(map2, uv * l.map_sizes.zw, i32(l.map_sizes.z), i32(l.map_sizes.w));
+        dl = dl + l.alpha.y * (s * weight);
     }
     return dl;
 }
 
-// composite::added_colour.
-fn added_colour(rgb_in: vec3<f32>) -> vec3<f32> {
+// composite::added_colour, with layer l's tint.
+fn added_colour(l: L, rgb_in: vec3<f32>) -> vec3<f32> {
     let rgb = max(rgb_in, vec3<f32>(0.0));
-    let l = dot(rgb, LUMA);
-    let b = u.tint.w;
+    let lum = dot(rgb, LUMA);
+    let b = l.tint.w;
     var c: vec3<f32>;
-    if l >= b {
-        c = rgb / l;
+    if lum >= b {
+        c = rgb / lum;
     } else {
-        c = (rgb + vec3<f32>(b - l)) / b;
+        c = (rgb + vec3<f32>(b - lum)) / b;
     }
-    if u.bg.w < 0.5 {
-        let t = c * u.tint.xyz;
+    if l.flags.y < 0.5 {
+        let t = c * l.tint.xyz;
         let lt = dot(t, LUMA);
         if lt > 0.0 {
             c = t / lt;
@@ -173,26 +190,60 @@ fn texel(ix: i32, iy: i32) -> vec2<i32> {
     return min(vec2<i32>(floor(t)), last);
 }
 
+// The light every layer adds at image pixel (ix, iy) of colour rgb: .rgb the light
+// (each layer's dL times its colour from the photo's pixel, as composite::LightSum sums
+// them), .a the sum of the dL.
+fn layers_light(ix: i32, iy: i32, rgb: vec3<f32>) -> vec4<f32> {
+    let t = texel(ix, iy);
+    let n = i32(u.sizes.z);
+    var acc = vec4<f32>(0.0);
+    var dl = 0.0;
+    if n > 0 {
+        dl = delta_l(u.layers[0], map01_tex, map02_tex, ix, iy, textureLoad(mask0_tex, t, 0).r);
+        if dl != 0.0 {
+            acc = acc + vec4<f32>(dl * added_colour(u.layers[0], rgb), dl);
+        }
+    }
+    if n > 1 {
+        dl = delta_l(u.layers[1], map11_tex, map12_tex, ix, iy, textureLoad(mask1_tex, t, 0).r);
+        if dl != 0.0 {
+            acc = acc + vec4<f32>(dl * added_colour(u.layers[1], rgb), dl);
+        }
+    }
+    if n > 2 {
+        dl = delta_l(u.layers[2], map21_tex, map22_tex, ix, iy, textureLoad(mask2_tex, t, 0).r);
+        if dl != 0.0 {
+            acc = acc + vec4<f32>(dl * added_colour(u.layers[2], rgb), dl);
+        }
+    }
+    if n > 3 {
+        dl = delta_l(u.layers[3], map31_tex, map32_tex, ix, iy, textureLoad(mask3_tex, t, 0).r);
+        if dl != 0.0 {
+            acc = acc + vec4<f32>(dl * added_colour(u.layers[3], rgb), dl);
+        }
+    }
+    return acc;
+}
+
 // The scene-referred value shown for image pixel (ix, iy) in the current mode; .a = alpha.
 fn pixel_value(ix: i32, iy: i32) -> vec4<f32> {
     let px = textureLoad(image_tex, texel(ix, iy), 0);
-    let mask = textureLoad(mask_tex, texel(ix, iy), 0).r;
     let mode = i32(u.display.w);
     if mode == 1 {
         return px;
     }
     if mode == 2 {
+        let mask = textureLoad(mask0_tex, texel(ix, iy), 0).r;
         return vec4<f32>(vec3<f32>(mask), 1.0);
     }
-    let dl = delta_l(ix, iy, mask);
+    let light = layers_light(ix, iy, px.rgb);
     if mode == 3 {
-        return vec4<f32>(vec3<f32>(dl), 1.0);
+        return vec4<f32>(vec3<f32>(light.a), 1.0);
     }
-    if dl == 0.0 {
+    if light.a == 0.0 && all(light.rgb == vec3<f32>(0.0)) {
         return px;
     }
-    let rgb = px.rgb + dl * added_colour(px.rgb);
-    return vec4<f32>(rgb, px.a);
+    return vec4<f32>(px.rgb + light.rgb, px.a);
 }
 
 // Display-referred (linear 0..1) colour of one sample point in image coordinates.
@@ -213,7 +264,7 @@ fn display_sample(p: vec2<f32>, screen: vec2<f32>) -> vec3<f32> {
         c = mix(cb, c, clamp(v.a, 0.0, 1.0));
     }
     if u.overlay.a > 0.0 && i32(u.display.w) != 2 {
-        let m = clamp(textureLoad(mask_tex, texel(ix, iy), 0).r, 0.0, 1.0);
+        let m = clamp(textureLoad(mask0_tex, texel(ix, iy), 0).r, 0.0, 1.0);
         c = mix(c, srgb_decode(u.overlay.rgb), u.overlay.a * m);
     }
     return c;

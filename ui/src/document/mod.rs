@@ -3,12 +3,24 @@
 //! Every edit goes through `apply`, which records an undo entry and bumps the generation
 //! counters the worker and the GPU preview watch. Strokes are recorded as mask diffs over the
 //! stroke's bounding rectangle (before and after values), never as full-mask copies.
+//!
+//! A document holds one or more caustic layers ([`LayerSlot`]). The selected layer's mask
+//! and parameters are the document's own `mask` and `params` (so painting, sliders and the
+//! quad edit the selected layer); the other layers wait in their slots. Undoing a change of
+//! a layer that is not selected selects it first, as image editors do. Adding, duplicating,
+//! renaming, reordering, hiding and deleting layers are undoable list changes; the slots
+//! share their masks (`Arc`), so such a change costs no mask copy.
 
 use caustics::edit::EditParams;
 use caustics::io::ImageInfo;
+mod layers;
+
+use caustics::project::FIRST_LAYER_NAME;
 use caustics::projection::Quad;
 use caustics::raster::{Image, Plane, Rect};
 use caustics::shadow::ShadowMask;
+use layers::LayerList;
+pub use layers::LayerSlot;
 use std::collections::HashMap;
 use std::hash::{Hash, Hasher};
 use std::path::PathBuf;
@@ -91,6 +103,24 @@ pub enum Edit {
     StrokeEnd,
     ClearMask,
     InvertMask,
+    /// Selects layer `n` (not an undo step: the selection is not part of the edit).
+    SelectLayer(usize),
+    /// A new empty layer above the selected one, selected.
+    AddLayer,
+    /// A copy of the selected layer (mask and parameters) above it, selected.
+    DuplicateLayer,
+    /// Deletes the selected layer (never the last one).
+    DeleteLayer,
+    /// Moves the selected layer to position `n`.
+    MoveLayer(usize),
+    RenameLayer {
+        index: usize,
+        name: String,
+    },
+    SetLayerVisible {
+        index: usize,
+        visible: bool,
+    },
 }
 
 /// A rectangle of mask values before and after a change.
@@ -112,11 +142,18 @@ enum Change {
     },
     Mask(MaskPatch),
     InvertMask,
+    Layers {
+        before: Box<LayerList>,
+        after: Box<LayerList>,
+    },
 }
 
 #[derive(Clone, Debug)]
 struct Entry {
     change: Change,
+    /// The layer selected when the change was made (the one a mask or parameter change
+    /// belongs to).
+    layer: u64,
     /// The revision the document is at once this entry is applied.
     revision: u64,
 }
@@ -160,12 +197,24 @@ pub struct Document {
     revision: u64,
     saved_revision: u64,
     stroke: Option<Stroke>,
+    /// Every layer, in compositing order (at least one).
+    layers: Vec<LayerSlot>,
+    selected: usize,
 }
 
 impl Document {
     /// A new document over `image` with an empty mask and default parameters.
     pub fn new(image: Image, image_path: Option<PathBuf>) -> Self {
-        let mask = Plane::new(image.width, image.height);
+        let mask = Arc::new(Plane::new(image.width, image.height));
+        let mask_gen = unique_key();
+        let first = LayerSlot {
+            id: unique_key(),
+            name: FIRST_LAYER_NAME.into(),
+            visible: true,
+            mask: mask.clone(),
+            mask_gen,
+            params: EditParams::default(),
+        };
         Document {
             image_path,
             image: Arc::new(image),
@@ -174,8 +223,8 @@ impl Document {
             depth_source_path: None,
             depth_source: None,
             depth_source_key: 0,
-            mask: Arc::new(mask),
-            mask_gen: unique_key(),
+            mask,
+            mask_gen,
             mask_damage: None,
             params: EditParams::default(),
             project_path: None,
@@ -186,6 +235,8 @@ impl Document {
             revision: 0,
             saved_revision: 0,
             stroke: None,
+            layers: vec![first],
+            selected: 0,
         }
     }
 
@@ -285,6 +336,7 @@ impl Document {
         self.revision = unique_key();
         self.undo.push(Entry {
             change,
+            layer: self.layers[self.selected].id,
             revision: self.revision,
         });
         self.redo.clear();
@@ -314,6 +366,7 @@ impl Document {
                     return false;
                 }
                 let now = Instant::now();
+                let layer = self.layers[self.selected].id;
                 if let (Some(key), Some(top)) = (merge, self.undo.last_mut()) {
                     if let Change::Params {
                         after,
@@ -323,7 +376,8 @@ impl Document {
                         ..
                     } = &mut top.change
                     {
-                        if *k == key && now.duration_since(*at) < MERGE_WINDOW {
+                        if *k == key && now.duration_since(*at) < MERGE_WINDOW && top.layer == layer
+                        {
                             *after = params.clone();
                             *at = now;
                             self.params = *params;
@@ -428,6 +482,13 @@ impl Document {
                 self.push(Change::InvertMask);
                 true
             }
+            e @ (Edit::SelectLayer(_)
+            | Edit::AddLayer
+            | Edit::DuplicateLayer
+            | Edit::DeleteLayer
+            | Edit::MoveLayer(_)
+            | Edit::RenameLayer { .. }
+            | Edit::SetLayerVisible { .. }) => self.apply_layer(e),
         }
     }
 
@@ -535,6 +596,7 @@ impl Document {
         let Some(e) = self.undo.pop() else {
             return false;
         };
+        self.select_id(e.layer);
         self.revert(&e.change);
         self.revision = self.undo.last().map_or(0, |e| e.revision);
         self.redo.push(e);
@@ -549,10 +611,14 @@ impl Document {
         let Some(e) = self.redo.pop() else {
             return false;
         };
+        if !matches!(e.change, Change::Layers { .. }) {
+            self.select_id(e.layer);
+        }
         match &e.change {
             Change::Params { after, .. } => self.params = (**after).clone(),
             Change::Mask(p) => self.write_rect(p.rect, &p.after),
             Change::InvertMask => self.invert_mask(),
+            Change::Layers { after, .. } => self.install(after),
         }
         self.revision = e.revision;
         let mut e = e;
@@ -568,6 +634,7 @@ impl Document {
             Change::Params { before, .. } => self.params = (**before).clone(),
             Change::Mask(p) => self.write_rect(p.rect, &p.before),
             Change::InvertMask => self.invert_mask(),
+            Change::Layers { before, .. } => self.install(before),
         }
     }
 
@@ -583,31 +650,59 @@ impl Document {
             .sum()
     }
 
-    /// A key of everything the maps depend on: image, depth source, mask, and the
-    /// parameters other than α, quad and composite. Equal keys give equal maps.
+    /// A key of everything the maps of every visible layer depend on (and which layer is
+    /// computed first): equal keys give equal maps.
     pub fn maps_key(&self) -> u64 {
-        let mut p = self.params.clone();
-        // The focused maps carry the light placed by the quad: there the quad is an input.
-        let quad = p.projection.quad;
-        p.projection = Default::default();
-        if p.mode == caustics::lens::Mode::Focused {
-            p.projection.quad = quad;
+        let mut h = std::hash::DefaultHasher::new();
+        self.image_key.hash(&mut h);
+        self.depth_source_key.hash(&mut h);
+        self.layers[self.selected].id.hash(&mut h);
+        for (i, l) in self.layers.iter().enumerate() {
+            let (gen, params) = if i == self.selected {
+                (self.mask_gen, &self.params)
+            } else {
+                (l.mask_gen, &l.params)
+            };
+            (l.id, l.visible, gen).hash(&mut h);
+            if l.visible {
+                maps_params_key(params).hash(&mut h);
+            }
         }
-        p.composite = Default::default();
-        // Composite weights only (strength included), never inputs of the maps.
-        p.lens.strength = 0.0;
-        for m in &mut p.maps {
-            m.alpha = 0.0;
-        }
+        h.finish()
+    }
+
+    /// [`Document::maps_key`] of the selected layer alone: image, depth source, mask, and
+    /// the parameters other than α, quad and composite.
+    pub fn layer_maps_key(&self) -> u64 {
         let mut h = std::hash::DefaultHasher::new();
         self.image_key.hash(&mut h);
         self.depth_source_key.hash(&mut h);
         self.mask_gen.hash(&mut h);
-        serde_json::to_string(&p)
-            .expect("params serialise")
-            .hash(&mut h);
+        maps_params_key(&self.params).hash(&mut h);
         h.finish()
     }
+}
+
+/// The parameters the maps depend on, as a key: all but α, quad and composite.
+fn maps_params_key(params: &EditParams) -> u64 {
+    let mut p = params.clone();
+    // The focused maps carry the light placed by the quad: there the quad is an input.
+    let quad = p.projection.quad;
+    p.projection = Default::default();
+    if p.mode == caustics::lens::Mode::Focused {
+        p.projection.quad = quad;
+    }
+    p.composite = Default::default();
+    // Composite weights only (strength included), never inputs of the maps.
+    p.lens.strength = 0.0;
+    for m in &mut p.maps {
+        m.alpha = 0.0;
+    }
+    let mut h = std::hash::DefaultHasher::new();
+    serde_json::to_string(&p)
+        .expect("params serialise")
+        .hash(&mut h);
+    h.finish()
 }
 
 fn union(a: Rect, b: Rect) -> Rect {
@@ -619,88 +714,4 @@ fn union(a: Rect, b: Rect) -> Rect {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn doc() -> Document {
-        Document::new(Image::new(200, 150), None)
-    }
-
-    #[test]
-    fn stroke_is_undone_by_a_patch_over_its_bbox() {
-        let mut d = doc();
-        d.apply(Edit::StrokeBegin {
-            brush: Brush {
-                radius: 5.0,
-                hardness: 1.0,
-                erase: false,
-            },
-            at: [20.0, 20.0],
-        });
-        d.apply(Edit::StrokeTo([100.0, 20.0]));
-        d.apply(Edit::StrokeEnd);
-        assert!(d.mask.get(60, 19) > 0.99, "interpolated between events");
-        assert!(d.mask.get(60, 40) == 0.0);
-        assert!(d.is_dirty());
-        // The patch covers the stroke only: far less than the mask.
-        assert!(d.history_bytes() < 200 * 150 * 4);
-        d.undo();
-        assert_eq!(d.mask.sum(), 0.0);
-        assert!(!d.is_dirty());
-        d.redo();
-        assert!(d.mask.get(60, 19) > 0.99);
-    }
-
-    #[test]
-    fn slider_drags_merge_and_undo_restores() {
-        let mut d = doc();
-        for a in [0.6, 0.7, 0.8] {
-            let mut p = d.params.clone();
-            p.maps[0].alpha = a;
-            d.apply(Edit::SetParams {
-                params: Box::new(p),
-                merge: Some("alpha1"),
-            });
-        }
-        assert_eq!(d.undo_len(), 1);
-        d.seal();
-        let mut p = d.params.clone();
-        p.maps[0].alpha = 0.9;
-        d.apply(Edit::SetParams {
-            params: Box::new(p),
-            merge: Some("alpha1"),
-        });
-        assert_eq!(d.undo_len(), 2);
-        d.undo();
-        assert_eq!(d.params.maps[0].alpha, 0.8);
-        d.undo();
-        assert_eq!(d.params.maps[0].alpha, 0.5);
-    }
-
-    #[test]
-    fn maps_key_ignores_alpha_and_quad() {
-        let mut d = doc();
-        d.params.mode = caustics::lens::Mode::Paper;
-        let k = d.maps_key();
-        d.params.maps[0].alpha = 2.0;
-        d.params.projection.quad = Some([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]);
-        assert_eq!(d.maps_key(), k);
-        d.params.maps[0].d = 7;
-        assert_ne!(d.maps_key(), k);
-    }
-
-    #[test]
-    fn in_the_focused_mode_the_quad_is_an_input_of_the_maps_and_strength_is_not() {
-        let mut d = doc();
-        d.params.mode = caustics::lens::Mode::Focused;
-        let k = d.maps_key();
-        d.params.lens.strength = 0.3;
-        d.params.maps[0].alpha = 2.0;
-        assert_eq!(d.maps_key(), k);
-        d.params.projection.quad = Some([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]);
-        assert_ne!(d.maps_key(), k);
-        let k = d.maps_key();
-        d.params.lens.focus = 0.2;
-        assert_ne!(d.maps_key(), k);
-    }
-}
+mod tests;

@@ -2,14 +2,20 @@
 //! (`composite.wgsl`), so α, quad, feather and tint changes — and every pan or zoom — are
 //! drawn at display rate at full resolution without touching the worker.
 //!
-//! The image is uploaded once as a linear `Rgba32Float` texture, the mask (`R32Float`) in
-//! the rectangles that strokes change, the symmetry maps (`R32Float`, at whatever factor the
-//! worker computed them) when a new result arrives; everything else is a uniform. The same
+//! The image is uploaded once as a linear `Rgba32Float` texture, each layer's mask
+//! (`R32Float`) in the rectangles that strokes change, each layer's symmetry maps
+//! (`R32Float`, at whatever factor the worker computed them) when a new result arrives;
+//! everything else is a uniform. Up to [`GPU_LAYERS`] caustic layers are composited in one
+//! pass (`Lc = L + Σ layers Σ maps α S′`, each layer's light coloured by the photo's pixel,
+//! as the engine's `LightSum` has it); slot 0 is always the selected layer, whose mask the
+//! overlay and the mask view show. The same
 //! pipeline renders into an offscreen `Rgba32Float` target for [`GpuCompositor::render_linear`],
 //! which the tests compare with the engine's CPU composite.
 
-use caustics::edit::EditParams;
-use caustics::projection::{Homography, Quad};
+mod uniforms;
+
+pub use uniforms::{inverse_rows, GpuLayer, Placement, UniformInputs, Uniforms, GPU_LAYERS};
+
 use caustics::raster::{Image, Plane, Rect};
 use eframe::egui_wgpu::{self, wgpu};
 use std::collections::HashMap;
@@ -37,150 +43,6 @@ impl Default for Display {
         Display {
             exposure: 0.0,
             rolloff: false,
-        }
-    }
-}
-
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, bytemuck::Pod, bytemuck::Zeroable)]
-pub struct Uniforms {
-    m0: [f32; 4],
-    m1: [f32; 4],
-    m2: [f32; 4],
-    centre: [f32; 4],
-    view: [f32; 4],
-    alpha: [f32; 4],
-    tint: [f32; 4],
-    display: [f32; 4],
-    overlay: [f32; 4],
-    sizes: [f32; 4],
-    map_sizes: [f32; 4],
-    bg: [f32; 4],
-    texels: [f32; 4],
-}
-
-/// Where the image lies on the framebuffer.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Placement {
-    /// Framebuffer pixel position of image pixel (0, 0)'s corner.
-    pub origin_px: [f32; 2],
-    /// Framebuffer pixels per image pixel.
-    pub scale: f32,
-}
-
-/// Everything the shader needs besides the textures.
-pub struct UniformInputs<'a> {
-    pub params: &'a EditParams,
-    /// The maps present on the GPU (α of an absent map is treated as 0).
-    pub maps_present: [bool; 2],
-    pub mode: ShaderMode,
-    pub display: Display,
-    /// Mask overlay colour (sRGB) and opacity; `None` hides it.
-    pub overlay: Option<([f32; 3], f32)>,
-    pub background: [f32; 3],
-    /// The target applies sRGB encoding itself.
-    pub target_is_srgb: bool,
-}
-
-/// The inverse homography of `quad`, relative to its centroid (better conditioned in f32),
-/// normalised; `None` for a degenerate quad.
-pub fn inverse_rows(quad: &Quad) -> Option<([[f32; 4]; 3], [f32; 2])> {
-    let h = Homography::unit_square_to(quad).ok()?;
-    let inv = h.inverse().0;
-    let cx = quad.iter().map(|c| c[0]).sum::<f64>() / 4.0;
-    let cy = quad.iter().map(|c| c[1]).sum::<f64>() / 4.0;
-    let mut m = inv;
-    for r in 0..3 {
-        m[r * 3 + 2] = inv[r * 3] * cx + inv[r * 3 + 1] * cy + inv[r * 3 + 2];
-    }
-    let scale = m.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-    if !(scale.is_finite() && scale > 0.0) {
-        return None;
-    }
-    let row = |r: usize| {
-        [
-            (m[r * 3] / scale) as f32,
-            (m[r * 3 + 1] / scale) as f32,
-            (m[r * 3 + 2] / scale) as f32,
-            0.0,
-        ]
-    };
-    Some(([row(0), row(1), row(2)], [cx as f32, cy as f32]))
-}
-
-impl Uniforms {
-    /// `texture_size`: the size of the image and mask textures, smaller than `image_size`
-    /// when the image exceeds the GPU's texture limit (see [`GpuCompositor::set_image`]).
-    pub fn new(
-        inp: &UniformInputs,
-        image_size: (usize, usize),
-        texture_size: (usize, usize),
-        map_sizes: [(usize, usize); 2],
-        at: Placement,
-        supersample: u32,
-    ) -> Self {
-        let p = inp.params;
-        let quad = p.projection.quad.as_ref().and_then(inverse_rows);
-        let (rows, centre) = quad.unwrap_or(([[0.0; 4]; 3], [0.0, 0.0]));
-        let weights = p.composite_alphas();
-        let alpha = |i: usize| {
-            if inp.maps_present[i] && p.maps[i].enabled {
-                weights[i] as f32
-            } else {
-                0.0
-            }
-        };
-        let (ov, op) = inp.overlay.unwrap_or(([0.0; 3], 0.0));
-        let t = p.composite.tint;
-        Uniforms {
-            m0: rows[0],
-            m1: rows[1],
-            m2: rows[2],
-            centre: [centre[0], centre[1], 0.0, 0.0],
-            view: [
-                at.origin_px[0],
-                at.origin_px[1],
-                at.scale,
-                supersample as f32,
-            ],
-            alpha: [
-                alpha(0),
-                alpha(1),
-                p.projection.feather as f32,
-                p.projection.on_object as u8 as f32,
-            ],
-            tint: [t[0], t[1], t[2], p.composite.black_level],
-            display: [
-                inp.display.exposure.exp2(),
-                inp.display.rolloff as u8 as f32,
-                (!inp.target_is_srgb) as u8 as f32,
-                inp.mode as u8 as f32,
-            ],
-            overlay: [ov[0], ov[1], ov[2], op],
-            sizes: [
-                image_size.0 as f32,
-                image_size.1 as f32,
-                quad.is_some() as u8 as f32,
-                0.0,
-            ],
-            map_sizes: [
-                map_sizes[0].0 as f32,
-                map_sizes[0].1 as f32,
-                map_sizes[1].0 as f32,
-                map_sizes[1].1 as f32,
-            ],
-            bg: [
-                inp.background[0],
-                inp.background[1],
-                inp.background[2],
-                (t == [1.0, 1.0, 1.0]) as u8 as f32,
-            ],
-            texels: [
-                texture_size.0 as f32 / image_size.0.max(1) as f32,
-                texture_size.1 as f32 / image_size.1.max(1) as f32,
-                0.0,
-                0.0,
-            ],
         }
     }
 }
@@ -309,13 +171,15 @@ pub struct GpuCompositor {
     pipelines: HashMap<wgpu::TextureFormat, wgpu::RenderPipeline>,
     uniform: wgpu::Buffer,
     image: Tex,
-    mask: Tex,
-    maps: [Tex; 2],
-    map_present: [bool; 2],
+    /// Each slot's mask and two maps (slot 0: the selected layer).
+    masks: [Tex; GPU_LAYERS],
+    maps: [[Tex; 2]; GPU_LAYERS],
+    map_present: [[bool; 2]; GPU_LAYERS],
     bind_group: wgpu::BindGroup,
-    /// Keys of what is uploaded: image key, mask generation.
+    /// Keys of what is uploaded: the image's key, and each slot's (layer id, mask
+    /// generation); 0 for nothing yet.
     pub image_key: u64,
-    pub mask_gen: u64,
+    pub mask_keys: [(u64, u64); GPU_LAYERS],
     /// Largest texture side the device takes.
     pub max_side: usize,
     /// The image's own size, and the box-filter reduction of its GPU copy (1 when it fits).
@@ -356,6 +220,15 @@ impl GpuCompositor {
                 tex_entry(2),
                 tex_entry(3),
                 tex_entry(4),
+                tex_entry(5),
+                tex_entry(6),
+                tex_entry(7),
+                tex_entry(8),
+                tex_entry(9),
+                tex_entry(10),
+                tex_entry(11),
+                tex_entry(12),
+                tex_entry(13),
             ],
         });
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -370,13 +243,17 @@ impl GpuCompositor {
             mapped_at_creation: false,
         });
         let image = create_tex(device, 1, 1, wgpu::TextureFormat::Rgba32Float, "image");
-        let mask = create_tex(device, 1, 1, wgpu::TextureFormat::R32Float, "mask");
+        let masks = std::array::from_fn(|_| {
+            create_tex(device, 1, 1, wgpu::TextureFormat::R32Float, "mask")
+        });
         let zero = Plane::new(1, 1);
-        let maps = [
-            plane_tex(device, queue, &zero, "map1"),
-            plane_tex(device, queue, &zero, "map2"),
-        ];
-        let bind_group = Self::bind(device, &layout, &uniform, &image, &mask, &maps);
+        let maps = std::array::from_fn(|_| {
+            [
+                plane_tex(device, queue, &zero, "map1"),
+                plane_tex(device, queue, &zero, "map2"),
+            ]
+        });
+        let bind_group = Self::bind(device, &layout, &uniform, &image, &masks, &maps);
         GpuCompositor {
             layout,
             pipeline_layout,
@@ -384,12 +261,12 @@ impl GpuCompositor {
             pipelines: HashMap::new(),
             uniform,
             image,
-            mask,
+            masks,
             maps,
-            map_present: [false; 2],
+            map_present: [[false; 2]; GPU_LAYERS],
             bind_group,
             image_key: 0,
-            mask_gen: 0,
+            mask_keys: [(0, 0); GPU_LAYERS],
             max_side: device.limits().max_texture_dimension_2d as usize,
             full_size: (1, 1),
             reduction: 1,
@@ -401,34 +278,25 @@ impl GpuCompositor {
         layout: &wgpu::BindGroupLayout,
         uniform: &wgpu::Buffer,
         image: &Tex,
-        mask: &Tex,
-        maps: &[Tex; 2],
+        masks: &[Tex; GPU_LAYERS],
+        maps: &[[Tex; 2]; GPU_LAYERS],
     ) -> wgpu::BindGroup {
+        // Bindings: 0 uniforms, 1 image, 2.. the slots' masks, then each slot's two maps.
+        let mut views: Vec<&wgpu::TextureView> = vec![&image.view];
+        views.extend(masks.iter().map(|m| &m.view));
+        views.extend(maps.iter().flat_map(|m| [&m[0].view, &m[1].view]));
+        let mut entries = vec![wgpu::BindGroupEntry {
+            binding: 0,
+            resource: uniform.as_entire_binding(),
+        }];
+        entries.extend(views.iter().enumerate().map(|(i, v)| wgpu::BindGroupEntry {
+            binding: i as u32 + 1,
+            resource: wgpu::BindingResource::TextureView(v),
+        }));
         device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("caustics composite"),
             layout,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: uniform.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: wgpu::BindingResource::TextureView(&image.view),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 2,
-                    resource: wgpu::BindingResource::TextureView(&mask.view),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 3,
-                    resource: wgpu::BindingResource::TextureView(&maps[0].view),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 4,
-                    resource: wgpu::BindingResource::TextureView(&maps[1].view),
-                },
-            ],
+            entries: &entries,
         })
     }
 
@@ -438,7 +306,7 @@ impl GpuCompositor {
             &self.layout,
             &self.uniform,
             &self.image,
-            &self.mask,
+            &self.masks,
             &self.maps,
         );
     }
@@ -528,15 +396,25 @@ impl GpuCompositor {
                 );
             }
         }
-        self.mask = create_tex(device, w, h, wgpu::TextureFormat::R32Float, "mask");
-        self.mask_gen = 0;
+        for m in &mut self.masks {
+            *m = create_tex(device, w, h, wgpu::TextureFormat::R32Float, "mask");
+        }
+        self.mask_keys = [(0, 0); GPU_LAYERS];
         self.image_key = key;
         self.rebind(device);
         k
     }
 
-    /// Uploads the part `rect` of the mask (all of it for `None`).
-    pub fn update_mask(&mut self, queue: &wgpu::Queue, mask: &Plane, rect: Option<Rect>, gen: u64) {
+    /// Uploads the part `rect` of slot `slot`'s mask (all of it for `None`), the mask of
+    /// layer `id` at generation `gen`.
+    pub fn update_mask(
+        &mut self,
+        queue: &wgpu::Queue,
+        slot: usize,
+        mask: &Plane,
+        rect: Option<Rect>,
+        (id, gen): (u64, u64),
+    ) {
         if (mask.width, mask.height) != self.full_size {
             return;
         }
@@ -547,8 +425,10 @@ impl GpuCompositor {
         if k > 1 {
             // The texels the rectangle touches, each the mean of its k × k block.
             let (x0, y0) = (r.x as usize / k, r.y as usize / k);
-            let x1 = (r.x as usize + r.width).div_ceil(k).min(self.mask.w);
-            let y1 = (r.y as usize + r.height).div_ceil(k).min(self.mask.h);
+            let x1 = (r.x as usize + r.width).div_ceil(k).min(self.masks[slot].w);
+            let y1 = (r.y as usize + r.height)
+                .div_ceil(k)
+                .min(self.masks[slot].h);
             let mut buf = Vec::with_capacity((x1 - x0) * (y1 - y0));
             for ty in y0..y1 {
                 for tx in x0..x1 {
@@ -557,12 +437,12 @@ impl GpuCompositor {
             }
             write_tex(
                 queue,
-                &self.mask,
+                &self.masks[slot],
                 (x0, y0, x1 - x0, y1 - y0),
                 bytemuck::cast_slice(&buf),
                 4,
             );
-            self.mask_gen = gen;
+            self.mask_keys[slot] = (id, gen);
             return;
         }
         if r.width == mask.width {
@@ -570,7 +450,7 @@ impl GpuCompositor {
                 &mask.data[r.y as usize * mask.width..(r.y as usize + r.height) * mask.width];
             write_tex(
                 queue,
-                &self.mask,
+                &self.masks[slot],
                 (0, r.y as usize, r.width, r.height),
                 bytemuck::cast_slice(rows),
                 4,
@@ -583,39 +463,40 @@ impl GpuCompositor {
             }
             write_tex(
                 queue,
-                &self.mask,
+                &self.masks[slot],
                 (r.x as usize, r.y as usize, r.width, r.height),
                 bytemuck::cast_slice(&buf),
                 4,
             );
         }
-        self.mask_gen = gen;
+        self.mask_keys[slot] = (id, gen);
     }
 
-    /// Uploads symmetry map `i` (`None` removes it).
+    /// Uploads map `i` of slot `slot` (`None` removes it).
     pub fn set_map(
         &mut self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
+        slot: usize,
         i: usize,
         map: Option<&Plane>,
     ) {
         let zero = Plane::new(1, 1);
         let p = map.unwrap_or(&zero);
-        self.maps[i] = plane_tex(device, queue, p, ["map1", "map2"][i]);
-        self.map_present[i] = map.is_some();
+        self.maps[slot][i] = plane_tex(device, queue, p, ["map1", "map2"][i]);
+        self.map_present[slot][i] = map.is_some();
         self.rebind(device);
     }
 
-    pub fn maps_present(&self) -> [bool; 2] {
-        self.map_present
+    /// Which maps of slot `slot` are uploaded.
+    pub fn maps_present(&self, slot: usize) -> [bool; 2] {
+        self.map_present[slot]
     }
 
-    pub fn map_sizes(&self) -> [(usize, usize); 2] {
-        [
-            (self.maps[0].w, self.maps[0].h),
-            (self.maps[1].w, self.maps[1].h),
-        ]
+    /// The sizes of slot `slot`'s map textures.
+    pub fn map_sizes(&self, slot: usize) -> [(usize, usize); 2] {
+        let m = &self.maps[slot];
+        [(m[0].w, m[0].h), (m[1].w, m[1].h)]
     }
 
     /// The image's size (its GPU copy may be reduced, see [`GpuCompositor::texture_size`]).
@@ -662,7 +543,6 @@ impl GpuCompositor {
             inp,
             (w, h),
             self.texture_size(),
-            self.map_sizes(),
             Placement {
                 origin_px: [0.0, 0.0],
                 scale: 1.0,
