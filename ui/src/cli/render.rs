@@ -386,7 +386,7 @@ pub fn run(c: &RenderCmd) -> Result<()> {
 /// `render --exr-layers`: the composite, the caustic, and for each visible layer its mask,
 /// its depth placed into its frame and each projected map S'ᵢ (0 for a map switched off),
 /// all at the image's size. One layer's are `mask`, `depth`, `map1`, `map2`; with several,
-/// the `n`th (from 1, in the project's order) has them as `layerN.mask` and so on.
+/// the `n`th (from 1, in the project's order) has them as `layerN_mask` and so on.
 fn write_exr_layers(
     out: &Path,
     photo: &Image,
@@ -398,7 +398,7 @@ fn write_exr_layers(
     let caustic = r.caustic.as_ref().expect("asked for");
     let prefix = |id: u64, what: &str| {
         if inputs.len() > 1 {
-            format!("layer{}.{what}", id + 1)
+            format!("layer{}_{what}", id + 1)
         } else {
             what.to_string()
         }
