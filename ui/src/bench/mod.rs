@@ -7,12 +7,14 @@
 //! - [`focused`]: the focused look's export and preview against the paper mode's;
 //! - [`plausibility`]: each mode against the particle-traced reference scenes;
 //! - [`theta`]: the θ* search variants;
+//! - [`layers`]: three caustic layers at 12 MP: their export, the preview after one's change;
 //! - [`kernels`]: one map and the θ* search on fixed frames, and phasepack for comparison;
 //! - [`shadow`]: the draft quad from the shadow on the demo and at 12 MP.
 
 mod export;
 mod focused;
 mod kernels;
+mod layers;
 pub mod plausibility;
 mod scenes;
 mod shadow;
@@ -43,6 +45,9 @@ pub struct BenchCmd {
     /// With --plausibility: write each scene's pictures (TAG.jpg, TAG_heat.png) here.
     #[arg(long, value_name = "DIR")]
     pub images: Option<PathBuf>,
+    /// Only the three-layer table on the 12 MP scene.
+    #[arg(long)]
+    pub layers: bool,
 }
 
 fn ms(d: std::time::Duration) -> f64 {
@@ -97,6 +102,12 @@ pub fn run(c: &BenchCmd) -> Result<()> {
         println!("\nbench finished in {:.1} s", t0.elapsed().as_secs_f64());
         return Ok(());
     }
+    if c.layers {
+        let big = scenes::synthetic(4000, 3000)?;
+        layers::layers_table(&big, pipeline::DEFAULT_PREVIEW_FACTOR)?;
+        println!("\nbench finished in {:.1} s", t0.elapsed().as_secs_f64());
+        return Ok(());
+    }
     let dir = c
         .scene
         .clone()
@@ -148,6 +159,7 @@ pub fn run(c: &BenchCmd) -> Result<()> {
         export::preview_table(&big, &exact)?;
         export::interactive_table(&big, pipeline::DEFAULT_PREVIEW_FACTOR)?;
         focused::focused_table(&big, pipeline::DEFAULT_PREVIEW_FACTOR)?;
+        layers::layers_table(&big, pipeline::DEFAULT_PREVIEW_FACTOR)?;
         theta::theta_table(&big, false)?;
         drop(exact);
         drop(big);
