@@ -14,7 +14,8 @@ pub struct ProjectFiles {
     pub image: caustics::Image,
     pub info: caustics::io::ImageInfo,
     pub meta: caustics::io::Metadata,
-    pub mask: caustics::Result<caustics::Plane>,
+    /// Each layer's mask, in the project's order.
+    pub masks: Vec<caustics::Result<caustics::Plane>>,
     pub depth: Option<caustics::Result<(caustics::Image, caustics::io::ImageInfo)>>,
 }
 
@@ -72,12 +73,16 @@ pub fn decode_for_open(path: &Path) -> Result<Decoded, String> {
     }
 }
 
-/// Decodes the image, mask and depth source `project` names. Only the image must load: a
+/// Decodes the image, masks and depth source `project` names. Only the image must load: a
 /// mask or depth source that does not is reported when the project is installed.
 pub fn decode_project_files(project: &Project) -> Result<ProjectFiles, String> {
     let (image, info, meta) =
         caustics::io::load_image_with_metadata(&project.image).map_err(|e| e.to_string())?;
-    let mask = caustics::io::load_mask(&project.mask, Some(image.size()));
+    let masks = project
+        .layers
+        .iter()
+        .map(|l| caustics::io::load_mask(&l.mask, Some(image.size())))
+        .collect();
     let depth = project
         .depth_source
         .as_deref()
@@ -86,7 +91,7 @@ pub fn decode_project_files(project: &Project) -> Result<ProjectFiles, String> {
         image,
         info,
         meta,
-        mask,
+        masks,
         depth,
     })
 }
