@@ -21,6 +21,7 @@ pub mod depth;
 pub mod edit;
 pub mod error;
 pub mod fft;
+pub mod glass;
 pub mod io;
 pub mod lens;
 pub mod pipeline;

@@ -1,0 +1,779 @@
+//! What the object hides: a multi-scale patch inpainting (Wexler, Shechtman & Irani 2007,
+//! with the nearest-neighbour field of Barnes et al. 2009's PatchMatch).
+//!
+//! Every pixel of the hole (the mask) is rebuilt from 7 × 7 patches of the photo around it:
+//! on a pyramid, coarsest first, each patch overlapping the hole is matched to the most
+//! similar patch lying wholly in the known photo (PatchMatch: propagation from the
+//! neighbours, random search at halving radii), and each hole pixel becomes the weighted
+//! vote of the pixels those matches put on it. Matching whole patches, rather than
+//! diffusing colours inwards, is what carries a texture (a checker, wood grain) and an edge
+//! (a table's, a wall's) across the hole without a smear; the coarse levels, where one
+//! patch spans much of the hole, keep the structures aligned. The matching field is carried
+//! to each finer level, so finer levels only refine it. Above [`SEARCH_SIDE`] pixels a side
+//! the field is no longer searched, only carried up and re-voted: a 1 MP object costs one
+//! patch distance and one vote per pixel at full resolution.
+//!
+//! Pixels outside the hole are returned bit for bit. Pixels outside the photo (a frame that
+//! overhangs the border) are neither filled nor used as sources.
+
+use crate::control::Control;
+use crate::error::try_vec;
+use crate::{Error, Result};
+use rayon::prelude::*;
+
+const STAGE: &str = "background";
+
+/// Patch radius (7 × 7 patches).
+pub const PATCH_RADIUS: usize = 3;
+
+/// Sources keep this many pixels between their patch and the hole, so the fringe of an
+/// object the mask did not quite cover is never copied into the background.
+const GUARD: usize = 2;
+
+/// The field is searched (PatchMatch) on levels whose larger side is at most this; finer
+/// levels carry it up and vote.
+pub const SEARCH_SIDE: usize = 400;
+
+/// Bytes per working pixel of the region, every level of the pyramid together (the bound
+/// the memory table states): colours, estimate, votes, field, distances and flags.
+pub const BYTES_PER_PIXEL: usize = 72;
+
+/// A pixel's role in the reconstruction.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub enum Role {
+    /// Photo, kept and usable as a source.
+    Known,
+    /// Under the object: to be rebuilt.
+    Hole,
+    /// Outside the photo: neither.
+    Outside,
+}
+
+/// One pyramid level.
+struct Level {
+    w: usize,
+    h: usize,
+    /// The photo (hole pixels: the current estimate).
+    rgb: Vec<[f32; 3]>,
+    role: Vec<Role>,
+    /// Source patch centres: the whole patch known and away from the hole.
+    valid: Vec<bool>,
+    valid_list: Vec<u32>,
+}
+
+impl Level {
+    fn new(w: usize, h: usize, rgb: Vec<[f32; 3]>, role: Vec<Role>) -> Result<Level> {
+        let mut lv = Level {
+            w,
+            h,
+            rgb,
+            role,
+            valid: Vec::new(),
+            valid_list: Vec::new(),
+        };
+        lv.find_sources()?;
+        Ok(lv)
+    }
+
+    /// Marks the patch centres whose patch lies inside the level, over known pixels at
+    /// least [`GUARD`] pixels from the hole (a summed-area table of the bad pixels).
+    fn find_sources(&mut self) -> Result<()> {
+        let (w, h) = (self.w, self.h);
+        let r = PATCH_RADIUS as i64;
+        let g = GUARD as i64;
+        // bad = outside, or within GUARD of a hole pixel: a box of GUARD around holes.
+        let mut hole_sat = try_vec(STAGE, (w + 1) * (h + 1), 0u32)?;
+        let mut out_sat = try_vec(STAGE, (w + 1) * (h + 1), 0u32)?;
+        for y in 0..h {
+            let (mut rh, mut ro) = (0u32, 0u32);
+            for x in 0..w {
+                match self.role[y * w + x] {
+                    Role::Hole => rh += 1,
+                    Role::Outside => ro += 1,
+                    Role::Known => {}
+                }
+                hole_sat[(y + 1) * (w + 1) + x + 1] = hole_sat[y * (w + 1) + x + 1] + rh;
+                out_sat[(y + 1) * (w + 1) + x + 1] = out_sat[y * (w + 1) + x + 1] + ro;
+            }
+        }
+        let count = |sat: &[u32], x0: i64, y0: i64, x1: i64, y1: i64| -> u32 {
+            // Inclusive box, clipped to the level.
+            let x0 = x0.clamp(0, w as i64) as usize;
+            let y0 = y0.clamp(0, h as i64) as usize;
+            let x1 = (x1 + 1).clamp(0, w as i64) as usize;
+            let y1 = (y1 + 1).clamp(0, h as i64) as usize;
+            if x1 <= x0 || y1 <= y0 {
+                return 0;
+            }
+            sat[y1 * (w + 1) + x1] + sat[y0 * (w + 1) + x0]
+                - sat[y0 * (w + 1) + x1]
+                - sat[y1 * (w + 1) + x0]
+        };
+        self.valid = try_vec(STAGE, w * h, false)?;
+        self.valid_list.clear();
+        if w < 2 * PATCH_RADIUS + 1 || h < 2 * PATCH_RADIUS + 1 {
+            return Ok(());
+        }
+        for y in r..h as i64 - r {
+            for x in r..w as i64 - r {
+                let ok = count(&out_sat, x - r, y - r, x + r, y + r) == 0
+                    && count(&hole_sat, x - r - g, y - r - g, x + r + g, y + r + g) == 0;
+                if ok {
+                    self.valid[y as usize * w + x as usize] = true;
+                    self.valid_list.push((y as usize * w + x as usize) as u32);
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The next coarser level: 2 × 2 blocks, a hole where any pixel of the block is one (so
+    /// no coarse source mixes in the object), outside where every pixel is.
+    fn coarser(&self) -> Result<Level> {
+        let (w2, h2) = (self.w.div_ceil(2), self.h.div_ceil(2));
+        let mut rgb = try_vec(STAGE, w2 * h2, [0f32; 3])?;
+        let mut role = try_vec(STAGE, w2 * h2, Role::Outside)?;
+        for y in 0..h2 {
+            for x in 0..w2 {
+                let (mut sum, mut n, mut hole) = ([0f32; 3], 0, false);
+                for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+                    let (fx, fy) = (2 * x + dx, 2 * y + dy);
+                    if fx >= self.w || fy >= self.h {
+                        continue;
+                    }
+                    let i = fy * self.w + fx;
+                    match self.role[i] {
+                        Role::Outside => {}
+                        Role::Hole => hole = true,
+                        Role::Known => {
+                            for c in 0..3 {
+                                sum[c] += self.rgb[i][c];
+                            }
+                            n += 1;
+                        }
+                    }
+                }
+                let k = y * w2 + x;
+                if hole {
+                    role[k] = Role::Hole;
+                } else if n > 0 {
+                    role[k] = Role::Known;
+                    rgb[k] = sum.map(|v| v / n as f32);
+                }
+            }
+        }
+        Level::new(w2, h2, rgb, role)
+    }
+
+    fn side(&self) -> usize {
+        self.w.max(self.h)
+    }
+}
+
+/// The nearest-neighbour field of one level: for every target (a patch centre whose patch
+/// touches the hole), its source patch centre and their distance.
+struct Field {
+    targets: Vec<u32>,
+    /// Per pixel: index into `targets`, or `u32::MAX`.
+    slot: Vec<u32>,
+    source: Vec<u32>,
+    dist: Vec<f32>,
+}
+
+/// A small deterministic generator (xorshift64*), so a reconstruction is reproducible.
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
+    }
+    fn below(&mut self, n: usize) -> usize {
+        (self.next() % n.max(1) as u64) as usize
+    }
+}
+
+/// Sum of squared differences between the patch around target `t` (its in-level, not
+/// outside pixels) and the source patch around `s`; stops once past `cutoff`.
+fn distance(lv: &Level, t: usize, s: usize, cutoff: f32) -> f32 {
+    let r = PATCH_RADIUS as i64;
+    let (w, h) = (lv.w as i64, lv.h as i64);
+    let (tx, ty) = ((t % lv.w) as i64, (t / lv.w) as i64);
+    let (sx, sy) = ((s % lv.w) as i64, (s / lv.w) as i64);
+    let mut d = 0f32;
+    for dy in -r..=r {
+        let y = ty + dy;
+        if y < 0 || y >= h {
+            continue;
+        }
+        for dx in -r..=r {
+            let x = tx + dx;
+            if x < 0 || x >= w {
+                continue;
+            }
+            let i = (y * w + x) as usize;
+            if lv.role[i] == Role::Outside {
+                continue;
+            }
+            let j = ((sy + dy) * w + sx + dx) as usize;
+            let (a, b) = (lv.rgb[i], lv.rgb[j]);
+            d += (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2);
+        }
+        if d > cutoff {
+            return d;
+        }
+    }
+    d
+}
+
+impl Field {
+    /// The targets of a level: every pixel within the patch radius of a hole pixel.
+    fn targets_of(lv: &Level) -> Result<(Vec<u32>, Vec<u32>)> {
+        let (w, h) = (lv.w, lv.h);
+        let r = PATCH_RADIUS;
+        // Dilate the hole by r: rows, then columns.
+        let mut rows = try_vec(STAGE, w * h, false)?;
+        for y in 0..h {
+            let mut last: Option<usize> = None;
+            // Distance to the nearest hole in the row, both ways.
+            for x in 0..w {
+                if lv.role[y * w + x] == Role::Hole {
+                    last = Some(x);
+                }
+                if last.is_some_and(|l| x - l <= r) {
+                    rows[y * w + x] = true;
+                }
+            }
+            last = None;
+            for x in (0..w).rev() {
+                if lv.role[y * w + x] == Role::Hole {
+                    last = Some(x);
+                }
+                if last.is_some_and(|l| l - x <= r) {
+                    rows[y * w + x] = true;
+                }
+            }
+        }
+        let mut slot = try_vec(STAGE, w * h, u32::MAX)?;
+        let mut targets = Vec::new();
+        for y in 0..h {
+            for x in 0..w {
+                let y0 = y.saturating_sub(r);
+                let y1 = (y + r).min(h - 1);
+                if (y0..=y1).any(|yy| rows[yy * w + x]) {
+                    slot[y * w + x] = targets.len() as u32;
+                    targets.push((y * w + x) as u32);
+                }
+            }
+        }
+        Ok((targets, slot))
+    }
+
+    /// A field with random sources.
+    fn random(lv: &Level, rng: &mut Rng) -> Result<Field> {
+        let (targets, slot) = Field::targets_of(lv)?;
+        let n = targets.len();
+        let mut source = try_vec(STAGE, n, 0u32)?;
+        for s in source.iter_mut() {
+            *s = lv.valid_list[rng.below(lv.valid_list.len())];
+        }
+        let mut f = Field {
+            targets,
+            slot,
+            source,
+            dist: try_vec(STAGE, n, 0f32)?,
+        };
+        f.measure(lv);
+        Ok(f)
+    }
+
+    /// The coarse field carried up to the finer level `lv`: each target takes its coarse
+    /// parent's source, doubled and shifted by its place in the 2 × 2 block (a random
+    /// source where that lands on no valid one).
+    fn upsampled(coarse: &Field, cw: usize, lv: &Level, rng: &mut Rng) -> Result<Field> {
+        let (targets, slot) = Field::targets_of(lv)?;
+        let n = targets.len();
+        let mut source = try_vec(STAGE, n, 0u32)?;
+        for (k, &t) in targets.iter().enumerate() {
+            let (x, y) = (t as usize % lv.w, t as usize / lv.w);
+            let parent = (y / 2) * cw + x / 2;
+            let mut s = None;
+            if let Some(&ps) = coarse.slot.get(parent).filter(|&&p| p != u32::MAX) {
+                let ps = coarse.source[ps as usize] as usize;
+                let (px, py) = (ps % cw, ps / cw);
+                let (sx, sy) = (2 * px + x % 2, 2 * py + y % 2);
+                if sx < lv.w && sy < lv.h && lv.valid[sy * lv.w + sx] {
+                    s = Some((sy * lv.w + sx) as u32);
+                }
+            }
+            source[k] = s.unwrap_or_else(|| lv.valid_list[rng.below(lv.valid_list.len())]);
+        }
+        Ok(Field {
+            targets,
+            slot,
+            source,
+            dist: try_vec(STAGE, n, 0f32)?,
+        })
+    }
+
+    fn measure(&mut self, lv: &Level) {
+        let (t, s) = (&self.targets, &self.source);
+        self.dist
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(k, d)| *d = distance(lv, t[k] as usize, s[k] as usize, f32::INFINITY));
+    }
+
+    /// One PatchMatch pass: scan order forward on even passes, backward on odd ones;
+    /// each target tries its scan neighbours' sources shifted by one, then random sources
+    /// around its own at halving radii.
+    fn patchmatch(&mut self, lv: &Level, pass: usize, rng: &mut Rng) {
+        let n = self.targets.len();
+        let back = pass % 2 == 1;
+        let w = lv.w as i64;
+        let step: i64 = if back { 1 } else { -1 };
+        for o in 0..n {
+            let k = if back { n - 1 - o } else { o };
+            let t = self.targets[k] as i64;
+            let (tx, ty) = (t % w, t / w);
+            let mut best = (self.source[k], self.dist[k]);
+            // Propagation from the already-visited neighbours (x + step, y + step).
+            for (nx, ny) in [(tx + step, ty), (tx, ty + step)] {
+                if nx < 0 || ny < 0 || nx >= w || ny >= lv.h as i64 {
+                    continue;
+                }
+                let nslot = self.slot[(ny * w + nx) as usize];
+                if nslot == u32::MAX {
+                    continue;
+                }
+                let ns = self.source[nslot as usize] as i64;
+                let (sx, sy) = (ns % w - (nx - tx), ns / w - (ny - ty));
+                if sx < 0 || sy < 0 || sx >= w || sy >= lv.h as i64 {
+                    continue;
+                }
+                let s = (sy * w + sx) as usize;
+                if lv.valid[s] && s as u32 != best.0 {
+                    let d = distance(lv, t as usize, s, best.1);
+                    if d < best.1 {
+                        best = (s as u32, d);
+                    }
+                }
+            }
+            // Random search around the best source.
+            let mut radius = lv.side() as i64;
+            while radius >= 1 {
+                let (bx, by) = (best.0 as i64 % w, best.0 as i64 / w);
+                let sx = (bx + rng.below(2 * radius as usize + 1) as i64 - radius).clamp(0, w - 1);
+                let sy = (by + rng.below(2 * radius as usize + 1) as i64 - radius)
+                    .clamp(0, lv.h as i64 - 1);
+                let s = (sy * w + sx) as usize;
+                if lv.valid[s] && s as u32 != best.0 {
+                    let d = distance(lv, t as usize, s, best.1);
+                    if d < best.1 {
+                        best = (s as u32, d);
+                    }
+                }
+                radius /= 2;
+            }
+            self.source[k] = best.0;
+            self.dist[k] = best.1;
+        }
+    }
+
+    /// Every hole pixel becomes the vote of the sources' pixels the targets covering it put
+    /// on it, weighted by `exp(−d / 2σ²)` (σ² the field's median distance), or evenly.
+    fn vote(&self, lv: &mut Level, weighted: bool) -> Result<()> {
+        let (w, h) = (lv.w, lv.h);
+        let r = PATCH_RADIUS as i64;
+        let sigma2 = if weighted {
+            let mut d: Vec<f32> = self.dist.clone();
+            if d.is_empty() {
+                1.0
+            } else {
+                let m = d.len() / 2;
+                d.select_nth_unstable_by(m, |a, b| a.total_cmp(b));
+                d[m].max(1e-12)
+            }
+        } else {
+            1.0
+        };
+        let mut out = try_vec(STAGE, w * h, [0f32; 3])?;
+        let lvr = &*lv;
+        out.par_chunks_mut(w).enumerate().for_each(|(y, row)| {
+            for (x, px) in row.iter_mut().enumerate() {
+                let i = y * w + x;
+                if lvr.role[i] != Role::Hole {
+                    continue;
+                }
+                let (mut acc, mut ws) = ([0f64; 3], 0f64);
+                for dy in -r..=r {
+                    let ty = y as i64 + dy;
+                    if ty < 0 || ty >= h as i64 {
+                        continue;
+                    }
+                    for dx in -r..=r {
+                        let tx = x as i64 + dx;
+                        if tx < 0 || tx >= w as i64 {
+                            continue;
+                        }
+                        let sl = self.slot[(ty * w as i64 + tx) as usize];
+                        if sl == u32::MAX {
+                            continue;
+                        }
+                        let s = self.source[sl as usize] as i64;
+                        let (sx, sy) = (s % w as i64 - dx, s / w as i64 - dy);
+                        let v = lvr.rgb[(sy * w as i64 + sx) as usize];
+                        let wt = if weighted {
+                            (-(self.dist[sl as usize] / sigma2) as f64 * 0.5).exp()
+                        } else {
+                            1.0
+                        };
+                        for c in 0..3 {
+                            acc[c] += wt * v[c] as f64;
+                        }
+                        ws += wt;
+                    }
+                }
+                if ws > 0.0 {
+                    *px = acc.map(|a| (a / ws) as f32);
+                } else {
+                    *px = lvr.rgb[i];
+                }
+            }
+        });
+        for (i, v) in out.into_iter().enumerate() {
+            if lv.role[i] == Role::Hole {
+                lv.rgb[i] = v;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Fills the coarsest level's hole from its rim inwards (each ring the mean of its known
+/// 8-neighbours), the start the patch search refines.
+fn onion_fill(lv: &mut Level) -> Result<()> {
+    let (w, h) = (lv.w, lv.h);
+    let mut filled: Vec<bool> = lv.role.iter().map(|r| *r == Role::Known).collect();
+    loop {
+        let mut next = Vec::new();
+        for y in 0..h {
+            for x in 0..w {
+                let i = y * w + x;
+                if lv.role[i] != Role::Hole || filled[i] {
+                    continue;
+                }
+                let (mut s, mut n) = ([0f32; 3], 0);
+                for dy in -1i64..=1 {
+                    for dx in -1i64..=1 {
+                        let (xx, yy) = (x as i64 + dx, y as i64 + dy);
+                        if xx < 0 || yy < 0 || xx >= w as i64 || yy >= h as i64 {
+                            continue;
+                        }
+                        let j = yy as usize * w + xx as usize;
+                        if filled[j] {
+                            for c in 0..3 {
+                                s[c] += lv.rgb[j][c];
+                            }
+                            n += 1;
+                        }
+                    }
+                }
+                if n > 0 {
+                    next.push((i, s.map(|v| v / n as f32)));
+                }
+            }
+        }
+        if next.is_empty() {
+            break;
+        }
+        for (i, v) in next {
+            lv.rgb[i] = v;
+            filled[i] = true;
+        }
+    }
+    Ok(())
+}
+
+/// Rebuilds the `Hole` pixels of `rgb` (`w × h`, roles in `role`) from the `Known` ones.
+/// Known and outside pixels come back unchanged, bit for bit.
+///
+/// Errors: no patch of the photo lies wholly away from the hole (the mask covers the whole
+/// image, or leaves only a strip narrower than a patch): there is nothing to rebuild from.
+pub fn inpaint(
+    w: usize,
+    h: usize,
+    rgb: &[[f32; 3]],
+    role: &[Role],
+    ctl: &Control,
+) -> Result<Vec<[f32; 3]>> {
+    assert_eq!(rgb.len(), w * h);
+    assert_eq!(role.len(), w * h);
+    let mut out = try_vec(STAGE, w * h, [0f32; 3])?;
+    out.copy_from_slice(rgb);
+    if !role.contains(&Role::Hole) {
+        return Ok(out);
+    }
+    let mut r0 = try_vec(STAGE, w * h, Role::Known)?;
+    r0.copy_from_slice(role);
+    let finest = Level::new(w, h, out, r0)?;
+    if finest.valid_list.is_empty() {
+        return Err(Error::Stage {
+            stage: STAGE,
+            reason: format!(
+                "the mask leaves no {0}×{0} patch of the photo clear of the object, so there is \
+                 nothing to rebuild what it hides from: leave some of the photo around the object \
+                 unmasked",
+                2 * (PATCH_RADIUS + GUARD) + 1
+            ),
+        });
+    }
+    // The pyramid: halve while the coarser level keeps sources and the hole is larger than
+    // a few patches.
+    let mut levels = vec![finest];
+    loop {
+        let lv = levels.last().unwrap();
+        let hole_side = hole_extent(lv);
+        if hole_side <= 2 * (2 * PATCH_RADIUS + 1) || lv.w.min(lv.h) < 8 * PATCH_RADIUS {
+            break;
+        }
+        let c = lv.coarser()?;
+        if c.valid_list.len() < 64 {
+            break;
+        }
+        levels.push(c);
+        ctl.check()?;
+    }
+    let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+    let n = levels.len();
+    let mut field: Option<(Field, usize)> = None;
+    for li in (0..n).rev() {
+        let lv = &mut levels[li];
+        ctl.progress(STAGE, (n - 1 - li) as f32 / n as f32);
+        let searched = lv.side() <= SEARCH_SIDE;
+        let mut f = match field.take() {
+            None => {
+                onion_fill(lv)?;
+                Field::random(lv, &mut rng)?
+            }
+            Some((coarse, cw)) => {
+                let mut f = Field::upsampled(&coarse, cw, lv, &mut rng)?;
+                f.vote(lv, false)?;
+                f.measure(lv);
+                f
+            }
+        };
+        let em = if li == n - 1 { 6 } else { 3 };
+        if searched {
+            for it in 0..em {
+                for pass in 0..2 {
+                    f.patchmatch(lv, pass, &mut rng);
+                    ctl.check()?;
+                }
+                f.vote(lv, true)?;
+                if it + 1 < em {
+                    f.measure(lv);
+                }
+            }
+        } else {
+            f.vote(lv, true)?;
+        }
+        ctl.check()?;
+        field = Some((f, lv.w));
+    }
+    let finest = levels.swap_remove(0);
+    Ok(finest.rgb)
+}
+
+/// The larger side of the hole's bounding box.
+fn hole_extent(lv: &Level) -> usize {
+    let (mut x0, mut y0, mut x1, mut y1) = (usize::MAX, usize::MAX, 0, 0);
+    for y in 0..lv.h {
+        for x in 0..lv.w {
+            if lv.role[y * lv.w + x] == Role::Hole {
+                x0 = x0.min(x);
+                x1 = x1.max(x);
+                y0 = y0.min(y);
+                y1 = y1.max(y);
+            }
+        }
+    }
+    if x0 == usize::MAX {
+        0
+    } else {
+        (x1 - x0 + 1).max(y1 - y0 + 1)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn run(
+        w: usize,
+        h: usize,
+        f: impl Fn(usize, usize) -> [f32; 3],
+        hole: impl Fn(usize, usize) -> bool,
+    ) -> (Vec<[f32; 3]>, Vec<[f32; 3]>, Vec<Role>) {
+        let truth: Vec<[f32; 3]> = (0..w * h).map(|i| f(i % w, i / w)).collect();
+        let role: Vec<Role> = (0..w * h)
+            .map(|i| {
+                if hole(i % w, i / w) {
+                    Role::Hole
+                } else {
+                    Role::Known
+                }
+            })
+            .collect();
+        let input: Vec<[f32; 3]> = truth
+            .iter()
+            .zip(&role)
+            .map(|(v, r)| {
+                if *r == Role::Hole {
+                    [1.0, 0.0, 1.0]
+                } else {
+                    *v
+                }
+            })
+            .collect();
+        let out = inpaint(w, h, &input, &role, &Control::default()).unwrap();
+        for i in 0..w * h {
+            if role[i] != Role::Hole {
+                assert_eq!(out[i].map(f32::to_bits), input[i].map(f32::to_bits));
+            }
+        }
+        (truth, out, role)
+    }
+
+    fn disc(cx: f64, cy: f64, r: f64) -> impl Fn(usize, usize) -> bool {
+        move |x, y| ((x as f64 - cx).powi(2) + (y as f64 - cy).powi(2)).sqrt() < r
+    }
+
+    fn hole_mae(truth: &[[f32; 3]], out: &[[f32; 3]], role: &[Role]) -> f64 {
+        let (mut s, mut n) = (0.0, 0);
+        for i in 0..truth.len() {
+            if role[i] == Role::Hole {
+                s += (0..3)
+                    .map(|c| (truth[i][c] - out[i][c]).abs() as f64)
+                    .sum::<f64>()
+                    / 3.0;
+                n += 1;
+            }
+        }
+        s / n as f64
+    }
+
+    #[test]
+    fn a_constant_background_stays_constant() {
+        let (_, out, role) = run(96, 80, |_, _| [0.3, 0.4, 0.5], disc(48.0, 40.0, 20.0));
+        for i in 0..out.len() {
+            if role[i] == Role::Hole {
+                for c in 0..3 {
+                    assert!(
+                        (out[i][c] - [0.3, 0.4, 0.5][c]).abs() < 1e-5,
+                        "{:?}",
+                        out[i]
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn stripes_continue_behind_the_hole() {
+        // Vertical stripes 6 px wide: the truth is recovered, not a grey smear.
+        let stripes = |x: usize, _y: usize| if (x / 6) % 2 == 0 { [0.8; 3] } else { [0.1; 3] };
+        let (truth, out, role) = run(128, 96, stripes, disc(64.0, 48.0, 22.0));
+        let mae = hole_mae(&truth, &out, &role);
+        // A mean fill would be off by 0.35 everywhere.
+        assert!(mae < 0.06, "stripes: hole MAE {mae}");
+    }
+
+    #[test]
+    fn a_checker_continues_behind_the_hole() {
+        let checker = |x: usize, y: usize| {
+            if ((x / 8) + (y / 8)) % 2 == 0 {
+                [0.7, 0.6, 0.5]
+            } else {
+                [0.2, 0.15, 0.1]
+            }
+        };
+        let (truth, out, role) = run(128, 112, checker, disc(60.0, 52.0, 20.0));
+        let mae = hole_mae(&truth, &out, &role);
+        assert!(mae < 0.08, "checker: hole MAE {mae}");
+    }
+
+    #[test]
+    fn a_straight_edge_behind_the_hole_stays_straight() {
+        // A wall (dark) over a floor (bright), the edge at y = 40, a disc hole across it.
+        let edge = |_x: usize, y: usize| {
+            if y < 40 {
+                [0.1, 0.1, 0.12]
+            } else {
+                [0.6, 0.55, 0.5]
+            }
+        };
+        let (w, h) = (120, 90);
+        let (_, out, role) = run(w, h, edge, disc(60.0, 42.0, 18.0));
+        // In every column through the hole, the edge (where luminance crosses the middle)
+        // stays within 1.5 px of y = 40, and no pixel is far from either side's value.
+        for x in 43..78 {
+            if !(0..h).any(|y| role[y * w + x] == Role::Hole) {
+                continue;
+            }
+            let lum = |y: usize| out[y * w + x][1];
+            let cross = (1..h)
+                .find(|&y| lum(y) >= 0.325 && lum(y - 1) < 0.325)
+                .unwrap();
+            assert!(
+                (cross as f64 - 40.0).abs() <= 1.5,
+                "column {x}: edge at {cross}"
+            );
+            let mut blurred = 0;
+            for y in 0..h {
+                let l = lum(y);
+                if l > 0.15 && l < 0.5 {
+                    blurred += 1;
+                }
+            }
+            assert!(blurred <= 2, "column {x}: {blurred} px of smear");
+        }
+    }
+
+    #[test]
+    fn a_hole_touching_the_border_is_filled_and_a_full_hole_is_an_error() {
+        let (_, out, role) = run(80, 60, |x, _| [x as f32 / 80.0; 3], |x, _| x < 20);
+        assert!(role
+            .iter()
+            .zip(&out)
+            .all(|(r, v)| *r != Role::Hole || v[0].is_finite()));
+        let w = 40;
+        let rgb = vec![[0.5f32; 3]; w * w];
+        let role = vec![Role::Hole; w * w];
+        let e = inpaint(w, w, &rgb, &role, &Control::default()).unwrap_err();
+        assert!(e.to_string().contains("nothing to rebuild"), "{e}");
+        // Outside pixels are neither filled nor sources.
+        let mut role = vec![Role::Known; w * w];
+        for (i, r) in role.iter_mut().enumerate() {
+            if i % w < 5 {
+                *r = Role::Outside;
+            } else if disc(20.0, 20.0, 6.0)(i % w, i / w) {
+                *r = Role::Hole;
+            }
+        }
+        let mut rgb = vec![[0.5f32; 3]; w * w];
+        for (i, v) in rgb.iter_mut().enumerate() {
+            if i % w < 5 {
+                *v = [9.0; 3];
+            }
+        }
+        let out = inpaint(w, w, &rgb, &role, &Control::default()).unwrap();
+        for i in 0..w * w {
+            if role[i] == Role::Hole {
+                assert!((out[i][0] - 0.5).abs() < 1e-5);
+            }
+        }
+    }
+}

@@ -1,0 +1,459 @@
+//! Make it glass: the photographed opaque object turned transparent, after Khan et al.
+//! 2006 ("Image-based material editing"), the step before the caustic in the paper's first
+//! figure.
+//!
+//! 1. [`background`]: what the object hides, rebuilt from the photo around it (a
+//!    multi-scale patch inpainting), keyed by the photo and the mask only;
+//! 2. [`refract`]: that background seen through the object, each pixel's lookup displaced
+//!    along the refracted view ray through the thickness the recovered depth gives
+//!    (index 1 bends nothing; thin parts bend less than thick ones);
+//! 3. [`specular`]: the opaque object's highlights kept (what rises above its smooth
+//!    diffuse shading) and a Fresnel rim that reflects more at grazing angles;
+//! 4. [`tint`]: Beer–Lambert absorption with the thickness, and the frosting blur of what
+//!    is seen through.
+//!
+//! Everything works on the pipe's frame (the object's box plus a margin) at the pipe's
+//! factor; [`paste`] puts the result into the photo inside the mask, weighted by its
+//! coverage, so pixels outside the mask are the photo's, bit for bit.
+
+pub mod background;
+pub mod refract;
+pub mod specular;
+pub mod tint;
+
+use crate::control::Control;
+use crate::error::try_vec;
+use crate::raster::{luminance, Image, Plane, Rect};
+use crate::{Error, Result};
+use background::Role;
+use serde::{Deserialize, Serialize};
+
+const STAGE: &str = "glass";
+
+/// The glass's controls. The index of refraction is the lens's (`LensParams::ior`): one
+/// object, one index, for the caustic and for what is seen through it.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct GlassParams {
+    /// Turn the object into glass (off: the photo is used as it is).
+    pub enabled: bool,
+    /// The glass's colour, linear RGB, as the transmittance at its thickest part (scaled so
+    /// its largest component is 1); `None` takes the caustic's light colour
+    /// (`composite.tint`), so glass and caustic agree unless told otherwise.
+    pub tint: Option<[f32; 3]>,
+    /// 0 clear … 1 frosted: the blur of what is seen through, up to σ = 5 % of the object.
+    pub frost: f64,
+    /// The share of the opaque object's highlights kept (0 none, 1 all).
+    pub highlights: f64,
+    /// How far the view ray is bent through the body: the lookup's displacement is this
+    /// times the body's thickness times the refracted ray's slope.
+    pub refraction: f64,
+    /// The body's thickness at its deepest point, as a fraction of the object's size.
+    pub thickness: f64,
+    /// The Fresnel rim's reflected light, as a multiple of the surroundings' mean colour.
+    pub reflection: f64,
+}
+
+impl Default for GlassParams {
+    fn default() -> Self {
+        GlassParams {
+            enabled: false,
+            tint: None,
+            frost: 0.0,
+            highlights: 1.0,
+            refraction: 1.0,
+            thickness: 0.5,
+            reflection: 0.5,
+        }
+    }
+}
+
+impl GlassParams {
+    pub fn validate(&self) -> Result<()> {
+        let check = |name: &'static str, v: f64, lo: f64, hi: f64| {
+            if v.is_finite() && (lo..=hi).contains(&v) {
+                Ok(())
+            } else {
+                Err(Error::param(name, v, format!("must be in [{lo}, {hi}]")))
+            }
+        };
+        check("glass.frost", self.frost, 0.0, 1.0)?;
+        check("glass.highlights", self.highlights, 0.0, 1.0)?;
+        check("glass.refraction", self.refraction, 0.0, 10.0)?;
+        check("glass.thickness", self.thickness, 0.0, 4.0)?;
+        check("glass.reflection", self.reflection, 0.0, 4.0)?;
+        if let Some(t) = self.tint {
+            if t.iter().any(|c| !c.is_finite() || *c < 0.0) || t.iter().all(|c| *c <= 0.0) {
+                return Err(Error::param(
+                    "glass.tint",
+                    format!("{t:?}"),
+                    "components must be finite, ≥ 0 and not all 0",
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The photo around the object and what it hides, on the pipe's grid: the region is the
+/// frame grown by `margin` pipe pixels on every side.
+#[derive(Clone, Debug)]
+pub struct Background {
+    pub width: usize,
+    pub height: usize,
+    /// Pipe pixels between the region's origin and the frame's.
+    pub margin: usize,
+    /// The photo, block-averaged to the pipe's factor.
+    pub photo: Vec<[f32; 3]>,
+    /// The photo with the hole rebuilt.
+    pub filled: Vec<[f32; 3]>,
+    /// The mask's coverage, block-averaged.
+    pub coverage: Vec<f32>,
+    pub role: Vec<Role>,
+    /// The mean colour of the photo around the object (what the rim reflects).
+    pub surround: [f32; 3],
+}
+
+/// The context around the frame that sources are taken from: half the object's size, in
+/// full-resolution pixels, a multiple of 8 so every preview factor divides it.
+pub fn context_pixels(object_size_full: f64) -> usize {
+    ((0.5 * object_size_full / 8.0).ceil() as usize).max(1) * 8
+}
+
+/// The background stage: the region around `frame` (full-resolution pixels, grown by
+/// `context` on every side, both multiples of `factor`) block-averaged by `factor`, and the
+/// pixels under the mask rebuilt ([`background::inpaint`]). A block is a hole where any
+/// of its pixels is covered, outside the photo where none of them is in it.
+pub fn reconstruct(
+    image: &Image,
+    mask: &Plane,
+    frame: Rect,
+    context: usize,
+    factor: usize,
+    ctl: &Control,
+) -> Result<Background> {
+    let f = factor.max(1);
+    let region = Rect::new(
+        frame.x - context as i64,
+        frame.y - context as i64,
+        frame.width + 2 * context,
+        frame.height + 2 * context,
+    );
+    let (w, h) = (region.width.div_ceil(f), region.height.div_ceil(f));
+    crate::error::try_with_capacity::<u8>(
+        "background",
+        (w * h).saturating_mul(background::BYTES_PER_PIXEL),
+    )?;
+    let mut photo = try_vec("background", w * h, [0f32; 3])?;
+    let mut coverage = try_vec("background", w * h, 0f32)?;
+    let mut role = try_vec("background", w * h, Role::Outside)?;
+    let (iw, ih) = (image.width as i64, image.height as i64);
+    let (mut ssum, mut sn) = ([0f64; 3], 0usize);
+    for y in 0..h {
+        for x in 0..w {
+            let (mut s, mut m, mut n, mut hole) = ([0f32; 3], 0f32, 0usize, false);
+            for by in 0..f {
+                let iy = region.y + (y * f + by) as i64;
+                if iy < 0 || iy >= ih {
+                    continue;
+                }
+                for bx in 0..f {
+                    let ix = region.x + (x * f + bx) as i64;
+                    if ix < 0 || ix >= iw {
+                        continue;
+                    }
+                    let p = image.get(ix as usize, iy as usize);
+                    let c = mask.get(ix as usize, iy as usize);
+                    for k in 0..3 {
+                        s[k] += p[k];
+                    }
+                    m += c;
+                    n += 1;
+                    hole |= c > 0.0;
+                }
+            }
+            let i = y * w + x;
+            if n > 0 {
+                photo[i] = s.map(|v| v / n as f32);
+                coverage[i] = m / n as f32;
+                role[i] = if hole { Role::Hole } else { Role::Known };
+                if !hole {
+                    for k in 0..3 {
+                        ssum[k] += photo[i][k] as f64;
+                    }
+                    sn += 1;
+                }
+            }
+        }
+    }
+    let filled = background::inpaint(w, h, &photo, &role, ctl)?;
+    Ok(Background {
+        width: w,
+        height: h,
+        margin: context / f,
+        photo,
+        filled,
+        coverage,
+        role,
+        surround: ssum.map(|v| (v / sn.max(1) as f64) as f32),
+    })
+}
+
+/// The glass over the frame (pipe pixels, row-major): what the pipe pastes inside the mask.
+#[derive(Clone, Debug)]
+pub struct GlassFrame {
+    pub width: usize,
+    pub height: usize,
+    pub rgb: Vec<[f32; 3]>,
+}
+
+/// The glass stage: the object of `bg` made glass, over the frame (`depth`'s grid).
+/// `object_size` in the pipe's pixels; `tint` the transmittance at the thickest part.
+pub fn make_glass(
+    bg: &Background,
+    depth: &Plane,
+    object_size: f64,
+    ior: f64,
+    tint: [f32; 3],
+    p: &GlassParams,
+) -> Result<GlassFrame> {
+    let (fw, fh) = (depth.width, depth.height);
+    if fw + 2 * bg.margin != bg.width || fh + 2 * bg.margin != bg.height {
+        return Err(Error::Stage {
+            stage: STAGE,
+            reason: format!(
+                "the depth's frame {fw}×{fh} does not match the background's region {}×{} less \
+                 its margin {}",
+                bg.width, bg.height, bg.margin
+            ),
+        });
+    }
+    let seen = tint::frost(
+        &bg.filled,
+        bg.width,
+        bg.height,
+        p.frost * 0.05 * object_size,
+    )?;
+    let normals = refract::normals(depth, p.thickness * object_size)?;
+    let through = refract::refracted(&seen, bg, depth, &normals, object_size, ior, p)?;
+    let highlights = specular::highlights(bg, fw, fh, object_size)?;
+    let tmax = tint.iter().cloned().fold(0f32, f32::max).max(1e-6);
+    let tint = tint.map(|c| c / tmax);
+    let mut rgb = try_vec(STAGE, fw * fh, [0f32; 3])?;
+    for y in 0..fh {
+        for x in 0..fw {
+            let i = y * fw + x;
+            let d = depth.data[i];
+            let n = normals[i];
+            let fres = specular::fresnel(n[2] as f64, ior) as f32;
+            let absorb = tint::beer_lambert(tint, d);
+            let t = through[i];
+            let mut v = [0f32; 3];
+            for c in 0..3 {
+                let transmitted = if fres == 0.0 {
+                    t[c] * absorb[c]
+                } else {
+                    t[c] * absorb[c] * (1.0 - fres) * (1.0 - fres)
+                };
+                let reflected = fres * p.reflection as f32 * bg.surround[c];
+                v[c] = transmitted + reflected;
+            }
+            let hl = p.highlights as f32 * highlights[i];
+            if hl > 0.0 {
+                for c in v.iter_mut() {
+                    *c += hl;
+                }
+            }
+            rgb[i] = v;
+        }
+    }
+    Ok(GlassFrame {
+        width: fw,
+        height: fh,
+        rgb,
+    })
+}
+
+/// `image` with `rgb` (a `width × height` grid at full resolution whose origin is image pixel
+/// `origin`) put in where `weight` (image pixel → [0, 1]) is above 0:
+/// `weight · rgb + (1 − weight) · photo`. Every other pixel is the photo's, bit for bit; alpha
+/// is kept.
+pub fn paste(
+    image: &Image,
+    origin: (i64, i64),
+    width: usize,
+    rgb: &[[f32; 3]],
+    weight: impl Fn(usize, usize) -> f32,
+) -> Result<Image> {
+    let mut out = image.try_clone(STAGE)?;
+    let height = rgb.len() / width.max(1);
+    for y in 0..height {
+        let iy = origin.1 + y as i64;
+        if iy < 0 || iy >= image.height as i64 {
+            continue;
+        }
+        for x in 0..width {
+            let ix = origin.0 + x as i64;
+            if ix < 0 || ix >= image.width as i64 {
+                continue;
+            }
+            let (ix, iy) = (ix as usize, iy as usize);
+            let m = weight(ix, iy).clamp(0.0, 1.0);
+            if m <= 0.0 {
+                continue;
+            }
+            let px = &mut out.pixels[iy * image.width + ix];
+            let g = rgb[y * width + x];
+            for c in 0..3 {
+                px[c] = if m >= 1.0 {
+                    g[c]
+                } else {
+                    m * g[c] + (1.0 - m) * px[c]
+                };
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// The photo with the glass put in inside the mask (full resolution: `frame` is the glass's
+/// rectangle in the image).
+pub fn paste_glass(image: &Image, mask: &Plane, frame: Rect, glass: &GlassFrame) -> Result<Image> {
+    paste(
+        image,
+        (frame.x, frame.y),
+        glass.width,
+        &glass.rgb,
+        |x, y| mask.get(x, y),
+    )
+}
+
+/// The photo with the hole replaced by the reconstruction (full resolution): the
+/// "Background" view, and the bench's "background alone".
+pub fn paste_background(image: &Image, frame: Rect, bg: &Background) -> Result<Image> {
+    let origin = (frame.x - bg.margin as i64, frame.y - bg.margin as i64);
+    paste(image, origin, bg.width, &bg.filled, |x, y| {
+        let (rx, ry) = (x as i64 - origin.0, y as i64 - origin.1);
+        (bg.role[ry as usize * bg.width + rx as usize] == Role::Hole) as u8 as f32
+    })
+}
+
+/// Mean luminance of a colour list (for tests and the bench).
+pub fn mean_luminance(rgb: &[[f32; 3]]) -> f64 {
+    rgb.iter().map(|v| luminance(*v) as f64).sum::<f64>() / rgb.len().max(1) as f64
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A disc object on a textured floor, with a dome depth.
+    fn scene(w: usize, h: usize) -> (Image, Plane, Rect, Plane) {
+        let image = Image::from_fn(w, h, |x, y| {
+            let r = ((x as f32 - 48.0).powi(2) + (y as f32 - 40.0).powi(2)).sqrt();
+            if r < 16.0 {
+                [0.9, 0.9, 0.9, 1.0]
+            } else {
+                let v = if (x / 6 + y / 6) % 2 == 0 { 0.6 } else { 0.2 };
+                [v, v * 0.9, v * 0.8, 1.0]
+            }
+        });
+        let mask = Plane::from_fn(w, h, |x, y| {
+            let r = ((x as f32 - 48.0).powi(2) + (y as f32 - 40.0).powi(2)).sqrt();
+            (r < 16.0) as u8 as f32
+        });
+        let frame = Rect::new(24, 16, 48, 48);
+        let depth = Plane::from_fn(48, 48, |x, y| {
+            let r =
+                ((x as f32 + 24.0 - 48.0).powi(2) + (y as f32 + 16.0 - 40.0).powi(2)).sqrt() / 16.0;
+            if r < 1.0 {
+                (1.0 - r * r).sqrt()
+            } else {
+                0.0
+            }
+        });
+        (image, mask, frame, depth)
+    }
+
+    #[test]
+    fn index_one_clear_and_no_highlights_gives_the_reconstruction_itself() {
+        let (image, mask, frame, depth) = scene(96, 80);
+        let bg = reconstruct(&image, &mask, frame, 8, 1, &Control::default()).unwrap();
+        let p = GlassParams {
+            enabled: true,
+            highlights: 0.0,
+            ..GlassParams::default()
+        };
+        let g = make_glass(&bg, &depth, 32.0, 1.0, [1.0; 3], &p).unwrap();
+        for y in 0..48 {
+            for x in 0..48 {
+                let b = bg.filled[(y + bg.margin) * bg.width + x + bg.margin];
+                assert_eq!(g.rgb[y * 48 + x], b, "({x}, {y})");
+            }
+        }
+        // Outside the mask the pasted glass is the photo, bit for bit.
+        let out = paste_glass(&image, &mask, frame, &g).unwrap();
+        for (i, (a, b)) in image.pixels.iter().zip(&out.pixels).enumerate() {
+            if mask.data[i] == 0.0 {
+                assert_eq!(a.map(f32::to_bits), b.map(f32::to_bits));
+            }
+        }
+    }
+
+    #[test]
+    fn glass_bends_tints_and_frosts_what_it_shows() {
+        let (image, mask, frame, depth) = scene(96, 80);
+        let bg = reconstruct(&image, &mask, frame, 8, 1, &Control::default()).unwrap();
+        let p = GlassParams {
+            enabled: true,
+            highlights: 0.0,
+            reflection: 0.0,
+            ..GlassParams::default()
+        };
+        let clear = make_glass(&bg, &depth, 32.0, 1.0, [1.0; 3], &p).unwrap();
+        let bent = make_glass(&bg, &depth, 32.0, 1.5, [1.0; 3], &p).unwrap();
+        let inside: Vec<usize> = (0..48 * 48).filter(|&i| depth.data[i] > 0.3).collect();
+        let diff: f64 = inside
+            .iter()
+            .map(|&i| (bent.rgb[i][0] - clear.rgb[i][0]).abs() as f64)
+            .sum::<f64>()
+            / inside.len() as f64;
+        assert!(diff > 0.02, "IOR 1.5 should move the checker: {diff}");
+        let red = make_glass(&bg, &depth, 32.0, 1.0, [1.0, 0.2, 0.2], &p).unwrap();
+        let c = inside[inside.len() / 2];
+        assert!(red.rgb[c][1] < 0.5 * clear.rgb[c][1] && red.rgb[c][0] == clear.rgb[c][0]);
+        let frosted = make_glass(
+            &bg,
+            &depth,
+            32.0,
+            1.0,
+            [1.0; 3],
+            &GlassParams { frost: 1.0, ..p },
+        )
+        .unwrap();
+        let var = |g: &GlassFrame| {
+            let m = inside.iter().map(|&i| g.rgb[i][0] as f64).sum::<f64>() / inside.len() as f64;
+            inside
+                .iter()
+                .map(|&i| (g.rgb[i][0] as f64 - m).powi(2))
+                .sum::<f64>()
+        };
+        assert!(var(&frosted) < 0.5 * var(&clear));
+    }
+
+    #[test]
+    fn a_mask_over_the_whole_image_is_a_clear_error() {
+        let image = Image::from_fn(40, 30, |_, _| [0.5, 0.5, 0.5, 1.0]);
+        let mask = Plane::filled(40, 30, 1.0);
+        let e = reconstruct(
+            &image,
+            &mask,
+            Rect::new(0, 0, 40, 32),
+            8,
+            1,
+            &Control::default(),
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("nothing to rebuild"), "{e}");
+    }
+}
