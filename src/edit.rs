@@ -8,6 +8,7 @@
 
 use crate::composite::{self, CompositeParams};
 use crate::depth::DepthParams;
+use crate::glass::GlassParams;
 use crate::lens::{LensParams, Mode};
 use crate::projection::ProjectionParams;
 use crate::symmetry::{self, FilterParams, ThetaSearch};
@@ -68,8 +69,13 @@ pub struct EditParams {
     pub composite: CompositeParams,
     /// Which look: the paper's eq. 1 maps, or the light focused through the glass.
     pub mode: Mode,
-    /// The focused mode's controls (ignored in the paper mode).
+    /// The focused mode's controls (ignored in the paper mode). `lens.ior` is also the
+    /// glass's index: one object, one index.
     pub lens: LensParams,
+    /// Make the photographed object glass before the caustic is added (off by default, so a
+    /// project from before version 3 renders as it did).
+    #[serde(default)]
+    pub glass: GlassParams,
 }
 
 impl Default for EditParams {
@@ -99,6 +105,7 @@ impl Default for EditParams {
             composite: CompositeParams::default(),
             mode: Mode::default(),
             lens: LensParams::default(),
+            glass: GlassParams::default(),
         }
     }
 }
@@ -151,6 +158,7 @@ impl EditParams {
         self.projection.validate()?;
         self.composite.validate()?;
         self.lens.validate()?;
+        self.glass.validate()?;
         Ok(())
     }
 
@@ -207,6 +215,8 @@ mod tests {
         named(|p| p.filter.min_wavelength = 1.5, "filter.min_wavelength");
         named(|p| p.frame.margin = -0.1, "frame.margin");
         named(|p| p.frame.pad = 11.0, "frame.pad");
+        named(|p| p.glass.frost = 2.0, "glass.frost");
+        named(|p| p.glass.tint = Some([0.0; 3]), "glass.tint");
     }
 
     #[test]

@@ -1,12 +1,12 @@
 //! The `.caustics` project file: which photo, mask and depth source an edit uses, and every
 //! parameter of the edit ([`EditParams`]), as versioned JSON.
 //!
-//! # Format (version 2)
+//! # Format (version 3)
 //!
 //! ```json
 //! {
 //!   "format": "caustics-project",
-//!   "version": 2,
+//!   "version": 3,
 //!   "image": "photo.jpg",
 //!   "depth_source": null,
 //!   "mask": "photo.mask.png",
@@ -26,6 +26,8 @@
 //! - Version 2 added `params.mode` and `params.lens` (the focused look, [`crate::lens`]).
 //!   A version 1 file has neither and renders as it always did: its missing `mode` is read
 //!   as `"paper"`, not as the new default.
+//! - Version 3 added `params.glass` (make the object glass, [`crate::glass`]); a file
+//!   without it keeps the photo as it is (`enabled: false`).
 //!
 //! ## Paths
 //!
@@ -50,7 +52,7 @@ use crate::edit::EditParams;
 use crate::error::{Error, Result};
 
 /// The project format version this program writes and the newest it reads.
-pub const PROJECT_VERSION: u32 = 2;
+pub const PROJECT_VERSION: u32 = 3;
 
 /// The value of the file's `format` field.
 pub const PROJECT_FORMAT: &str = "caustics-project";
@@ -445,7 +447,7 @@ mod tests {
         // The documented shape: field order, relative '/' paths, trailing newline.
         assert!(first.ends_with("}\n") && !first.ends_with("\n\n"));
         assert!(
-            first.starts_with("{\n  \"format\": \"caustics-project\",\n  \"version\": 2,\n"),
+            first.starts_with("{\n  \"format\": \"caustics-project\",\n  \"version\": 3,\n"),
             "{first}"
         );
         let pos = |k: &str| {

@@ -78,7 +78,8 @@ pub struct LensParams {
     /// The share of the withheld light that comes back focused (transmittance): 1 returns
     /// all of it. Multiplies the maps' α's, which in this mode only mix the two textures.
     pub strength: f64,
-    /// The glass's index of refraction.
+    /// The glass's index of refraction (1 bends nothing: no caustic gathers, and the glass
+    /// stage shows the background unbent).
     pub ior: f64,
     /// τ: how much the symmetry map modulates the light (0 plain light, 1 fully textured).
     /// 0.5 on the tune half: 0.25 correlates a little better but concentrates less.
@@ -117,7 +118,7 @@ impl LensParams {
             100.0,
             "must be in [0, 100]",
         )?;
-        check("lens.ior", self.ior, 1.01, 3.0, "must be in [1.01, 3]")?;
+        check("lens.ior", self.ior, 1.0, 3.0, "must be in [1, 3]")?;
         check("lens.texture", self.texture, 0.0, 1.0, "must be in [0, 1]")?;
         check("lens.glow", self.glow, 0.0, 1.0, "must be in [0, 1]")?;
         Ok(())

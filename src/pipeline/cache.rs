@@ -4,6 +4,7 @@
 
 use super::inputs::Prepared;
 use super::RunStats;
+use crate::glass::{Background, GlassFrame};
 use crate::lens::{FocusedLight, LensScene};
 use crate::projection::PlacedPlane;
 use crate::raster::{bounding_box, Plane, Rect};
@@ -85,6 +86,9 @@ pub(super) struct Cache {
     pub lens_scene: StageCache<LensScene>,
     pub lens: StageCache<FocusedLight>,
     pub shaped: StageCache<Plane>,
+    /// What the object hides, and the object made glass.
+    pub background: StageCache<Background>,
+    pub glass: StageCache<GlassFrame>,
     /// The object's bounding box for the last mask: scanning a 24 MP mask costs more than
     /// a whole α edit.
     bbox: Option<(u64, Option<Rect>)>,
@@ -102,6 +106,8 @@ impl Cache {
             lens_scene: StageCache::new(2, |_| 0),
             lens: StageCache::new(2, |_| 0),
             shaped: StageCache::new(2, |_| 0),
+            background: StageCache::new(2, |_| 0),
+            glass: StageCache::new(2, |_| 0),
             bbox: None,
         }
     }
@@ -131,6 +137,8 @@ impl Cache {
         self.lens_scene.clear();
         self.lens.clear();
         self.shaped.clear();
+        self.background.clear();
+        self.glass.clear();
         self.bbox = None;
         fft::clear_plans();
         symmetry::clear_caches();

@@ -6,6 +6,8 @@
 //!                                                        ├─► map 1 (d₁ orientations)
 //!                                                        └─► map 2 (d₂ orientations)
 //!       ─► projection S'ᵢ (full resolution) ─► composite Lc = L + Σ αᵢ S'ᵢ
+//! image, mask ─► background ─┐ (glass on: the composite's L is the glass inside the mask)
+//! depth ─────────────────────┴► glass
 //! ```
 //!
 //! Each stage is cached under a hash of everything it depends on, so changing α or a quad
@@ -18,6 +20,7 @@
 //! - [`geometry`](FrameGeometry): the frame, the pipe's factor, the filter and padding in its
 //!   pixels;
 //! - `cache`: the stage caches and the one function every stage runs through;
+//! - `glass`: the object made glass ([`GlassOutput`]), before the composite;
 //! - `memory`: the stated bound on a render's working memory ([`render_memory_bound`]).
 //!
 //! The edit's parameters are [`crate::edit`]'s.
@@ -25,6 +28,7 @@
 mod cache;
 mod focus;
 mod geometry;
+mod glass;
 mod inputs;
 mod memory;
 
@@ -32,6 +36,7 @@ pub use geometry::{
     effective_factor, filter_in_pixels, frame_geometry, pad_pixels, theta_search_factor,
     wavelength_floor_warning, FrameGeometry, FRAME_ALIGN, MIN_WAVELENGTH_PX, THETA_SEARCH_SIZE,
 };
+pub use glass::GlassOutput;
 pub use inputs::{content_key, image_key, plane_key, prepare, try_prepare, Inputs, Prepared};
 pub use memory::{
     render_memory_bound, FFT_BYTES, FFT_BYTES_PER_SCALE, FIXED_BYTES, FRAME_BYTES, IMAGE_BYTES,
@@ -87,6 +92,8 @@ impl RunStats {
 pub struct MapsOutput {
     pub geometry: FrameGeometry,
     pub depth: Arc<Plane>,
+    /// The depth's cache key (the glass stage downstream is keyed by it).
+    pub depth_key: u64,
     /// θ* used, degrees.
     pub theta: f64,
     /// The search's result when θ* was searched.
@@ -107,6 +114,9 @@ pub struct MapsOutput {
 pub struct RenderOutput {
     pub maps: MapsOutput,
     pub projected: [Option<Arc<PlacedPlane>>; 2],
+    /// The object made glass, when the edit asks for it; `image` is then the caustic added
+    /// to the glass.
+    pub glass: Option<GlassOutput>,
     pub image: Image,
 }
 
@@ -153,7 +163,7 @@ impl Pipeline {
         geom: &FrameGeometry,
         stats: &mut RunStats,
         ctl: &Control,
-    ) -> Result<(Arc<Prepared>, Arc<Plane>, u64, Arc<Spectrum>)> {
+    ) -> Result<(Arc<Prepared>, Arc<Plane>, [u64; 2], Arc<Spectrum>)> {
         let (_, src_key) = inputs.depth_image();
         let f = geom.factor;
         let filter = filter_in_pixels(params, geom.object_size);
@@ -184,7 +194,7 @@ impl Pipeline {
         let spectrum = self.cache.spectrum.run(spec_key, "spectrum", stats, || {
             Spectrum::try_new(&depth, pad)
         })?;
-        Ok((prepared, depth, spec_key, spectrum))
+        Ok((prepared, depth, [depth_key, spec_key], spectrum))
     }
 
     /// θ*: given, or searched on a small pipe of its own (shared by preview and full pipes,
@@ -201,7 +211,7 @@ impl Pipeline {
             return Ok((t.rem_euclid(180.0), None));
         }
         let geom = full.at_factor(theta_search_factor(full, params));
-        let (prepared, _, spec_key, spectrum) =
+        let (prepared, _, [_, spec_key], spectrum) =
             self.depth_and_spectrum(inputs, params, &geom, stats, ctl)?;
         let filter = filter_in_pixels(params, geom.object_size);
         let key = key_of(&[
@@ -256,7 +266,7 @@ impl Pipeline {
             }
         }
         let geom = full.at_factor(f);
-        let (_, depth, spec_key, spectrum) =
+        let (_, depth, [depth_key, spec_key], spectrum) =
             self.depth_and_spectrum(inputs, params, &geom, &mut stats, ctl)?;
         let filter = filter_in_pixels(params, geom.object_size);
         let mut maps: [Option<Arc<SymmetryMap>>; 2] = [None, None];
@@ -300,6 +310,7 @@ impl Pipeline {
         Ok(MapsOutput {
             geometry: geom,
             depth,
+            depth_key,
             theta,
             theta_search,
             maps,
@@ -365,14 +376,18 @@ impl Pipeline {
         let mut stats = std::mem::take(&mut maps.stats);
         let projected = self.project(inputs, params, &maps, &mut stats)?;
         ctl.check()?;
+        let glass = self.glass(inputs, params, &maps, &mut stats, ctl)?;
+        ctl.check()?;
         // The composite is cheap next to its inputs and changes with every α: not cached.
-        let image = stats.timed("composite", || {
-            try_composite_projected(&inputs.image, &projected, params)
+        let image = stats.timed("composite", || match &glass {
+            Some(g) => try_composite_projected(&g.pasted(inputs)?, &projected, params),
+            None => try_composite_projected(&inputs.image, &projected, params),
         })?;
         maps.stats = stats;
         Ok(RenderOutput {
             maps,
             projected,
+            glass,
             image,
         })
     }
@@ -489,6 +504,74 @@ mod tests {
         assert!(!r.maps.stats.ran("depth") && !r.maps.stats.ran("spectrum"));
         assert!(!r.maps.stats.ran("map1") && r.maps.stats.ran("map2"));
         assert_eq!(r.maps.stats.fft_count, (12 * p.filter.nscale) as usize);
+    }
+
+    #[test]
+    fn glass_controls_reuse_the_background_and_d_or_alpha_reuse_the_glass() {
+        let inputs = scene();
+        let mut pipe = Pipeline::new();
+        let mut p = params();
+        p.glass.enabled = true;
+        let runs = |pipe: &mut Pipeline, p: &EditParams| {
+            let r = pipe.render(&inputs, p, &Control::default()).unwrap();
+            assert!(r.glass.is_some());
+            (r.maps.stats.ran("background"), r.maps.stats.ran("glass"))
+        };
+        assert_eq!(runs(&mut pipe, &p), (true, true));
+        p.maps[0].alpha = 1.2;
+        assert_eq!(runs(&mut pipe, &p), (false, false), "α");
+        p.maps[1].d = 5;
+        assert_eq!(runs(&mut pipe, &p), (false, false), "d");
+        p.lens.ior = 1.3;
+        assert_eq!(runs(&mut pipe, &p), (false, true), "ior");
+        p.glass.tint = Some([1.0, 0.5, 0.5]);
+        assert_eq!(runs(&mut pipe, &p), (false, true), "tint");
+        p.glass.frost = 0.5;
+        assert_eq!(runs(&mut pipe, &p), (false, true), "frost");
+        p.glass.highlights = 0.2;
+        assert_eq!(runs(&mut pipe, &p), (false, true), "highlights");
+        // A new mask reruns the background.
+        let mut mask = (*inputs.mask).clone();
+        mask.set(60, 75, 1.0);
+        let moved = Inputs::new(inputs.image.clone(), None, Arc::new(mask)).unwrap();
+        let r = pipe.render(&moved, &p, &Control::default()).unwrap();
+        assert!(r.maps.stats.ran("background") && r.maps.stats.ran("glass"));
+        // Switched off: neither stage, and the composite is on the photo as before.
+        p.glass.enabled = false;
+        let r = pipe.render(&inputs, &p, &Control::default()).unwrap();
+        assert!(r.glass.is_none() && !r.maps.stats.ran("background"));
+    }
+
+    #[test]
+    fn glass_changes_the_object_only() {
+        let inputs = scene();
+        let mut p = params();
+        p.maps[0].alpha = 0.0;
+        p.maps[1].alpha = 0.0;
+        let plain = Pipeline::new()
+            .render(&inputs, &p, &Control::default())
+            .unwrap();
+        p.glass.enabled = true;
+        let glass = Pipeline::new()
+            .render(&inputs, &p, &Control::default())
+            .unwrap();
+        let (mut inside, mut n) = (0.0, 0);
+        for (i, (a, b)) in plain
+            .image
+            .pixels
+            .iter()
+            .zip(&glass.image.pixels)
+            .enumerate()
+        {
+            if inputs.mask.data[i] == 0.0 {
+                assert_eq!(a.map(f32::to_bits), b.map(f32::to_bits), "pixel {i}");
+            } else {
+                inside += (a[0] - b[0]).abs() as f64;
+                n += 1;
+            }
+        }
+        // The bright disc (0.2–0.9) became the floor (0.3) seen through glass.
+        assert!(inside / n as f64 > 0.2, "{}", inside / n as f64);
     }
 
     #[test]
