@@ -747,3 +747,103 @@ fn depth_of_a_uniform_disc_with_one_highlight_runs_in_bounded_memory() {
         std::fs::remove_file(&out).unwrap();
     }
 }
+
+#[test]
+fn render_glass_makes_the_object_glass_and_the_project_keeps_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let (ip, mp) = write_scene(dir.path());
+    let plain = dir.path().join("plain.exr");
+    let glass = dir.path().join("glass.exr");
+    let again = dir.path().join("again.exr");
+    let proj = dir.path().join("glass.caustics");
+    let base = ["render", s(&ip), "--mask", s(&mp), "--quad", QUAD];
+    let o = run(&[&base[..], &["-o", s(&plain)]].concat());
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    let o = run(&[
+        &base[..],
+        &[
+            "--glass",
+            "--ior",
+            "1.4",
+            "--glass-tint",
+            "0.9,0.95,1",
+            "--frost",
+            "0.2",
+            "-o",
+            s(&glass),
+            "--save-project",
+            s(&proj),
+        ],
+    ]
+    .concat());
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    assert!(o.stdout.contains("glass: ior 1.4"), "{}", o.stdout);
+    let (a, _) = io::load_image(&plain).unwrap();
+    let (b, _) = io::load_image(&glass).unwrap();
+    let mask = io::load_mask(&mp, Some(a.size())).unwrap();
+    // The object changed; the floor around it holds the same caustic (the index changes
+    // the focused light too, so only pixels far from the quad are compared bit for bit).
+    let (mut inside, mut n) = (0.0, 0);
+    for (i, (pa, pb)) in a.pixels.iter().zip(&b.pixels).enumerate() {
+        if mask.data[i] > 0.5 {
+            inside += (pa[0] - pb[0]).abs() as f64;
+            n += 1;
+        } else if mask.data[i] == 0.0 && (i % a.width) < 30 {
+            assert_eq!(pa.map(f32::to_bits), pb.map(f32::to_bits), "pixel {i}");
+        }
+    }
+    assert!(
+        inside / n as f64 > 0.05,
+        "object unchanged: {}",
+        inside / n as f64
+    );
+    let p = Project::load(&proj).unwrap();
+    assert!(p.params.glass.enabled && p.params.glass.frost == 0.2);
+    assert_eq!(p.params.glass.tint, Some([0.9, 0.95, 1.0]));
+    assert_eq!(p.params.lens.ior, 1.4);
+    let o = run(&["render", "--project", s(&proj), "-o", s(&again)]);
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    let (c, _) = io::load_image(&again).unwrap();
+    assert!(same_bits(&b, &c), "the glass project renders differently");
+    // Bad glass flags are refused by name.
+    assert_fails_cleanly(
+        dir.path(),
+        &[
+            &base[..],
+            &[
+                "--glass",
+                "--frost",
+                "3",
+                "-o",
+                s(&dir.path().join("x.png")),
+            ],
+        ]
+        .concat(),
+        &["glass.frost"],
+    );
+}
+
+#[test]
+fn render_glass_with_a_mask_over_the_whole_image_fails_cleanly() {
+    let dir = tempfile::tempdir().unwrap();
+    let (ip, _) = write_scene(dir.path());
+    let full = dir.path().join("full.png");
+    io::save_mask_png(&full, &Plane::filled(160, 120, 1.0)).unwrap();
+    assert_fails_cleanly(
+        dir.path(),
+        &[
+            "render",
+            s(&ip),
+            "--mask",
+            s(&full),
+            "--quad",
+            QUAD,
+            "--mode",
+            "paper",
+            "--glass",
+            "-o",
+            s(&dir.path().join("out.png")),
+        ],
+        &["nothing to rebuild"],
+    );
+}

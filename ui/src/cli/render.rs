@@ -96,9 +96,25 @@ pub struct RenderCmd {
     /// back focused (default 1).
     #[arg(long, value_name = "S")]
     pub strength: Option<f64>,
-    /// Focused mode: the glass's index of refraction (default 1.5).
+    /// The glass's index of refraction (default 1.5): the focused caustic's and, with
+    /// --glass, what is seen through the object (1 bends nothing).
     #[arg(long, value_name = "N")]
     pub ior: Option<f64>,
+    /// Make the object glass first (Khan et al. 2006): what it hides rebuilt from the
+    /// photo, seen through it bent by its depth, its highlights kept; then the caustic is
+    /// added. Depth comes from IMAGE itself unless --depth-source names another.
+    #[arg(long)]
+    pub glass: bool,
+    /// The glass's colour "r,g,b" (linear; transmittance at its thickest part). Default:
+    /// the caustic's light colour (--tint).
+    #[arg(long = "glass-tint", value_name = "R,G,B")]
+    pub glass_tint: Option<String>,
+    /// Frosting of the glass, 0 clear … 1 frosted (a blur of what is seen through).
+    #[arg(long, value_name = "F")]
+    pub frost: Option<f64>,
+    /// The share of the opaque object's highlights the glass keeps, 0 … 1 (default 1).
+    #[arg(long = "glass-highlights", value_name = "H")]
+    pub glass_highlights: Option<f64>,
     #[command(flatten)]
     pub filter: FilterArgs,
     #[command(flatten)]
@@ -158,6 +174,18 @@ fn apply_render_flags(c: &RenderCmd, p: &mut EditParams) -> Result<()> {
     }
     if let Some(n) = c.ior {
         p.lens.ior = n;
+    }
+    if c.glass {
+        p.glass.enabled = true;
+    }
+    if let Some(t) = &c.glass_tint {
+        p.glass.tint = Some(parse_tint(t)?);
+    }
+    if let Some(f) = c.frost {
+        p.glass.frost = f;
+    }
+    if let Some(h) = c.glass_highlights {
+        p.glass.highlights = h;
     }
     p.validate()
 }
@@ -235,9 +263,16 @@ pub fn run(c: &RenderCmd) -> Result<()> {
             },
             ..io::ExportOptions::default()
         };
+        // With glass the caustic is added to the glass image: the layer is what goes over
+        // that, and the original it adds back onto.
+        let glass_base = match &r.glass {
+            Some(g) if c.caustic_out.is_some() || c.exr_layers => Some(g.pasted(&inputs)?),
+            _ => None,
+        };
+        let base = glass_base.as_ref().unwrap_or(&inputs.image);
         let layer = if c.caustic_out.is_some() || c.exr_layers {
             Some(pipeline::caustic_layer(
-                &inputs.image,
+                base,
                 &r.projected,
                 &project.params,
             )?)
@@ -250,7 +285,7 @@ pub fn run(c: &RenderCmd) -> Result<()> {
             io::save_image(out, &r.image, &opts)?;
         }
         if let (Some(path), Some(layer)) = (&c.caustic_out, &layer) {
-            io::save_caustic_layer(path, &inputs.image, &r.image, layer, &opts)?;
+            io::save_caustic_layer(path, base, &r.image, layer, &opts)?;
         }
         // Only an edit that rendered is worth a project file.
         if let Some(p) = &c.save_project {
@@ -258,6 +293,9 @@ pub fn run(c: &RenderCmd) -> Result<()> {
         }
         println!("theta: {}", r.maps.theta);
         println!("mode: {}", project.params.mode.name());
+        if r.glass.is_some() {
+            println!("glass: ior {}", project.params.lens.ior);
+        }
         if let Some(l) = &r.maps.light {
             println!(
                 "light: shadow towards {:.0}° elevation {:.0}° (fit IoU {:.2})",
