@@ -48,12 +48,26 @@ pub struct GlassParams {
     /// How far the view ray is bent through the body: the lookup's displacement is this
     /// times the body's thickness times the refracted ray's slope.
     pub refraction: f64,
-    /// The body's thickness at its deepest point, as a fraction of the object's size.
+    /// The body's thickness at its deepest point, as a fraction of its width (the widest
+    /// disc its silhouette holds: a sphere's diameter, a bottle's body).
     pub thickness: f64,
     /// The Fresnel rim's reflected light, as a multiple of the surroundings' mean colour.
     pub reflection: f64,
+    /// The depth is smoothed by a Gaussian of this fraction of the body's width before
+    /// the surface's normals are taken from it: the depth of a photographed object keeps its
+    /// grain, and a grainy normal field shows as grain through the glass.
+    pub smoothing: f64,
+    /// The share of the body's shape taken from its silhouette (a round profile over the
+    /// distance to the outline) rather than from the recovered depth: "dark is deep" gives
+    /// the relief of the shading, which leans towards the light; the silhouette gives the
+    /// body's bulk. 0 is the recovered depth alone.
+    pub silhouette: f64,
 }
 
+/// The defaults of refraction, reflection, smoothing and silhouette were chosen on the tune
+/// half of the reference scenes only (`caustics bench --glass`; README): smoothing 0.03 →
+/// 0.08 and silhouette 0 → 0.75 raised the mean SSIM from 0.45 to 0.52; refraction 0.5–3 and
+/// thickness 0.25–1 were tried around 2 and 0.5, reflection 0–0.5 made little difference.
 impl Default for GlassParams {
     fn default() -> Self {
         GlassParams {
@@ -61,9 +75,11 @@ impl Default for GlassParams {
             tint: None,
             frost: 0.0,
             highlights: 1.0,
-            refraction: 1.0,
+            refraction: 2.0,
             thickness: 0.5,
-            reflection: 0.5,
+            reflection: 0.1,
+            smoothing: 0.08,
+            silhouette: 0.75,
         }
     }
 }
@@ -82,6 +98,8 @@ impl GlassParams {
         check("glass.refraction", self.refraction, 0.0, 10.0)?;
         check("glass.thickness", self.thickness, 0.0, 4.0)?;
         check("glass.reflection", self.reflection, 0.0, 4.0)?;
+        check("glass.smoothing", self.smoothing, 0.0, 0.5)?;
+        check("glass.silhouette", self.silhouette, 0.0, 1.0)?;
         if let Some(t) = self.tint {
             if t.iter().any(|c| !c.is_finite() || *c < 0.0) || t.iter().all(|c| *c <= 0.0) {
                 return Err(Error::param(
@@ -234,8 +252,10 @@ pub fn make_glass(
         bg.height,
         p.frost * 0.05 * object_size,
     )?;
-    let normals = refract::normals(depth, p.thickness * object_size)?;
-    let through = refract::refracted(&seen, bg, depth, &normals, object_size, ior, p)?;
+    let (body, width) = body_depth(bg, depth, p.silhouette)?;
+    let smooth = tint::blur_plane(&body, p.smoothing * width)?;
+    let normals = refract::normals(&smooth, p.thickness * width)?;
+    let through = refract::refracted(&seen, bg, &smooth, &normals, width, ior, p)?;
     let highlights = specular::highlights(bg, fw, fh, object_size)?;
     let tmax = tint.iter().cloned().fold(0f32, f32::max).max(1e-6);
     let tint = tint.map(|c| c / tmax);
@@ -243,7 +263,7 @@ pub fn make_glass(
     for y in 0..fh {
         for x in 0..fw {
             let i = y * fw + x;
-            let d = depth.data[i];
+            let d = smooth.data[i];
             let n = normals[i];
             let fres = specular::fresnel(n[2] as f64, ior) as f32;
             let absorb = tint::beer_lambert(tint, d);
@@ -272,6 +292,29 @@ pub fn make_glass(
         height: fh,
         rgb,
     })
+}
+
+/// The body over the frame: its depth `(1 − s) D + s · dome`, the dome a round profile
+/// `√(2Rd − d²) / R` over the distance `d` to the outline inside the mask (coverage ≥ 0.5),
+/// and its width `2R` (pipe pixels), `R` the largest such distance: the radius of the widest
+/// disc the silhouette holds, the body's own scale (a bottle's is its width, not its height).
+pub fn body_depth(bg: &Background, depth: &Plane, s: f64) -> Result<(Plane, f64)> {
+    let (fw, fh, m) = (depth.width, depth.height, bg.margin);
+    let mask = Plane::try_from_fn(STAGE, fw, fh, |x, y| {
+        bg.coverage[(y + m) * bg.width + x + m]
+    })?;
+    let dist = crate::depth::distance_inside(&mask)?;
+    let r = (dist.max() as f64).max(0.5);
+    if s == 0.0 {
+        return Ok((depth.try_clone(STAGE)?, 2.0 * r));
+    }
+    let s = s as f32;
+    let body = Plane::try_from_fn(STAGE, fw, fh, |x, y| {
+        let d = dist.get(x, y) as f64;
+        let dome = ((2.0 * r * d - d * d).max(0.0).sqrt() / r) as f32;
+        (1.0 - s) * depth.get(x, y) + s * dome
+    })?;
+    Ok((body, 2.0 * r))
 }
 
 /// `image` with `rgb` (a `width × height` grid at full resolution whose origin is image pixel

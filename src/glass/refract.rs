@@ -2,7 +2,7 @@
 //! the front surface (Snell) and carried through the body's thickness there, so the lookup
 //! moves by `refraction · thickness · r_xy / |r_z|`. The surface's normal and thickness come
 //! from the recovered depth `D` (paper 3.1, "dark is deep"): the front surface's height is
-//! `D · thickness · size`, the ray's path inside twice that (front to back of a body as
+//! `D · thickness · width`, the ray's path inside twice that (front to back of a body as
 //! deep as it is high). An index of 1 leaves the ray straight, and where `D` is small (thin
 //! parts, the silhouette) the lookup barely moves.
 
@@ -54,13 +54,14 @@ pub fn refract_view(n: [f32; 3], ior: f64) -> [f32; 3] {
     [a * n[0], a * n[1], -eta + a * n[2]]
 }
 
-/// The lookup offset (pipe pixels) at a pixel of depth `d` and normal `n`.
-pub fn offset(n: [f32; 3], d: f32, object_size: f64, ior: f64, p: &GlassParams) -> [f32; 2] {
+/// The lookup offset (pipe pixels) at a pixel of depth `d` and normal `n`, for a body
+/// `width` pipe pixels wide.
+pub fn offset(n: [f32; 3], d: f32, width: f64, ior: f64, p: &GlassParams) -> [f32; 2] {
     if ior == 1.0 || d <= 0.0 || p.refraction == 0.0 {
         return [0.0, 0.0];
     }
     let r = refract_view(n, ior);
-    let path = (2.0 * p.thickness * object_size) as f32 * d;
+    let path = (2.0 * p.thickness * width) as f32 * d;
     let s = p.refraction as f32 * path / r[2].abs().max(0.05);
     [s * r[0], s * r[1]]
 }
@@ -72,7 +73,7 @@ pub fn refracted(
     bg: &Background,
     depth: &Plane,
     normals: &[[f32; 3]],
-    object_size: f64,
+    width: f64,
     ior: f64,
     p: &GlassParams,
 ) -> Result<Vec<[f32; 3]>> {
@@ -82,7 +83,7 @@ pub fn refracted(
     for y in 0..fh {
         for x in 0..fw {
             let i = y * fw + x;
-            let [dx, dy] = offset(normals[i], depth.data[i], object_size, ior, p);
+            let [dx, dy] = offset(normals[i], depth.data[i], width, ior, p);
             let (rx, ry) = (x + m, y + m);
             out[i] = if dx == 0.0 && dy == 0.0 {
                 seen[ry * bg.width + rx]

@@ -1,6 +1,7 @@
 //! Colour: Beer–Lambert absorption with the body's thickness, and the frosting blur.
 
 use crate::error::try_vec;
+use crate::raster::Plane;
 use crate::Result;
 
 const STAGE: &str = "glass";
@@ -35,6 +36,20 @@ pub fn frost(v: &[[f32; 3]], w: usize, h: usize, sigma: f64) -> Result<Vec<[f32;
         }
     }
     Ok(a)
+}
+
+/// [`frost`] of a plane.
+pub fn blur_plane(p: &Plane, sigma: f64) -> Result<Plane> {
+    let mut v = try_vec(STAGE, p.data.len(), [0f32; 3])?;
+    for (a, b) in v.iter_mut().zip(&p.data) {
+        a[0] = *b;
+    }
+    let b = frost(&v, p.width, p.height, sigma)?;
+    let mut data = try_vec(STAGE, p.data.len(), 0f32)?;
+    for (a, b) in data.iter_mut().zip(&b) {
+        *a = b[0];
+    }
+    Ok(Plane { data, ..*p })
 }
 
 /// A running box mean of radius `r` over `n` samples of `a` starting at `start`, `stride`

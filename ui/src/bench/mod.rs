@@ -6,12 +6,14 @@
 //! - [`export`]: the export's stage table, the preview table, the interactive edits;
 //! - [`focused`]: the focused look's export and preview against the paper mode's;
 //! - [`plausibility`]: each mode against the particle-traced reference scenes;
+//! - [`glass`]: the glass stage against the path-traced glass of the same scenes;
 //! - [`theta`]: the θ* search variants;
 //! - [`kernels`]: one map and the θ* search on fixed frames, and phasepack for comparison;
 //! - [`shadow`]: the draft quad from the shadow on the demo and at 12 MP.
 
 mod export;
 mod focused;
+pub mod glass;
 mod kernels;
 pub mod plausibility;
 mod scenes;
@@ -37,10 +39,15 @@ pub struct BenchCmd {
     /// caustics of the reference scenes.
     #[arg(long)]
     pub plausibility: bool,
+    /// Only the glass table: the glass stage, the background alone and the opaque photo
+    /// against the path-traced glass of the reference scenes.
+    #[arg(long, conflicts_with = "plausibility")]
+    pub glass: bool,
     /// Folder of the reference scenes (scenes.txt and its files); default assets/references.
     #[arg(long, value_name = "DIR")]
     pub references: Option<PathBuf>,
-    /// With --plausibility: write each scene's pictures (TAG.jpg, TAG_heat.png) here.
+    /// With --plausibility: write each scene's pictures (TAG.jpg, TAG_heat.png) here; with
+    /// --glass, TAG_glass.png (opaque, traced glass, background alone, ours).
     #[arg(long, value_name = "DIR")]
     pub images: Option<PathBuf>,
 }
@@ -81,7 +88,7 @@ pub fn run(c: &BenchCmd) -> Result<()> {
         rayon::current_num_threads(),
         std::env::consts::ARCH
     );
-    if c.plausibility {
+    if c.plausibility || c.glass {
         let refs = c
             .references
             .clone()
@@ -93,7 +100,11 @@ pub fn run(c: &BenchCmd) -> Result<()> {
                     "assets/references not found; give --references DIR",
                 )
             })?;
-        plausibility::run(&refs, c.images.as_deref())?;
+        if c.glass {
+            glass::run(&refs, c.images.as_deref())?;
+        } else {
+            plausibility::run(&refs, c.images.as_deref())?;
+        }
         println!("\nbench finished in {:.1} s", t0.elapsed().as_secs_f64());
         return Ok(());
     }
