@@ -3,6 +3,7 @@
 use crate::error::try_vec;
 use crate::raster::Plane;
 use crate::Result;
+use rayon::prelude::*;
 
 const STAGE: &str = "glass";
 
@@ -15,7 +16,8 @@ pub fn beer_lambert(tint: [f32; 3], d: f32) -> [f32; 3] {
 }
 
 /// A Gaussian blur of σ pixels, approximated by three box passes each way (Wells 1986), edges
-/// clamped; σ < 0.5 returns a copy.
+/// clamped; σ < 0.5 returns a copy. Rows run in parallel; the vertical passes slide a
+/// row-wide window down the image, so every pass reads memory in order.
 pub fn frost(v: &[[f32; 3]], w: usize, h: usize, sigma: f64) -> Result<Vec<[f32; 3]>> {
     let mut a = try_vec(STAGE, w * h, [0f32; 3])?;
     a.copy_from_slice(v);
@@ -23,49 +25,24 @@ pub fn frost(v: &[[f32; 3]], w: usize, h: usize, sigma: f64) -> Result<Vec<[f32;
         return Ok(a);
     }
     // Three boxes of width 2r + 1 have variance 3 · ((2r + 1)² − 1) / 12 = r (r + 1).
-    let r = ((-1.0 + (1.0 + 4.0 * sigma * sigma).sqrt()) / 2.0)
-        .round()
-        .max(1.0) as usize;
-    let mut line = try_vec(STAGE, w.max(h), [0f32; 3])?;
+    let r = ((-1.0 + (1.0 + 4.0 * sigma * sigma).sqrt()) / 2.0).round().max(1.0) as usize;
+    let mut b = try_vec(STAGE, w * h, [0f32; 3])?;
     for _ in 0..3 {
-        for y in 0..h {
-            box_line(&mut a, y * w, 1, w, r, &mut line);
-        }
-        for x in 0..w {
-            box_line(&mut a, x, w, h, r, &mut line);
-        }
+        a.par_chunks_mut(w)
+            .zip(b.par_chunks_mut(w))
+            .for_each(|(row, tmp)| box_row(row, tmp, r));
+        box_columns(&a, &mut b, w, h, r)?;
+        std::mem::swap(&mut a, &mut b);
     }
     Ok(a)
 }
 
-/// [`frost`] of a plane.
-pub fn blur_plane(p: &Plane, sigma: f64) -> Result<Plane> {
-    let mut v = try_vec(STAGE, p.data.len(), [0f32; 3])?;
-    for (a, b) in v.iter_mut().zip(&p.data) {
-        a[0] = *b;
-    }
-    let b = frost(&v, p.width, p.height, sigma)?;
-    let mut data = try_vec(STAGE, p.data.len(), 0f32)?;
-    for (a, b) in data.iter_mut().zip(&b) {
-        *a = b[0];
-    }
-    Ok(Plane { data, ..*p })
-}
-
-/// A running box mean of radius `r` over `n` samples of `a` starting at `start`, `stride`
-/// apart, edges clamped.
-fn box_line(
-    a: &mut [[f32; 3]],
-    start: usize,
-    stride: usize,
-    n: usize,
-    r: usize,
-    line: &mut [[f32; 3]],
-) {
-    for i in 0..n {
-        line[i] = a[start + i * stride];
-    }
-    let at = |i: i64| line[i.clamp(0, n as i64 - 1) as usize];
+/// A running box mean of radius `r` along one row (edges clamped), in place; `tmp` is a
+/// row of scratch.
+fn box_row(row: &mut [[f32; 3]], tmp: &mut [[f32; 3]], r: usize) {
+    let n = row.len();
+    tmp.copy_from_slice(row);
+    let at = |i: i64| tmp[i.clamp(0, n as i64 - 1) as usize];
     let mut s = [0f64; 3];
     for i in -(r as i64)..=(r as i64) {
         for c in 0..3 {
@@ -74,12 +51,62 @@ fn box_line(
     }
     let k = (2 * r + 1) as f64;
     for i in 0..n as i64 {
-        a[start + i as usize * stride] = s.map(|v| (v / k) as f32);
+        row[i as usize] = s.map(|v| (v / k) as f32);
         let (add, sub) = (at(i + r as i64 + 1), at(i - r as i64));
         for c in 0..3 {
             s[c] += add[c] as f64 - sub[c] as f64;
         }
     }
+}
+
+/// The box mean of radius `r` down the columns of `src` into `dst` (edges clamped): a
+/// window of rows summed in `f64` and slid one row at a time, bands of columns in parallel.
+fn box_columns(src: &[[f32; 3]], dst: &mut [[f32; 3]], w: usize, h: usize, r: usize) -> Result<()> {
+    const BAND: usize = 256;
+    let k = (2 * r + 1) as f64;
+    let bands = w.div_ceil(BAND);
+    // Each band writes its own columns of every row: split `dst` into per-row slices of the
+    // band through raw indices is not possible safely, so each band fills a band-sized
+    // buffer that is copied back.
+    let outs: Vec<Result<Vec<[f32; 3]>>> = (0..bands)
+        .into_par_iter()
+        .map(|bi| {
+            let x0 = bi * BAND;
+            let bw = BAND.min(w - x0);
+            let mut out = try_vec(STAGE, bw * h, [0f32; 3])?;
+            let mut acc = try_vec(STAGE, bw, [0f64; 3])?;
+            let row = |y: i64| &src[y.clamp(0, h as i64 - 1) as usize * w + x0..][..bw];
+            for i in -(r as i64)..=(r as i64) {
+                for (a, v) in acc.iter_mut().zip(row(i)) {
+                    for c in 0..3 {
+                        a[c] += v[c] as f64;
+                    }
+                }
+            }
+            for y in 0..h as i64 {
+                let o = &mut out[y as usize * bw..][..bw];
+                for (ov, a) in o.iter_mut().zip(&acc) {
+                    *ov = a.map(|v| (v / k) as f32);
+                }
+                let (add, sub) = (row(y + r as i64 + 1), row(y - r as i64));
+                for ((a, p), m) in acc.iter_mut().zip(add).zip(sub) {
+                    for c in 0..3 {
+                        a[c] += p[c] as f64 - m[c] as f64;
+                    }
+                }
+            }
+            Ok(out)
+        })
+        .collect();
+    for (bi, out) in outs.into_iter().enumerate() {
+        let out = out?;
+        let x0 = bi * BAND;
+        let bw = BAND.min(w - x0);
+        for y in 0..h {
+            dst[y * w + x0..][..bw].copy_from_slice(&out[y * bw..][..bw]);
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]

@@ -251,3 +251,66 @@ mod tests {
         assert!(t.ssim < 0.5 && t.mae > 0.1 && t.colour > 0.1, "{t:?}");
     }
 }
+
+/// The glass's cost on `scene` (the opaque photo made glass, the edit's two maps): the
+/// export with its stage times, then in a warm preview pipe of `factor` the time from a
+/// change of each glass control to the glass image (maps and glass stages; the GPU
+/// composite after it is not counted).
+pub fn speed_table(scene: &super::scenes::Scene, factor: usize) -> Result<f64> {
+    // The glass is made from the opaque photo: the depth source where the scene has one.
+    let photo = scene
+        .inputs
+        .depth_source
+        .clone()
+        .unwrap_or_else(|| scene.inputs.image.clone());
+    let inputs = Inputs::new(photo, None, scene.inputs.mask.clone())?;
+    let mut params = scene.params.clone();
+    params.glass.enabled = true;
+    let ctl = Control::default();
+    let t = std::time::Instant::now();
+    let r = Pipeline::new().render(&inputs, &params, &ctl)?;
+    let total = super::ms(t.elapsed());
+    println!(
+        "\n### {}: glass export (full resolution, two maps)\n",
+        scene.name
+    );
+    println!("| stage | time (ms) |\n|---|---:|");
+    for (name, d) in &r.maps.stats.computed {
+        println!("| {name} | {:.1} |", super::ms(*d));
+    }
+    println!("| **export total with glass** (wall) | {total:.1} |");
+    drop(r);
+    println!(
+        "\n### {}: glass controls in the preview (1/{factor}, warm caches)\n",
+        scene.name
+    );
+    println!("| edit | time (ms) | stages run |\n|---|---:|---|");
+    let mut pipe = Pipeline::new();
+    let preview = |pipe: &mut Pipeline, p: &EditParams| -> Result<(f64, Vec<String>)> {
+        let t = std::time::Instant::now();
+        let mut maps = pipe.maps(&inputs, p, factor, &ctl)?;
+        let mut stats = std::mem::take(&mut maps.stats);
+        pipe.glass(&inputs, p, &maps, &mut stats, &ctl)?;
+        Ok((
+            super::ms(t.elapsed()),
+            stats.computed.iter().map(|(n, _)| n.clone()).collect(),
+        ))
+    };
+    let (first, _) = preview(&mut pipe, &params)?;
+    println!("| first preview (background, depth, maps, glass) | {first:.1} | all |");
+    let edits: [(&str, fn(&mut EditParams)); 5] = [
+        ("index of refraction 1.5 → 1.3", |p| p.lens.ior = 1.3),
+        ("glass tint → 0.8, 0.9, 1", |p| {
+            p.glass.tint = Some([0.8, 0.9, 1.0])
+        }),
+        ("frost 0 → 0.5", |p| p.glass.frost = 0.5),
+        ("highlights kept 1 → 0.5", |p| p.glass.highlights = 0.5),
+        ("glass off → on (cached)", |p| p.glass.enabled = true),
+    ];
+    for (name, change) in edits {
+        change(&mut params);
+        let (ms, ran) = preview(&mut pipe, &params)?;
+        println!("| {name} | {ms:.1} | {} |", ran.join(", "));
+    }
+    Ok(total)
+}

@@ -144,6 +144,7 @@ pub fn run(c: &BenchCmd) -> Result<()> {
     );
     export::interactive_table(&demo, pipeline::DEFAULT_PREVIEW_FACTOR)?;
     focused::focused_table(&demo, pipeline::DEFAULT_PREVIEW_FACTOR)?;
+    glass::speed_table(&demo, pipeline::DEFAULT_PREVIEW_FACTOR)?;
     theta::theta_table(&demo, !c.quick)?;
     kernels::kernel_table(c.quick)?;
     // The shadow is looked for in the opaque photograph, as the editor would.
@@ -159,6 +160,11 @@ pub fn run(c: &BenchCmd) -> Result<()> {
         export::preview_table(&big, &exact)?;
         export::interactive_table(&big, pipeline::DEFAULT_PREVIEW_FACTOR)?;
         focused::focused_table(&big, pipeline::DEFAULT_PREVIEW_FACTOR)?;
+        let glass_ms = glass::speed_table(&big, pipeline::DEFAULT_PREVIEW_FACTOR)?;
+        println!(
+            "\n12 MP export with glass and two maps: {:.2} s (target < 6 s)",
+            glass_ms / 1e3
+        );
         theta::theta_table(&big, false)?;
         drop(exact);
         drop(big);
