@@ -37,6 +37,20 @@ pub fn frost(v: &[[f32; 3]], w: usize, h: usize, sigma: f64) -> Result<Vec<[f32;
     Ok(a)
 }
 
+/// [`frost`] of a plane.
+pub fn blur_plane(p: &Plane, sigma: f64) -> Result<Plane> {
+    let mut v = try_vec(STAGE, p.data.len(), [0f32; 3])?;
+    for (a, b) in v.iter_mut().zip(&p.data) {
+        a[0] = *b;
+    }
+    let b = frost(&v, p.width, p.height, sigma)?;
+    let mut data = try_vec(STAGE, p.data.len(), 0f32)?;
+    for (a, b) in data.iter_mut().zip(&b) {
+        *a = b[0];
+    }
+    Ok(Plane { data, ..*p })
+}
+
 /// A running box mean of radius `r` along one row (edges clamped), in place; `tmp` is a
 /// row of scratch.
 fn box_row(row: &mut [[f32; 3]], tmp: &mut [[f32; 3]], r: usize) {
