@@ -1,8 +1,10 @@
 //! Several caustic layers over one photo (`Lc = L + Σ layers Σ maps α S′`): one [`Pipeline`]
 //! per layer, each with its own caches, so editing one layer recomputes that layer only,
-//! and the layers' light summed through one [`LightSum`].
+//! and the layers' light summed through one [`LightSum`]. A layer whose object is made glass
+//! ([`crate::glass`]) puts its glass into the photo first, in the layers' order, and every
+//! layer's light is added to that.
 
-use super::{weighted_layers, MapsOutput, Pipeline};
+use super::{weighted_layers, GlassOutput, MapsOutput, Pipeline};
 use crate::composite::{CausticTerms, LightSum};
 use crate::control::Control;
 use crate::edit::EditParams;
@@ -30,6 +32,8 @@ pub struct LayerRender {
     pub id: u64,
     pub maps: MapsOutput,
     pub projected: [Option<Arc<PlacedPlane>>; 2],
+    /// The layer's object made glass, when its edit asks for it.
+    pub glass: Option<GlassOutput>,
 }
 
 /// Every visible layer at full resolution and their composite.
@@ -39,6 +43,9 @@ pub struct LayeredRender {
     pub image: Image,
     /// The light the layers added, alone (see [`LightSum::into_caustic`]), when asked for.
     pub caustic: Option<Image>,
+    /// The photo with the glass layers' objects made glass, when a layer has glass: the
+    /// image the light was added to (the photo itself otherwise).
+    pub glass_base: Option<Image>,
 }
 
 /// One [`Pipeline`] per layer, by the layer's id.
@@ -118,20 +125,38 @@ impl LayeredPipeline {
             let mut maps = pipe.maps(l.inputs, l.params, 1, ctl)?;
             let mut stats = std::mem::take(&mut maps.stats);
             let projected = pipe.project(l.inputs, l.params, &maps, &mut stats)?;
+            ctl.check()?;
+            let glass = pipe.glass(l.inputs, l.params, &maps, &mut stats, ctl)?;
             maps.stats = stats;
             ctl.check()?;
             rendered[i] = Some(LayerRender {
                 id: l.id,
                 maps,
                 projected,
+                glass,
             });
         }
+        // The glass objects go into the photo in the layers' order (a later layer's glass
+        // over an earlier one's where their masks overlap).
+        let mut glass_base: Option<Image> = None;
+        for (l, r) in layers.iter().zip(&rendered) {
+            if let Some(g) = r.as_ref().and_then(|r| r.glass.as_ref()) {
+                let under = glass_base.as_ref().unwrap_or(&*photo);
+                glass_base = Some(crate::glass::paste_glass(
+                    under,
+                    &l.inputs.mask,
+                    g.frame,
+                    &g.glass,
+                )?);
+            }
+        }
+        let base = glass_base.as_ref().unwrap_or(&*photo);
         let (w, h) = photo.size();
         let mut sum = LightSum::new(w, h)?;
         for (l, r) in layers.iter().zip(&rendered) {
             if let Some(r) = r {
                 sum.add(
-                    &photo,
+                    base,
                     &CausticTerms {
                         layers: weighted_layers(&r.projected, l.params),
                         params: l.params.composite,
@@ -139,11 +164,12 @@ impl LayeredPipeline {
                 );
             }
         }
-        let image = sum.composite(&photo)?;
+        let image = sum.composite(base)?;
         Ok(LayeredRender {
             layers: rendered.into_iter().flatten().collect(),
             image,
             caustic: with_caustic.then(|| sum.into_caustic()),
+            glass_base,
         })
     }
 }

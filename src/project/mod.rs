@@ -31,6 +31,8 @@
 //! - Version 2 added `params.mode` and `params.lens` (the focused look, [`crate::lens`]).
 //!   A version 1 file has neither and renders as it always did: its missing `mode` is read
 //!   as `"paper"`, not as the new default.
+//! - Version 3 added `layers` and, in each layer's `params`, `glass` (make the object glass,
+//!   [`crate::glass`]); a file without `glass` keeps the photo as it is (`enabled: false`).
 //! - Versions 1 and 2 had one edit: top-level `mask` and `params` in place of `layers`. They
 //!   load as one visible layer named [`FIRST_LAYER_NAME`] (errors name their fields as those
 //!   files have them, `params.maps[0].d`) and save as version 3 (`upgrade`).

@@ -6,6 +6,7 @@
 //! - [`export`]: the export's stage table, the preview table, the interactive edits;
 //! - [`focused`]: the focused look's export and preview against the paper mode's;
 //! - [`plausibility`]: each mode against the particle-traced reference scenes;
+//! - [`glass`]: the glass stage against the path-traced glass of the same scenes;
 //! - [`theta`]: the θ* search variants;
 //! - [`layers`]: three caustic layers at 12 MP: their export, the preview after one's change;
 //! - [`kernels`]: one map and the θ* search on fixed frames, and phasepack for comparison;
@@ -13,6 +14,7 @@
 
 mod export;
 mod focused;
+pub mod glass;
 mod kernels;
 mod layers;
 pub mod plausibility;
@@ -39,10 +41,15 @@ pub struct BenchCmd {
     /// caustics of the reference scenes.
     #[arg(long)]
     pub plausibility: bool,
+    /// Only the glass table: the glass stage, the background alone and the opaque photo
+    /// against the path-traced glass of the reference scenes.
+    #[arg(long, conflicts_with = "plausibility")]
+    pub glass: bool,
     /// Folder of the reference scenes (scenes.txt and its files); default assets/references.
     #[arg(long, value_name = "DIR")]
     pub references: Option<PathBuf>,
-    /// With --plausibility: write each scene's pictures (TAG.jpg, TAG_heat.png) here.
+    /// With --plausibility: write each scene's pictures (TAG.jpg, TAG_heat.png) here; with
+    /// --glass, TAG_glass.png (opaque, traced glass, background alone, ours).
     #[arg(long, value_name = "DIR")]
     pub images: Option<PathBuf>,
     /// Only the three-layer table on the 12 MP scene.
@@ -86,7 +93,7 @@ pub fn run(c: &BenchCmd) -> Result<()> {
         rayon::current_num_threads(),
         std::env::consts::ARCH
     );
-    if c.plausibility {
+    if c.plausibility || c.glass {
         let refs = c
             .references
             .clone()
@@ -98,7 +105,11 @@ pub fn run(c: &BenchCmd) -> Result<()> {
                     "assets/references not found; give --references DIR",
                 )
             })?;
-        plausibility::run(&refs, c.images.as_deref())?;
+        if c.glass {
+            glass::run(&refs, c.images.as_deref())?;
+        } else {
+            plausibility::run(&refs, c.images.as_deref())?;
+        }
         println!("\nbench finished in {:.1} s", t0.elapsed().as_secs_f64());
         return Ok(());
     }
@@ -144,6 +155,7 @@ pub fn run(c: &BenchCmd) -> Result<()> {
     );
     export::interactive_table(&demo, pipeline::DEFAULT_PREVIEW_FACTOR)?;
     focused::focused_table(&demo, pipeline::DEFAULT_PREVIEW_FACTOR)?;
+    glass::speed_table(&demo, pipeline::DEFAULT_PREVIEW_FACTOR)?;
     theta::theta_table(&demo, !c.quick)?;
     kernels::kernel_table(c.quick)?;
     // The shadow is looked for in the opaque photograph, as the editor would.
@@ -160,6 +172,11 @@ pub fn run(c: &BenchCmd) -> Result<()> {
         export::interactive_table(&big, pipeline::DEFAULT_PREVIEW_FACTOR)?;
         focused::focused_table(&big, pipeline::DEFAULT_PREVIEW_FACTOR)?;
         layers::layers_table(&big, pipeline::DEFAULT_PREVIEW_FACTOR)?;
+        let glass_ms = glass::speed_table(&big, pipeline::DEFAULT_PREVIEW_FACTOR)?;
+        println!(
+            "\n12 MP export with glass and two maps: {:.2} s (target < 6 s)",
+            glass_ms / 1e3
+        );
         theta::theta_table(&big, false)?;
         drop(exact);
         drop(big);
