@@ -95,7 +95,7 @@ impl Cache {
         Cache {
             prepared: StageCache::new(4, |_| 0),
             depth: StageCache::new(4, |_| 0),
-            spectrum: StageCache::new(3, |_| 1),
+            spectrum: StageCache::new(12, |_| 1),
             theta: StageCache::new(8, |t| t.fft_count),
             maps: StageCache::new(8, |m| m.fft_count),
             projected: StageCache::new(4, |_| 0),
@@ -158,6 +158,12 @@ impl KeyPart for u64 {
 }
 
 impl KeyPart for usize {
+    fn feed(&self, h: &mut std::hash::DefaultHasher) {
+        self.hash(h)
+    }
+}
+
+impl KeyPart for Vec<usize> {
     fn feed(&self, h: &mut std::hash::DefaultHasher) {
         self.hash(h)
     }

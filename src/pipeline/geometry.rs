@@ -3,7 +3,7 @@
 
 use crate::edit::{EditParams, FrameParams};
 use crate::raster::{bounding_box, Plane, Rect};
-use crate::symmetry::FilterParams;
+use crate::symmetry::{self, FilterParams, Padding};
 use crate::{Error, Result};
 
 /// The frame's sides are rounded up to a multiple of this, so every preview factor
@@ -105,10 +105,22 @@ pub fn theta_search_factor(full: &FrameGeometry, params: &EditParams) -> usize {
     effective_factor(want, full.object_size, params)
 }
 
-/// The zero padding of an FFT frame, in its pixels, for `filter` in those pixels: `frame.pad`
-/// largest wavelengths. The one rule for the pipeline and `caustics symmetry`.
+/// The zero padding of a preview's (and the θ* search's) FFT frame, in its pixels, for
+/// `filter` in those pixels: `frame.pad` largest wavelengths.
 pub fn pad_pixels(frame: &FrameParams, filter: &FilterParams) -> usize {
     (frame.pad * filter.max_wavelength()).ceil() as usize
+}
+
+/// The padding of the export's (full-resolution) map of `d` directions: the exact rule,
+/// [`symmetry::exact_padding`], the largest scale's at least [`pad_pixels`]. The one rule for
+/// the pipeline's export and `caustics symmetry`.
+pub fn export_padding(frame: &FrameParams, filter: &FilterParams, d: u32) -> Padding {
+    let mut pad = symmetry::exact_padding(filter, d);
+    let floor = pad_pixels(frame, filter);
+    if let Some(top) = pad.per_scale.last_mut() {
+        *top = (*top).max(floor);
+    }
+    pad
 }
 
 /// The filter in a pipe's pixels, its smallest wavelength at least [`MIN_WAVELENGTH_PX`].

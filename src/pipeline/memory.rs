@@ -11,6 +11,7 @@ use super::geometry::{
 use super::inputs::Inputs;
 use crate::edit::EditParams;
 use crate::raster::bounding_box;
+use super::maps_padding;
 use crate::symmetry::fft_size;
 use crate::{Error, Result};
 
@@ -57,14 +58,14 @@ pub const FIXED_BYTES: u64 = 16 << 20;
 pub fn render_memory_bound(inputs: &Inputs, params: &EditParams) -> Result<u64> {
     let bbox = bounding_box(&inputs.mask, 0.0).ok_or(Error::EmptyMask)?;
     let full = geometry_from_bbox(bbox, params);
-    let mut pipes = vec![full.at_factor(effective_factor(1, full.object_size, params))];
+    let mut pipes = vec![(full.at_factor(effective_factor(1, full.object_size, params)), true)];
     if params.theta.is_none() {
-        pipes.push(full.at_factor(theta_search_factor(&full, params)));
+        pipes.push((full.at_factor(theta_search_factor(&full, params)), false));
     }
     let n = (inputs.image.width * inputs.image.height) as u64;
     let mut bytes = IMAGE_BYTES * n + FIXED_BYTES;
-    for g in pipes {
-        bytes = bytes.saturating_add(pipe_bytes(&g, params)?);
+    for (g, maps) in pipes {
+        bytes = bytes.saturating_add(pipe_bytes(&g, params, maps)?);
     }
     if let (crate::lens::Mode::Focused, Some(q)) = (params.mode, params.projection.quad) {
         let cells = crate::lens::trace::grid_cells(&q, 1.0) as u64;
@@ -73,14 +74,29 @@ pub fn render_memory_bound(inputs: &Inputs, params: &EditParams) -> Result<u64> 
     Ok(bytes)
 }
 
-/// One pipe's share of [`render_memory_bound`].
-fn pipe_bytes(g: &FrameGeometry, params: &EditParams) -> Result<u64> {
+/// One pipe's share of [`render_memory_bound`]: the maps' pipe pads as
+/// [`maps_padding`] says for each map (a spectrum and bank per distinct padding, counted
+/// whole though a decimated scale keeps only its band), the θ* search's by `frame.pad`.
+fn pipe_bytes(g: &FrameGeometry, params: &EditParams, maps: bool) -> Result<u64> {
     let (fw, fh) = g.size();
     let filter = filter_in_pixels(params, g.object_size);
-    let (pw, ph) = fft_size(fw, fh, pad_pixels(&params.frame, &filter))?;
-    let f = (fw * fh) as u64;
-    // The products are tiled in blocks of 16 frame rows over the padded width.
-    let p = (pw * ph) as u64 + 16 * pw as u64;
+    let mut pads: Vec<usize> = if maps {
+        params
+            .enabled_maps()
+            .flat_map(|(_, m)| maps_padding(params, &filter, g.factor, m.d).per_scale)
+            .collect()
+    } else {
+        vec![pad_pixels(&params.frame, &filter)]
+    };
+    pads.sort_unstable();
+    pads.dedup();
     let per_sample = FFT_BYTES + FFT_BYTES_PER_SCALE * params.filter.nscale as u64;
-    Ok(FRAME_BYTES * f + per_sample * p)
+    let mut bytes = FRAME_BYTES * (fw * fh) as u64;
+    for pad in pads {
+        let (pw, ph) = fft_size(fw, fh, pad)?;
+        // The products are tiled in blocks of 16 frame rows over the padded width.
+        let p = (pw * ph) as u64 + 16 * pw as u64;
+        bytes = bytes.saturating_add(per_sample * p);
+    }
+    Ok(bytes)
 }

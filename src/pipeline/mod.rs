@@ -29,7 +29,8 @@ mod inputs;
 mod memory;
 
 pub use geometry::{
-    effective_factor, filter_in_pixels, frame_geometry, pad_pixels, theta_search_factor,
+    effective_factor, export_padding, filter_in_pixels, frame_geometry,
+    pad_pixels, theta_search_factor,
     wavelength_floor_warning, FrameGeometry, FRAME_ALIGN, MIN_WAVELENGTH_PX, THETA_SEARCH_SIZE,
 };
 pub use inputs::{content_key, image_key, plane_key, prepare, try_prepare, Inputs, Prepared};
@@ -44,7 +45,7 @@ use crate::edit::EditParams;
 use crate::lens::{FocusedLight, Mode};
 use crate::projection::{self, PlacedPlane};
 use crate::raster::{Image, Plane};
-use crate::symmetry::{self, Spectrum, SymmetryMap, ThetaResult};
+use crate::symmetry::{self, Padding, Spectrum, SymmetryMap, ThetaResult};
 use crate::{Error, Result};
 use cache::{key_of, Cache, Json};
 use std::sync::Arc;
@@ -143,25 +144,26 @@ impl Pipeline {
         self.cache.clear();
     }
 
-    /// The prepared frame, depth and spectrum of a pipe, cached; the spectrum's cache key
-    /// comes with it for the stages downstream.
+    /// The prepared frame and depth of a pipe, cached, with the depth's cache key. The FFT
+    /// frames of `pads` are checked first: a padding the spectrum would refuse allocates
+    /// nothing frame-sized.
     #[allow(clippy::type_complexity)]
-    fn depth_and_spectrum(
+    fn depth(
         &mut self,
         inputs: &Inputs,
         params: &EditParams,
         geom: &FrameGeometry,
         stats: &mut RunStats,
         ctl: &Control,
-    ) -> Result<(Arc<Prepared>, Arc<Plane>, u64, Arc<Spectrum>)> {
+        pads: &[&Padding],
+    ) -> Result<(Arc<Prepared>, Arc<Plane>, u64)> {
         let (_, src_key) = inputs.depth_image();
         let f = geom.factor;
-        let filter = filter_in_pixels(params, geom.object_size);
-        let pad = pad_pixels(&params.frame, &filter);
-        // The FFT frame's size, as `padded_side` rounds it, is checked before any
-        // frame-sized plane is cut out: a padding the spectrum would refuse allocates nothing.
         let (fw, fh) = geom.size();
-        symmetry::fft_size(fw, fh, pad)?;
+        let filter = filter_in_pixels(params, geom.object_size);
+        for pad in pads {
+            pad.bands(fw, fh, &filter)?;
+        }
         let prep_key = key_of(&[&"prep", &src_key, &inputs.mask_key, &geom.frame, &f]);
         let prepared = self
             .cache
@@ -180,11 +182,41 @@ impl Pipeline {
             )
         })?;
         ctl.check()?;
-        let spec_key = key_of(&[&depth_key, &pad]);
-        let spectrum = self.cache.spectrum.run(spec_key, "spectrum", stats, || {
-            Spectrum::try_new(&depth, pad)
-        })?;
-        Ok((prepared, depth, spec_key, spectrum))
+        Ok((prepared, depth, depth_key))
+    }
+
+    /// Each scale's spectrum of `depth` padded by `pad` (one transform per distinct
+    /// padding, a decimated scale alone on its padding cropped to its band; see
+    /// [`Padding::bands`]), cached; with their joint cache key for the stages downstream.
+    fn spectra(
+        &mut self,
+        depth_key: u64,
+        depth: &Plane,
+        filter: &symmetry::FilterParams,
+        pad: &Padding,
+        stats: &mut RunStats,
+        ctl: &Control,
+    ) -> Result<(u64, Vec<Arc<Spectrum>>)> {
+        let bands = pad.bands(depth.width, depth.height, filter)?;
+        let spec_key = key_of(&[&depth_key, &pad.per_scale]);
+        let mut spectra: Vec<Arc<Spectrum>> = Vec::with_capacity(bands.len());
+        for (s, (&p, &band)) in pad.per_scale.iter().zip(&bands).enumerate() {
+            if let Some(i) = (0..s).find(|&i| pad.per_scale[i] == p) {
+                spectra.push(spectra[i].clone());
+                continue;
+            }
+            ctl.check()?;
+            let key = key_of(&[&depth_key, &p, &band]);
+            let name = if s == 0 {
+                "spectrum".to_string()
+            } else {
+                format!("spectrum (scale {})", s + 1)
+            };
+            spectra.push(self.cache.spectrum.run(key, &name, stats, || {
+                Spectrum::try_new(depth, p)?.into_band(band)
+            })?);
+        }
+        Ok((spec_key, spectra))
     }
 
     /// θ*: given, or searched on a small pipe of its own (shared by preview and full pipes,
@@ -201,9 +233,12 @@ impl Pipeline {
             return Ok((t.rem_euclid(180.0), None));
         }
         let geom = full.at_factor(theta_search_factor(full, params));
-        let (prepared, _, spec_key, spectrum) =
-            self.depth_and_spectrum(inputs, params, &geom, stats, ctl)?;
         let filter = filter_in_pixels(params, geom.object_size);
+        let pad = Padding::uniform(pad_pixels(&params.frame, &filter), filter.nscale);
+        let (prepared, depth, depth_key) =
+            self.depth(inputs, params, &geom, stats, ctl, &[&pad])?;
+        let (spec_key, spectra) = self.spectra(depth_key, &depth, &filter, &pad, stats, ctl)?;
+        let spectrum = spectra[0].clone();
         let key = key_of(&[
             &"theta",
             &spec_key,
@@ -256,22 +291,47 @@ impl Pipeline {
             }
         }
         let geom = full.at_factor(f);
-        let (_, depth, spec_key, spectrum) =
-            self.depth_and_spectrum(inputs, params, &geom, &mut stats, ctl)?;
         let filter = filter_in_pixels(params, geom.object_size);
+        // Each map is padded for its own d (so changing one map's d leaves the other's
+        // spectra and map as they were); maps of the same padding share the spectra.
+        let pads: Vec<(usize, Padding)> = params
+            .enabled_maps()
+            .map(|(i, m)| (i, maps_padding(params, &filter, f, m.d)))
+            .collect();
+        let (_, depth, depth_key) = self.depth(
+            inputs,
+            params,
+            &geom,
+            &mut stats,
+            ctl,
+            &pads.iter().map(|(_, p)| p).collect::<Vec<_>>(),
+        )?;
         let mut maps: [Option<Arc<SymmetryMap>>; 2] = [None, None];
         let mut map_keys = [None, None];
+        let mut done: Vec<(Padding, u64, Vec<Arc<Spectrum>>)> = Vec::new();
         for (i, m) in params.enabled_maps() {
+            let pad = &pads.iter().find(|(j, _)| *j == i).expect("padded above").1;
+            let k = match done.iter().position(|(p, _, _)| p == pad) {
+                Some(k) => k,
+                None => {
+                    let (key, sp) =
+                        self.spectra(depth_key, &depth, &filter, pad, &mut stats, ctl)?;
+                    done.push((pad.clone(), key, sp));
+                    done.len() - 1
+                }
+            };
+            let (_, spec_key, spectra) = &done[k];
+            let spectra: Vec<&Spectrum> = spectra.iter().map(|s| &**s).collect();
             let key = key_of(&[
                 &"map",
-                &spec_key,
+                spec_key,
                 &Json(&filter),
                 &(m.d as usize),
                 &theta.to_bits(),
             ]);
             let name = format!("map{}", i + 1);
             let map = self.cache.maps.run(key, &name, &mut stats, || {
-                symmetry::phase_symmetry(&spectrum, &filter, m.d, theta, ctl)
+                symmetry::phase_symmetry_scales(&spectra, &filter, m.d, theta, ctl)
             })?;
             if let Some(reason) = &map.empty {
                 warnings.push(format!("map {} (d = {}) is empty: {reason}", i + 1, m.d));
@@ -375,6 +435,22 @@ impl Pipeline {
             projected,
             image,
         })
+    }
+}
+
+/// The padding of a pipe's map of `d` directions: at full resolution (the export) the exact
+/// rule, [`export_padding`]; a preview keeps the cheaper `frame.pad` largest wavelengths
+/// ([`pad_pixels`]; README, "Padding").
+pub fn maps_padding(
+    params: &EditParams,
+    filter: &symmetry::FilterParams,
+    factor: usize,
+    d: u32,
+) -> Padding {
+    if factor == 1 {
+        export_padding(&params.frame, filter, d)
+    } else {
+        Padding::uniform(pad_pixels(&params.frame, filter), filter.nscale)
     }
 }
 

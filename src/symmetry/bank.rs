@@ -85,8 +85,9 @@ pub fn try_radial_bank(w: usize, h: usize, p: &FilterParams) -> Result<Arc<Radia
     }
     let bank = Arc::new(build_radial_bank(w, h, p)?);
     let mut c = BANKS.lock().unwrap_or_else(|e| e.into_inner());
-    // A handful of frames (preview, full, θ search, two documents) is all a session needs.
-    if c.len() >= 6 {
+    // A handful of frames (preview, full, θ search, two documents), each with the small
+    // banks of its decimated scales, is all a session needs.
+    if c.len() >= 16 {
         c.pop_front();
     }
     c.push_back((key, bank.clone()));

@@ -3,7 +3,7 @@
 
 use super::bank::try_radial_bank;
 use super::median::median;
-use super::multirate::{cubic_taps, decimated_response, decimation, Decimated};
+use super::multirate::{cubic_taps, decimated_bank, decimated_response, decimation, Decimated};
 use super::params::{validate_d, FilterParams};
 use super::passes::{filter_columns, RowPass, BLOCK_ROWS};
 use super::spectrum::Spectrum;
@@ -83,12 +83,30 @@ pub fn phase_symmetry(
     theta_deg: f64,
     ctl: &Control,
 ) -> Result<SymmetryMap> {
-    phase_symmetry_within(spec, p, d, theta_deg, ctl, PRODUCT_BUDGET)
+    let spectra = vec![spec; p.nscale as usize];
+    phase_symmetry_within(&spectra, p, d, theta_deg, ctl, PRODUCT_BUDGET)
 }
 
-/// [`phase_symmetry`] holding at most `budget` bytes of products (at least one scale's).
+/// [`phase_symmetry`] with a spectrum per scale, each padded for its own wavelength (see
+/// [`Padding`](super::Padding)): `spectra[s]` is scale `s`'s. The full-size scales (the
+/// costly ones) share one spectrum, padded for the largest of them; each decimated scale
+/// (large wavelengths, cheap on their coarse grid) reads its own, which may be cropped to
+/// its band ([`Spectrum::into_band`]). A scale's decimation is read off its spectrum's size.
+/// All spectra must transform the same frame.
+pub fn phase_symmetry_scales(
+    spectra: &[&Spectrum],
+    p: &FilterParams,
+    d: u32,
+    theta_deg: f64,
+    ctl: &Control,
+) -> Result<SymmetryMap> {
+    phase_symmetry_within(spectra, p, d, theta_deg, ctl, PRODUCT_BUDGET)
+}
+
+/// [`phase_symmetry_scales`] holding at most `budget` bytes of products (at least one
+/// scale's).
 fn phase_symmetry_within(
-    spec: &Spectrum,
+    spectra: &[&Spectrum],
     p: &FilterParams,
     d: u32,
     theta_deg: f64,
@@ -97,24 +115,58 @@ fn phase_symmetry_within(
 ) -> Result<SymmetryMap> {
     validate_d(d)?;
     p.validate()?;
+    let spectra_error = |why: &str| {
+        crate::Error::param("spectra", spectra.len(), format!("{why} (phase_symmetry_scales)"))
+    };
+    if spectra.len() != p.nscale as usize {
+        return Err(spectra_error("one spectrum per scale is needed"));
+    }
+    let q_of = |s: usize| {
+        let (ws, hs) = spectra[s].padded_size();
+        decimation(ws, hs, p, s)
+    };
+    let full: Vec<usize> = (0..p.nscale as usize).filter(|&s| q_of(s) == 1).collect();
+    // The full-size scales' spectrum (any one when every scale is decimated: it only gives
+    // the frame's size).
+    let spec = spectra[full.first().copied().unwrap_or(0)];
     let (w, h) = spec.padded_size();
-    let bank = try_radial_bank(w, h, p)?;
     let (fw, fh) = (spec.frame_width, spec.frame_height);
     let m = fw * fh;
-    let full: Vec<usize> = (0..p.nscale as usize)
-        .filter(|&s| decimation(w, h, p, s) == 1)
-        .collect();
+    for (s, sp) in spectra.iter().enumerate() {
+        let q = q_of(s);
+        if (sp.frame_width, sp.frame_height) != (fw, fh) {
+            return Err(spectra_error("the spectra must transform the same frame"));
+        }
+        if (q == 1 && !std::ptr::eq(*sp, spec) && sp.padded_size() != (w, h))
+            || (sp.band != 1 && sp.band != q)
+        {
+            return Err(spectra_error(
+                "the full-size scales share one spectrum, a band is its scale's",
+            ));
+        }
+    }
     let mut decimated: Vec<Decimated> = (0..p.nscale as usize)
         .filter_map(|s| {
-            let q = decimation(w, h, p, s);
+            let q = q_of(s);
+            let sp = spectra[s];
             (q > 1).then(|| Decimated {
                 scale: s,
                 q,
                 x: Vec::new(),
-                y_taps: cubic_taps(spec.offset_y, fh, q, h / q),
+                y_taps: cubic_taps(sp.offset_y, fh, q, sp.padded_size().1 / q),
             })
         })
         .collect();
+    // The full-size scales' bank on their frame; each decimated scale's on its own
+    // decimated grid (see `decimated_bank`), a q²-th of its frame.
+    let bank = try_radial_bank(w, h, p)?;
+    let dec_banks = decimated
+        .iter()
+        .map(|dec| {
+            let (ws, hs) = spectra[dec.scale].padded_size();
+            decimated_bank(ws, hs, p, dec.q)
+        })
+        .collect::<Result<Vec<_>>>()?;
     // One scale's product: the frame's rows only, tiled in blocks of BLOCK_ROWS rows.
     let plane = fh.div_ceil(BLOCK_ROWS) * BLOCK_ROWS * w;
     let per_group =
@@ -147,14 +199,16 @@ fn phase_symmetry_within(
         // The inverse transforms' 1/(w·h) rides on the filter, not on every response.
         let spread = SpreadFn::new(angle, d, p).with_gain(1.0 / (w * h) as f32);
         let mut step = 0.0;
-        for dec in decimated.iter_mut() {
+        for (dec, db) in decimated.iter_mut().zip(&dec_banks) {
             ctl.check()?;
             ctl.progress("symmetry", (o as f32 * steps + step) / units);
+            let sp = spectra[dec.scale];
+            let (ws, hs) = sp.padded_size();
             decimated_response(
-                spec,
-                &bank.radial[dec.scale],
-                &bank.angle,
-                &spread,
+                sp,
+                &db.radial[dec.scale],
+                &db.angle,
+                &SpreadFn::new(angle, d, p).with_gain(1.0 / (ws * hs) as f32),
                 dec,
                 &mut scratch,
             )?;
@@ -307,7 +361,7 @@ mod tests {
         let ctl = Control::default();
         for d in [1, 5] {
             let one = phase_symmetry(&spec, &p, d, 10.0, &ctl).unwrap();
-            let split = phase_symmetry_within(&spec, &p, d, 10.0, &ctl, 1).unwrap();
+            let split = phase_symmetry_within(&[&spec; 4], &p, d, 10.0, &ctl, 1).unwrap();
             assert_eq!(one.thresholds, split.thresholds);
             let worst = max_abs_diff(&one, &split);
             assert!(worst < 1e-6, "d = {d}: groups differ by {worst}");

@@ -12,7 +12,7 @@
 //! so the frequency-plane angle is `atan2(-fy, fx)`, Kovesi's convention).
 //!
 //! One file per part of the computation: `params` ([`FilterParams`]), `spectrum` (the padded
-//! frame's [`Spectrum`]), `bank` ([`radial_bank`] and its cache), `spread` (the angular
+//! frame's [`Spectrum`]), `padding` (the exact padding, [`exact_padding`]), `bank` ([`radial_bank`] and its cache), `spread` (the angular
 //! spread, with the loops built for AVX2), `kernel` ([`phase_symmetry`]) and `passes` (its
 //! two passes), `multirate` ([`decimation`] and the interpolation back), `median` (of the
 //! noise estimate) and `theta` ([`search_theta`]).
@@ -21,6 +21,7 @@ mod bank;
 mod kernel;
 mod median;
 mod multirate;
+mod padding;
 mod params;
 mod passes;
 mod spectrum;
@@ -28,9 +29,10 @@ mod spread;
 mod theta;
 
 pub use bank::{log_gabor, lowpass, radial_bank, try_radial_bank, RadialBank};
-pub use kernel::{phase_symmetry, EmptyReason, SymmetryMap, PRODUCT_BUDGET};
+pub use kernel::{phase_symmetry, phase_symmetry_scales, EmptyReason, SymmetryMap, PRODUCT_BUDGET};
 pub use median::median;
 pub use multirate::{decimation, DECIMATED_MAX_F0, DECIMATION_DROP};
+pub use padding::{exact_pad_wavelengths, exact_padding, Padding};
 pub use params::{validate_d, FilterParams, Spread, MAX_DIRECTIONS, MAX_SCALES};
 pub use passes::NEGLIGIBLE_FILTER;
 pub use spectrum::{fft_size, padded_side, Spectrum, MAX_DECIMATION, MAX_FFT_PIXELS};

@@ -3,7 +3,7 @@
 
 use super::bank::{log_gabor, lowpass};
 use super::params::FilterParams;
-use super::spectrum::Spectrum;
+use super::spectrum::{band_column, Spectrum};
 use super::spread::{filter_column, SpreadFn, COLUMN};
 use crate::error::try_resize;
 use crate::fft::{self, C32};
@@ -71,15 +71,25 @@ pub(super) fn cubic_taps(
         .collect()
 }
 
-/// Maps bin `k` of an `m`-point decimated axis to the bin of the same frequency on the
-/// full `n`-point axis.
-#[inline]
-fn full_bin(k: usize, m: usize, n: usize) -> usize {
-    if 2 * k < m {
-        k
-    } else {
-        k + n - m
-    }
+
+/// The radial bank a scale decimated by `q` reads, for a `w × h` padded frame: the bank of
+/// the `w/q × h/q` grid with the wavelengths in its samples (`λ/q`). Its bin `(kx, ky)` has
+/// the frequency of the frame's bin [`band_column`](super::spectrum::band_column) maps it to, so the log-Gabor (a function of
+/// f/f0) and the angle are the frame's; only the low-pass is read at the decimated grid's
+/// radius: it departs from 1 past 0.3 cycles per decimated sample, 12 f0 or more, where the
+/// log-Gabor weighs at most 2e-4 (2e-5 where the low-pass has halved). A q²-th of the
+/// frame's bank, and cached like it.
+pub(super) fn decimated_bank(
+    w: usize,
+    h: usize,
+    p: &FilterParams,
+    q: usize,
+) -> Result<std::sync::Arc<super::bank::RadialBank>> {
+    let scaled = FilterParams {
+        min_wavelength: p.min_wavelength / q as f64,
+        ..*p
+    };
+    super::bank::try_radial_bank(w / q, h / q, &scaled)
 }
 
 /// A decimated scale's response for the current orientation, interpolated along x already:
@@ -93,7 +103,8 @@ pub(super) struct Decimated {
 
 /// A decimated scale's response for one orientation (see [`decimation`]): the product is
 /// cropped to the scale's band, inverse-transformed on a grid `q` times coarser and
-/// interpolated along x with Catmull-Rom cubics; pass 2 interpolates along y.
+/// interpolated along x with Catmull-Rom cubics; pass 2 interpolates along y. `radial` and
+/// `angle` are the decimated grid's ([`decimated_bank`]).
 pub(super) fn decimated_response(
     spec: &Spectrum,
     radial: &[f32],
@@ -113,20 +124,33 @@ pub(super) fn decimated_response(
     try_resize(STAGE, b, wd * hd, C32::default())?;
     // Cropped product, transposed layout (wd rows of hd), inverse along ky.
     // Bins 0..c of a decimated column are the full column's first c, the rest its last
-    // hd − c (see `full_bin`): two contiguous runs.
+    // hd − c (see `band_column`): two contiguous runs.
     let c = hd.div_ceil(2);
+    // A spectrum cropped to this band (`Spectrum::into_band`) is read in the decimated
+    // layout, a whole one in its own.
+    let cropped = spec.band == q;
+    debug_assert!(cropped || spec.band == 1, "a band of another decimation");
     a.par_chunks_mut(hd).enumerate().for_each(|(kxd, out)| {
-        let base = full_bin(kxd, wd, w) * h;
+        let base = if cropped {
+            kxd * hd
+        } else {
+            band_column(kxd, wd, w) * h
+        };
+        let tail = if cropped { base } else { base + h - hd };
+        let (radial, angle) = (
+            &radial[kxd * hd..(kxd + 1) * hd],
+            &angle[kxd * hd..(kxd + 1) * hd],
+        );
         COLUMN.with(|buf| {
             let sb = &mut buf.borrow_mut().0;
             sb.resize(hd, 0.0);
             let mut peak = 0.0f32;
-            for (run, at) in [(0..c, base), (c..hd, base + h - hd)] {
+            for (run, at) in [(0..c, base), (c..hd, tail)] {
                 let (o, n) = (run.start, run.len());
                 let (src, r, phi) = (
                     &spec.data[at + o..at + o + n],
-                    &radial[at + o..at + o + n],
-                    &angle[at + o..at + o + n],
+                    &radial[run.clone()],
+                    &angle[run.clone()],
                 );
                 peak = peak.max(spread.fill(phi, &mut sb[run.clone()]));
                 filter_column(&mut out[run.clone()], src, r, &sb[run]);

@@ -70,6 +70,9 @@ pub struct Spectrum {
     pub frame_height: usize,
     pub offset_x: usize,
     pub offset_y: usize,
+    /// 1: every bin kept; q > 1: only the band a scale decimated by q reads, in the
+    /// decimated grid's layout (see [`Spectrum::into_band`]).
+    pub band: usize,
 }
 
 impl Spectrum {
@@ -95,6 +98,31 @@ impl Spectrum {
             frame_height: depth.height,
             offset_x: pad,
             offset_y: pad,
+            band: 1,
+        })
+    }
+
+    /// Keeps only the bins a scale decimated by `q` reads: the `w/q × h/q` lowest
+    /// frequencies, stored as that grid's spectrum (transposed: its column `kx` holds the
+    /// frame's column of the same frequency, bins `0..c` and the last `h/q − c`, c = ⌈h/2q⌉).
+    /// A q²-th of the memory; `q` must divide both padded sides.
+    pub fn into_band(self, q: usize) -> Result<Spectrum> {
+        let (w, h) = self.padded_size();
+        if q <= 1 || !w.is_multiple_of(q) || !h.is_multiple_of(q) || self.band != 1 {
+            return Ok(self);
+        }
+        let (wd, hd) = (w / q, h / q);
+        let c = hd.div_ceil(2);
+        let mut data = try_vec(STAGE, wd * hd, C32::default())?;
+        for (kxd, out) in data.chunks_mut(hd).enumerate() {
+            let base = band_column(kxd, wd, w) * h;
+            out[..c].copy_from_slice(&self.data[base..base + c]);
+            out[c..].copy_from_slice(&self.data[base + h - hd + c..base + h]);
+        }
+        Ok(Spectrum {
+            data,
+            band: q,
+            ..self
         })
     }
 
@@ -109,6 +137,17 @@ impl Spectrum {
     /// The size of the FFT frame, (width, height).
     pub fn padded_size(&self) -> (usize, usize) {
         (self.plan.width, self.plan.height)
+    }
+}
+
+/// The frame's column (of `n`) with the frequency of column `k` of an `m`-column
+/// decimated grid.
+#[inline]
+pub(super) fn band_column(k: usize, m: usize, n: usize) -> usize {
+    if 2 * k < m {
+        k
+    } else {
+        k + n - m
     }
 }
 

@@ -568,6 +568,7 @@ fn save_and_reopen_a_project_through_the_menu_code() {
     setup.answer(Some(path.clone()));
     h.key_press_modifiers(Modifiers::COMMAND, Key::S);
     h.step();
+    wait_dialog(&mut h);
     assert!(path.exists(), "project written");
     assert!(
         setup.dir.path().join("edit.mask.png").exists(),
@@ -587,6 +588,7 @@ fn save_and_reopen_a_project_through_the_menu_code() {
     h.get_by_label("Discard").click();
     h.step();
     h.step();
+    wait_dialog(&mut h);
     // The menu's open decodes on a background thread; wait for it to land.
     wait_open(&mut h);
     let doc = h.state().doc.as_ref().unwrap();
@@ -628,6 +630,7 @@ fn a_project_whose_image_moved_offers_to_locate_it() {
     setup.answer(Some(moved.clone()));
     h.get_by_label("Locate…").click();
     h.step();
+    wait_dialog(&mut h);
     wait_open(&mut h);
     let doc = h.state().doc.as_ref().unwrap();
     assert_eq!(doc.image_path.as_deref(), Some(moved.as_path()));
@@ -750,6 +753,7 @@ fn export_writes_the_full_resolution_composite() {
     setup.answer(Some(out.clone()));
     h.key_press_modifiers(Modifiers::COMMAND, Key::E);
     h.step();
+    wait_dialog(&mut h);
     assert!(h.state().exporting.is_some(), "export in progress");
     let t0 = std::time::Instant::now();
     while h.state().exporting.is_some() {
@@ -1166,6 +1170,7 @@ fn the_demo_is_a_template_saving_asks_where_and_never_writes_over_it() {
         setup.answer(Some(to.to_path_buf()));
         h.key_press_modifiers(Modifiers::COMMAND, Key::S);
         h.step();
+        wait_dialog(h);
         assert!(to.exists(), "Ctrl+S asked where to save");
         assert_eq!(shipped.changed(), Vec::<std::path::PathBuf>::new());
         assert_eq!(

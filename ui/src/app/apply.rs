@@ -1,6 +1,8 @@
 //! The one place the views' intents change the state.
 
+use super::dialog::DialogFor;
 use super::EditorApp;
+use crate::dialogs::DialogKind;
 use crate::document::Edit;
 use crate::intent::{Intent, UnsavedChoice};
 use crate::settings;
@@ -44,11 +46,7 @@ impl EditorApp {
                     self.notify(Level::Error, e);
                 }
             }
-            Intent::SaveAs => {
-                if let Err(e) = self.save_as() {
-                    self.notify(Level::Error, e);
-                }
-            }
+            Intent::SaveAs => self.save_as(),
             Intent::Export => self.export_dialog(),
             Intent::CancelExport => self.worker.cancel_export(),
             Intent::AskPath(purpose) => {
@@ -69,13 +67,7 @@ impl EditorApp {
                     return;
                 };
                 let missing = project.image.clone();
-                let picked = self.dialogs.locate(&missing);
-                if let Some(why) = self.dialogs.take_unavailable() {
-                    self.notify(Level::Warning, why);
-                }
-                if let Some(p) = picked {
-                    self.apply(Intent::LocateAt(p));
-                }
+                self.show_dialog(DialogKind::Locate(missing), DialogFor::Locate);
             }
             Intent::LocateAt(image) => {
                 if let Err(e) = self.locate_missing(&image) {
@@ -121,16 +113,10 @@ impl EditorApp {
         }
     }
 
-    fn run_action(&mut self, action: Action) {
+    pub(super) fn run_action(&mut self, action: Action) {
         match action {
             Action::Open(p) => self.open_in_background(&p),
-            Action::OpenDialog => {
-                if let Some(p) = self.dialogs.open() {
-                    self.open_in_background(&p);
-                } else {
-                    self.dialog_fallback(crate::state::PathPurpose::Open, String::new());
-                }
-            }
+            Action::OpenDialog => self.show_dialog(DialogKind::Open, DialogFor::Open),
             Action::OpenDemo => {
                 if let Err(e) = self.open_demo() {
                     self.notify(Level::Error, e);
@@ -154,10 +140,10 @@ impl EditorApp {
             }
         };
         match choice {
-            UnsavedChoice::Save => match self.save() {
+            UnsavedChoice::Save => match self.save_then(Some(then.clone())) {
                 Ok(true) => self.run_action(then),
-                // No path was given: ask again, unless a path prompt took this one's place.
-                Ok(false) if self.modal.is_none() => self.modal = Some(Modal::Unsaved { then }),
+                // Asked where: the dialog's answer saves and carries on (or, cancelled,
+                // asks again; see `dialog`).
                 Ok(false) => {}
                 Err(e) => self.notify(Level::Error, e),
             },

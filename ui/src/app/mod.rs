@@ -1,8 +1,8 @@
 //! The editor: an `eframe::App` over plain state — the [`Document`], the session's
 //! [`UiState`], the worker's newest [`Preview`], notices and prompts.
 //!
-//! Per frame: take the worker's results (dropping stale ones) and a finished background
-//! open; then each view in turn — the keyboard, the menu bar, the status bar, the side
+//! Per frame: take the worker's results (dropping stale ones), an answered file dialog
+//! and a finished background open; then each view in turn — the keyboard, the menu bar, the status bar, the side
 //! panel, the canvas, the prompts — reads the state and returns intents, which
 //! [`EditorApp::apply`] carries out before the next view draws; then the document's state
 //! goes to the worker if anything the maps depend on changed, what changed is uploaded to
@@ -10,12 +10,14 @@
 //!
 //! - `apply`: the one place intents change the state;
 //! - `open`, `decode`: opening files (decoded off the UI thread), the demo, closing;
+//! - `dialog`: the file dialogs, on a helper thread, their answers polled each frame;
 //! - `save`: saving and exporting; `paths`: the demo's folder, where to suggest writing;
 //! - `sync`: the worker's requests and results, the GPU uploads;
 //! - `recovery`: the autosave and crash recovery; `shortcuts`: keys to intents.
 
 mod apply;
 mod decode;
+mod dialog;
 mod open;
 mod paths;
 mod recovery;
@@ -25,7 +27,7 @@ mod shortcuts;
 mod sync;
 
 use crate::canvas::Canvas;
-use crate::dialogs::{FileDialogs, NativeDialogs};
+use crate::dialogs::{DialogRunner, FileDialogs, NativeDialogs};
 use crate::document::Document;
 use crate::gpu::GpuCompositor;
 use crate::intent::Intent;
@@ -101,7 +103,8 @@ pub struct EditorApp {
     gpu: Option<RenderState>,
     /// The shown result's maps are on the GPU.
     gpu_maps_uploaded: bool,
-    dialogs: Box<dyn FileDialogs>,
+    /// The file dialogs, run off the UI thread.
+    dialogs: DialogRunner<dialog::DialogFor>,
     state_dir: PathBuf,
     autosave: Autosave,
     /// A file being decoded off the UI thread (see [`EditorApp::open_in_background`]).
@@ -142,7 +145,7 @@ impl EditorApp {
             stroke_sent_at: None,
             gpu,
             gpu_maps_uploaded: false,
-            dialogs: opts.dialogs,
+            dialogs: DialogRunner::new(opts.dialogs),
             state_dir: opts.state_dir,
             autosave: Autosave {
                 interval: opts.autosave_interval,
@@ -258,6 +261,7 @@ impl eframe::App for EditorApp {
             }
         }
         self.process_worker_results();
+        self.poll_dialog();
         if self.poll_opening() {
             ctx.request_repaint_after(Duration::from_millis(30));
         }

@@ -1,8 +1,10 @@
 //! Saving the project and exporting the composite.
 
 use super::paths::{default_dir, with_project_extension};
+use super::dialog::DialogFor;
 use super::EditorApp;
-use crate::state::{Action, ExportState, Level, Modal, PathPurpose};
+use crate::dialogs::DialogKind;
+use crate::state::{Action, ExportState, Level, PathPurpose};
 use crate::worker::ExportJob;
 use caustics::io::FileFormat;
 use caustics::project::Project;
@@ -11,19 +13,33 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 impl EditorApp {
-    /// Ctrl+S: saves where the project was, or asks. Returns whether it saved.
+    /// Ctrl+S: saves where the project was, or asks. Returns whether it saved (not yet when
+    /// it asked: the dialog's answer saves).
     pub fn save(&mut self) -> Result<bool, String> {
+        self.save_then(None)
+    }
+
+    /// [`EditorApp::save`], then `then` once saved through the dialog (the caller runs it
+    /// itself when this returns `Ok(true)`).
+    pub(super) fn save_then(&mut self, then: Option<Action>) -> Result<bool, String> {
         match self.doc.as_ref().and_then(|d| d.project_path.clone()) {
             Some(p) => self.save_project_to(&p).map(|_| true),
-            None => self.save_as(),
+            None => {
+                self.save_as_then(then);
+                Ok(false)
+            }
         }
     }
 
-    /// Asks where to save (the path prompt if no dialog can be shown), then saves. Returns
-    /// whether it saved.
-    pub fn save_as(&mut self) -> Result<bool, String> {
+    /// Asks where to save (the path prompt if no dialog can be shown); the answer saves.
+    pub fn save_as(&mut self) {
+        self.save_as_then(None)
+    }
+
+    /// [`EditorApp::save_as`], running `then` once saved.
+    fn save_as_then(&mut self, then: Option<Action>) {
         let Some(doc) = &self.doc else {
-            return Ok(false);
+            return;
         };
         let suggested = doc.project_path.clone().unwrap_or_else(|| {
             let img = doc
@@ -34,23 +50,10 @@ impl EditorApp {
             p.set_extension(PROJECT_EXTENSION);
             p
         });
-        match self.dialogs.save_project(&suggested) {
-            Some(p) => self
-                .save_project_to(&with_project_extension(p))
-                .map(|_| true),
-            None => {
-                self.dialog_fallback(PathPurpose::SaveProject, suggested.display().to_string());
-                Ok(false)
-            }
-        }
-    }
-
-    /// When the native dialog could not be shown at all, asks for the path in the window.
-    pub(super) fn dialog_fallback(&mut self, purpose: PathPurpose, text: String) {
-        if let Some(why) = self.dialogs.take_unavailable() {
-            self.notify(Level::Warning, why);
-            self.modal = Some(Modal::PathEntry { purpose, text });
-        }
+        self.show_dialog(
+            DialogKind::SaveProject(suggested.clone()),
+            DialogFor::SaveProject { suggested, then },
+        );
     }
 
     /// Carries out a path typed in the path prompt.
@@ -104,13 +107,10 @@ impl EditorApp {
             .map(|s| s.to_string_lossy().into_owned())
             .unwrap_or_default();
         let suggested = default_dir(&base).join(format!("{stem}-caustics.png"));
-        if let Some(p) = self.dialogs.export(&suggested) {
-            if let Err(e) = self.start_export(&p) {
-                self.notify(Level::Error, e);
-            }
-        } else {
-            self.dialog_fallback(PathPurpose::Export, suggested.display().to_string());
-        }
+        self.show_dialog(
+            DialogKind::Export(suggested.clone()),
+            DialogFor::Export { suggested },
+        );
     }
 
     /// Exports the full-resolution composite (the engine's exact path) to `path`.

@@ -18,15 +18,22 @@ pub(super) fn stage_table(scene: &Scene) -> Result<(RenderOutput, f64)> {
     let total = ms(t.elapsed());
     let g = r.maps.geometry;
     let filter = pipeline::filter_in_pixels(&scene.params, g.object_size);
-    let pad = pipeline::pad_pixels(&scene.params.frame, &filter);
-    let (fw, fh) = (
-        symmetry::padded_side(g.frame.width, pad),
-        symmetry::padded_side(g.frame.height, pad),
-    );
+    let d_max = scene.params.enabled_maps().map(|(_, m)| m.d).max().unwrap_or(1);
+    let pad = pipeline::export_padding(&scene.params.frame, &filter, d_max);
+    let side = |pad: usize| {
+        (
+            symmetry::padded_side(g.frame.width, pad),
+            symmetry::padded_side(g.frame.height, pad),
+        )
+    };
+    let (fw, fh) = side(pad.per_scale[0]);
+    let (cw, ch) = side(pad.largest());
     let inv = inverse_fft_ms(fw, fh, 3);
     println!("\n### {}: export stages (full resolution)\n", scene.name);
     println!(
-        "object {}×{} px, map frame {}×{}, padded FFT frame {fw}×{fh}, θ* = {}°",
+        "object {}×{} px, map frame {}×{}, padded FFT frames {fw}×{fh} (the full-size scales) \
+         to {cw}×{ch} (the largest scale; the exact padding per scale, for d = {d_max}), θ* = \
+         {}°; FFT floor: d·n inverse FFTs of the first",
         g.bbox.width, g.bbox.height, g.frame.width, g.frame.height, r.maps.theta
     );
     println!("\n| stage | time (ms) | FFT floor (ms) | ratio |\n|---|---:|---:|---:|");

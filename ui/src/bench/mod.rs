@@ -13,6 +13,7 @@
 mod export;
 mod focused;
 mod kernels;
+mod padding;
 pub mod plausibility;
 mod scenes;
 mod shadow;
@@ -43,6 +44,10 @@ pub struct BenchCmd {
     /// With --plausibility: write each scene's pictures (TAG.jpg, TAG_heat.png) here.
     #[arg(long, value_name = "DIR")]
     pub images: Option<PathBuf>,
+    /// Only the padding table: the preview's and the export's padding rules against a
+    /// padding of 6 largest wavelengths, d = 1..20, on the demo's depth.
+    #[arg(long)]
+    pub padding: bool,
 }
 
 fn ms(d: std::time::Duration) -> f64 {
@@ -109,7 +114,13 @@ pub fn run(c: &BenchCmd) -> Result<()> {
             )
         })?;
     let demo = scenes::demo_scene(&dir)?;
+    if c.padding {
+        padding::accuracy_table(&demo)?;
+        println!("\nbench finished in {:.1} s", t0.elapsed().as_secs_f64());
+        return Ok(());
+    }
     let (exact, _) = export::stage_table(&demo)?;
+    padding::cost_table(&demo, &exact)?;
     let rows = export::preview_table(&demo, &exact)?;
     // The default: the coarsest preview whose composite stays above 40 dB PSNR (differences
     // below what one sees on a display at a glance) — the fastest faithful one.
@@ -145,6 +156,7 @@ pub fn run(c: &BenchCmd) -> Result<()> {
     if !c.quick {
         let big = scenes::synthetic(4000, 3000)?;
         let (exact, _) = export::stage_table(&big)?;
+        padding::cost_table(&big, &exact)?;
         export::preview_table(&big, &exact)?;
         export::interactive_table(&big, pipeline::DEFAULT_PREVIEW_FACTOR)?;
         focused::focused_table(&big, pipeline::DEFAULT_PREVIEW_FACTOR)?;

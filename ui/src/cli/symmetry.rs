@@ -4,10 +4,11 @@
 use super::args::{progress_control, FilterArgs};
 use caustics::edit::EditParams;
 use caustics::pipeline;
-use caustics::symmetry::{self, FilterParams, Spectrum};
+use caustics::symmetry::{self, FilterParams, Padding, Spectrum};
 use caustics::{io, Result};
 use clap::Args;
 use std::path::PathBuf;
+use std::sync::Arc;
 
 #[derive(Args, Debug)]
 pub struct SymmetryCmd {
@@ -29,8 +30,9 @@ pub struct SymmetryCmd {
     /// Smallest wavelength, in the input's pixels.
     #[arg(long = "min-wavelength", value_name = "PX", default_value_t = 3.0)]
     pub min_wavelength: f64,
-    /// Zero padding on each side, in pixels (default: `frame.pad`, 1 largest wavelength, as
-    /// in the pipeline); 0 analyses the input periodically, as Kovesi's code does.
+    /// Zero padding on each side, in pixels, for every scale (default: the export's exact
+    /// rule for d, as the pipeline's full-resolution maps: within 5e-3 of an unbounded
+    /// padding); 0 analyses the input periodically, as Kovesi's code does.
     #[arg(long, value_name = "PX")]
     pub pad: Option<usize>,
     #[command(flatten)]
@@ -51,15 +53,26 @@ pub fn run(c: &SymmetryCmd) -> Result<()> {
     c.filter.apply(&mut f);
     f.validate()?;
     symmetry::validate_d(c.directions)?;
-    // The pipeline's padding rule, so a map from here matches the editor's and `render`'s.
-    let pad = c
-        .pad
-        .unwrap_or_else(|| pipeline::pad_pixels(&EditParams::default().frame, &f));
+    // The pipeline's padding rules, so a map from here matches `render`'s: the θ* search's
+    // (`frame.pad` largest wavelengths) and the export's exact one for the map.
+    let frame = EditParams::default().frame;
+    let (search_pad, pad) = match c.pad {
+        Some(p) => (p, Padding::uniform(p, f.nscale)),
+        None => (
+            pipeline::pad_pixels(&frame, &f),
+            pipeline::export_padding(&frame, &f, c.directions),
+        ),
+    };
     let (ctl, bar) = progress_control();
-    let spec = Spectrum::try_new(&depth, pad)?;
+    let spectra = pad.spectra(&depth, &f)?;
     let theta = match c.filter.theta {
         Some(t) => t.rem_euclid(180.0),
         None => {
+            let spec = if pad.is_uniform() && search_pad == pad.largest() {
+                spectra[0].clone()
+            } else {
+                Arc::new(Spectrum::try_new(&depth, search_pad)?)
+            };
             symmetry::search_theta(
                 &spec,
                 &f,
@@ -70,7 +83,8 @@ pub fn run(c: &SymmetryCmd) -> Result<()> {
             .theta_deg
         }
     };
-    let map = symmetry::phase_symmetry(&spec, &f, c.directions, theta, &ctl)?;
+    let spectra: Vec<&Spectrum> = spectra.iter().map(|s| &**s).collect();
+    let map = symmetry::phase_symmetry_scales(&spectra, &f, c.directions, theta, &ctl)?;
     if let Some(b) = bar {
         b.finish_and_clear();
     }

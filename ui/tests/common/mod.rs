@@ -144,6 +144,21 @@ pub fn settle(h: &mut Harness<'_, EditorApp>, timeout: Duration) {
     }
 }
 
+/// Steps until the open file dialog (run on its helper thread) has answered and the answer
+/// was carried out.
+pub fn wait_dialog(h: &mut Harness<'_, EditorApp>) {
+    let t0 = Instant::now();
+    while h.state().dialog_pending() {
+        h.step();
+        assert!(
+            t0.elapsed() < Duration::from_secs(30),
+            "the file dialog did not answer"
+        );
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    h.step();
+}
+
 /// Steps until no file is being decoded in the background (opening, locating, recovering).
 pub fn wait_open(h: &mut Harness<'_, EditorApp>) {
     let t0 = Instant::now();
