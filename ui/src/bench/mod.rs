@@ -16,6 +16,7 @@ mod export;
 mod focused;
 pub mod glass;
 mod kernels;
+mod padding;
 mod layers;
 pub mod plausibility;
 mod scenes;
@@ -52,6 +53,10 @@ pub struct BenchCmd {
     /// --glass, TAG_glass.png (opaque, traced glass, background alone, ours).
     #[arg(long, value_name = "DIR")]
     pub images: Option<PathBuf>,
+    /// Only the padding table: the preview's and the export's padding rules against a
+    /// padding of 6 largest wavelengths, d = 1..20, on the demo's depth.
+    #[arg(long)]
+    pub padding: bool,
     /// Only the three-layer table on the 12 MP scene.
     #[arg(long)]
     pub layers: bool,
@@ -131,7 +136,13 @@ pub fn run(c: &BenchCmd) -> Result<()> {
             )
         })?;
     let demo = scenes::demo_scene(&dir)?;
+    if c.padding {
+        padding::accuracy_table(&demo)?;
+        println!("\nbench finished in {:.1} s", t0.elapsed().as_secs_f64());
+        return Ok(());
+    }
     let (exact, _) = export::stage_table(&demo)?;
+    padding::cost_table(&demo, &exact)?;
     let rows = export::preview_table(&demo, &exact)?;
     // The default: the coarsest preview whose composite stays above 40 dB PSNR (differences
     // below what one sees on a display at a glance) — the fastest faithful one.
@@ -168,6 +179,7 @@ pub fn run(c: &BenchCmd) -> Result<()> {
     if !c.quick {
         let big = scenes::synthetic(4000, 3000)?;
         let (exact, _) = export::stage_table(&big)?;
+        padding::cost_table(&big, &exact)?;
         export::preview_table(&big, &exact)?;
         export::interactive_table(&big, pipeline::DEFAULT_PREVIEW_FACTOR)?;
         focused::focused_table(&big, pipeline::DEFAULT_PREVIEW_FACTOR)?;
