@@ -43,19 +43,27 @@ impl GlassOutput {
 }
 
 impl Pipeline {
-    /// The background and the glass on the pipe of `maps` (its frame, factor and depth);
-    /// `None` when the glass is off.
-    pub fn glass(
+    /// The background alone on the pipe of `maps` (what the object hides, rebuilt), whether
+    /// or not the glass is on: the editor's "Background" view. The same cached stage as
+    /// [`Pipeline::glass`]'s, so switching the glass on afterwards reuses it.
+    pub fn background(
         &mut self,
         inputs: &Inputs,
-        params: &EditParams,
         maps: &MapsOutput,
         stats: &mut RunStats,
         ctl: &Control,
-    ) -> Result<Option<GlassOutput>> {
-        if !params.glass.enabled {
-            return Ok(None);
-        }
+    ) -> Result<Arc<Background>> {
+        Ok(self.background_keyed(inputs, maps, stats, ctl)?.0)
+    }
+
+    /// The background stage and its cache key (the glass stage's key builds on it).
+    fn background_keyed(
+        &mut self,
+        inputs: &Inputs,
+        maps: &MapsOutput,
+        stats: &mut RunStats,
+        ctl: &Control,
+    ) -> Result<(Arc<Background>, u64)> {
         let geom = &maps.geometry;
         let f = geom.factor;
         let context = glass::context_pixels(geom.object_size * f as f64);
@@ -72,6 +80,24 @@ impl Pipeline {
             glass::reconstruct(&inputs.image, &inputs.mask, geom.frame, context, f, ctl)
         })?;
         ctl.check()?;
+        Ok((background, bg_key))
+    }
+
+    /// The background and the glass on the pipe of `maps` (its frame, factor and depth);
+    /// `None` when the glass is off.
+    pub fn glass(
+        &mut self,
+        inputs: &Inputs,
+        params: &EditParams,
+        maps: &MapsOutput,
+        stats: &mut RunStats,
+        ctl: &Control,
+    ) -> Result<Option<GlassOutput>> {
+        if !params.glass.enabled {
+            return Ok(None);
+        }
+        let geom = &maps.geometry;
+        let (background, bg_key) = self.background_keyed(inputs, maps, stats, ctl)?;
         let tint = params.glass.tint.unwrap_or(params.composite.tint);
         let tint_bits: Vec<u32> = tint.iter().map(|v| v.to_bits()).collect();
         let key = key_of(&[
@@ -94,7 +120,7 @@ impl Pipeline {
         })?;
         Ok(Some(GlassOutput {
             frame: geom.frame,
-            factor: f,
+            factor: geom.factor,
             background,
             glass,
         }))

@@ -9,7 +9,8 @@ use crate::gpu::Display;
 use crate::settings::FoundRecovery;
 use crate::worker::JobKind;
 use caustics::io::ExportOptions;
-use caustics::pipeline::MapsOutput;
+use crate::worker::Rebuilt;
+use caustics::pipeline::{GlassOutput, MapsOutput};
 use caustics::project::Project;
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -48,10 +49,13 @@ pub enum ViewMode {
     Map(usize),
     /// ΔL = Σ α_i S'_i.
     Projected,
+    /// The photo with only the selected layer's rebuilt background under its mask (what
+    /// the glass is seen through): to judge the hole filling.
+    Background,
 }
 
 impl ViewMode {
-    pub const ALL: [ViewMode; 7] = [
+    pub const ALL: [ViewMode; 8] = [
         ViewMode::Composite,
         ViewMode::Original,
         ViewMode::Mask,
@@ -59,6 +63,7 @@ impl ViewMode {
         ViewMode::Map(0),
         ViewMode::Map(1),
         ViewMode::Projected,
+        ViewMode::Background,
     ];
 
     pub fn label(self) -> &'static str {
@@ -70,6 +75,7 @@ impl ViewMode {
             ViewMode::Map(0) => "Symmetry map 1",
             ViewMode::Map(_) => "Symmetry map 2",
             ViewMode::Projected => "Projected caustic",
+            ViewMode::Background => "Background",
         }
     }
 }
@@ -115,6 +121,11 @@ pub struct Preview {
     pub maps_layer: u64,
     /// Every visible layer's maps, by layer id (what the GPU composites).
     pub layers: Vec<(u64, Arc<MapsOutput>)>,
+    /// Every visible layer's glass, by layer id, in the layers' order (what the GPU pastes
+    /// into the photo).
+    pub glass: Vec<(u64, Arc<GlassOutput>)>,
+    /// The selected layer's rebuilt background (the "Background" view), when computed.
+    pub background: Option<Arc<Rebuilt>>,
     /// The worker's error for the newest generation (the document stays editable).
     pub error: Option<String>,
     /// The error is only a hint (nothing to compute yet: the mask is empty).

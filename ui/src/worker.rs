@@ -13,14 +13,20 @@
 //!   for; the app shows a result only if it is for the newest generation it sent.
 //! - **Preview, then refine**: a request is computed at a reduced resolution first; when no
 //!   newer request came for [`REFINE_DELAY`], the same request is computed at full resolution.
+//! - **Glass**: a visible layer whose object is made glass gets its glass after its maps,
+//!   on the same pipe (the engine caches the background by photo and mask, so a change of
+//!   index, tint or frosting reuses it, and a change of d or α reuses the glass); the
+//!   selected layer's rebuilt background also comes when the request asks for it (the
+//!   "Background" view).
 //! - **Panics**: each job runs under `catch_unwind`; a panic becomes an error result, the
 //!   engine's caches are dropped, and the worker goes on.
 
 use caustics::control::Control;
 use caustics::edit::EditParams;
 use caustics::io::ExportOptions;
-use caustics::pipeline::{Inputs, LayerEdit, LayeredPipeline, MapsOutput};
-use caustics::raster::{Image, Plane};
+use caustics::glass::Background;
+use caustics::pipeline::{GlassOutput, Inputs, LayerEdit, LayeredPipeline, MapsOutput, RunStats};
+use caustics::raster::{Image, Plane, Rect};
 use std::panic::AssertUnwindSafe;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -43,6 +49,30 @@ pub trait Engine: Send + 'static {
         factor: usize,
         ctl: &Control,
     ) -> caustics::Result<MapsOutput>;
+    /// Layer `layer`'s object made glass on the pipe of `maps` (`None`: its glass is off).
+    /// Engines without glass (test doubles) keep the default.
+    fn glass(
+        &mut self,
+        _layer: u64,
+        _inputs: &Inputs,
+        _params: &EditParams,
+        _maps: &MapsOutput,
+        _stats: &mut RunStats,
+        _ctl: &Control,
+    ) -> caustics::Result<Option<GlassOutput>> {
+        Ok(None)
+    }
+    /// Layer `layer`'s rebuilt background on the pipe of `maps`, glass on or off.
+    fn background(
+        &mut self,
+        _layer: u64,
+        _inputs: &Inputs,
+        _maps: &MapsOutput,
+        _stats: &mut RunStats,
+        _ctl: &Control,
+    ) -> caustics::Result<Option<Arc<Background>>> {
+        Ok(None)
+    }
     /// Every visible layer at full resolution, composited (the export).
     fn render(
         &mut self,
@@ -66,6 +96,29 @@ impl Engine for LayeredPipeline {
         ctl: &Control,
     ) -> caustics::Result<MapsOutput> {
         self.pipe(layer).maps(inputs, params, factor, ctl)
+    }
+
+    fn glass(
+        &mut self,
+        layer: u64,
+        inputs: &Inputs,
+        params: &EditParams,
+        maps: &MapsOutput,
+        stats: &mut RunStats,
+        ctl: &Control,
+    ) -> caustics::Result<Option<GlassOutput>> {
+        self.pipe(layer).glass(inputs, params, maps, stats, ctl)
+    }
+
+    fn background(
+        &mut self,
+        layer: u64,
+        inputs: &Inputs,
+        maps: &MapsOutput,
+        stats: &mut RunStats,
+        ctl: &Control,
+    ) -> caustics::Result<Option<Arc<Background>>> {
+        self.pipe(layer).background(inputs, maps, stats, ctl).map(Some)
     }
 
     fn render(
@@ -118,6 +171,23 @@ pub struct LayersMaps {
     pub selected: Arc<MapsOutput>,
     pub selected_id: u64,
     pub layers: Vec<(u64, Arc<MapsOutput>)>,
+    /// Every visible layer's glass, by layer id, in the layers' order (what the GPU pastes
+    /// into the photo before it adds the light, as the export does).
+    pub glass: Vec<(u64, Arc<GlassOutput>)>,
+    /// The selected layer's rebuilt background, when its glass is on or the request asked
+    /// for it.
+    pub background: Option<Arc<Rebuilt>>,
+}
+
+/// A layer's rebuilt background and where it lies: the "Background" view.
+#[derive(Clone, Debug)]
+pub struct Rebuilt {
+    /// The maps' frame (full-resolution pixels); the background's region is this grown by
+    /// `background.margin` pipe pixels on every side.
+    pub frame: Rect,
+    /// The pipe's factor: the background is on its grid.
+    pub factor: usize,
+    pub background: Arc<Background>,
 }
 
 /// A preview request.
@@ -128,6 +198,9 @@ pub struct Request {
     /// The reduced resolution the preview starts at (the engine may lower it); `None`:
     /// chosen by the worker from the object's size ([`preview_factor_for`]).
     pub preview_factor: Option<usize>,
+    /// Also rebuild the selected layer's background when its glass is off (the
+    /// "Background" view is shown).
+    pub background: bool,
 }
 
 /// An export: the full-resolution edit through the engine's exact path, then written out.
@@ -429,26 +502,66 @@ impl MaskKeys {
 
 /// The maps of every layer a preview shows: the selected layer first (its error is the
 /// job's), then each other visible layer (an empty mask there is skipped, another error
-/// becomes a warning of the selected layer's naming the layer).
+/// becomes a warning of the selected layer's naming the layer). Each visible layer's glass
+/// follows its maps; a glass that fails (a mask over the whole photo leaves nothing to
+/// rebuild from) is a warning too: the caustic is still shown.
 fn layers_maps(
     engine: &mut dyn Engine,
     keys: &mut MaskKeys,
     job: &JobInputs,
     factor: usize,
+    want_background: bool,
     ctl: &Control,
 ) -> caustics::Result<LayersMaps> {
     let sel = job.selected();
-    let inputs = keys.engine_inputs(&sel.inputs);
-    let mut selected = engine.maps(sel.id, &inputs, &sel.params, factor, ctl)?;
-    let mut layers = Vec::new();
+    let sel_inputs = keys.engine_inputs(&sel.inputs);
+    let mut selected = engine.maps(sel.id, &sel_inputs, &sel.params, factor, ctl)?;
+    let mut stats = std::mem::take(&mut selected.stats);
     let mut notes = Vec::new();
+    let mut glass = Vec::new();
+    let mut background = None;
+    if sel.visible {
+        let r = engine.glass(sel.id, &sel_inputs, &sel.params, &selected, &mut stats, ctl);
+        if let Some(g) = glass_of(r, &sel.name, &mut notes)? {
+            glass.push((job.selected, sel.id, Arc::new(g)));
+        }
+    }
+    if let Some((_, _, g)) = glass.first() {
+        background = Some(Rebuilt {
+            frame: g.frame,
+            factor: g.factor,
+            background: g.background.clone(),
+        });
+    } else if want_background {
+        match engine.background(sel.id, &sel_inputs, &selected, &mut stats, ctl) {
+            Ok(b) => {
+                background = b.map(|b| Rebuilt {
+                    frame: selected.geometry.frame,
+                    factor: selected.geometry.factor,
+                    background: b,
+                })
+            }
+            Err(e) if e.is_cancelled() => return Err(e),
+            Err(e) => notes.push(format!("background: {e}")),
+        }
+    }
+    selected.stats = stats;
+    let mut layers = Vec::new();
     for (i, l) in job.layers.iter().enumerate() {
         if i == job.selected || !l.visible {
             continue;
         }
         let inputs = keys.engine_inputs(&l.inputs);
         match engine.maps(l.id, &inputs, &l.params, factor, ctl) {
-            Ok(m) => layers.push((i, l.id, Arc::new(m))),
+            Ok(mut m) => {
+                let mut stats = std::mem::take(&mut m.stats);
+                let r = engine.glass(l.id, &inputs, &l.params, &m, &mut stats, ctl);
+                if let Some(g) = glass_of(r, &l.name, &mut notes)? {
+                    glass.push((i, l.id, Arc::new(g)));
+                }
+                m.stats = stats;
+                layers.push((i, l.id, Arc::new(m)));
+            }
             Err(e) if e.is_cancelled() => return Err(e),
             Err(caustics::Error::EmptyMask) => {}
             Err(e) => notes.push(format!("layer {}: {e}", l.name)),
@@ -460,11 +573,31 @@ fn layers_maps(
         layers.push((job.selected, sel.id, selected.clone()));
     }
     layers.sort_by_key(|(i, _, _)| *i);
+    glass.sort_by_key(|(i, _, _)| *i);
     Ok(LayersMaps {
         selected,
         selected_id: sel.id,
         layers: layers.into_iter().map(|(_, id, m)| (id, m)).collect(),
+        glass: glass.into_iter().map(|(_, id, g)| (id, g)).collect(),
+        background: background.map(Arc::new),
     })
+}
+
+/// What a glass stage gave: the glass, or `None` with a note naming the layer (a
+/// cancellation goes up).
+fn glass_of(
+    r: caustics::Result<Option<GlassOutput>>,
+    name: &str,
+    notes: &mut Vec<String>,
+) -> caustics::Result<Option<GlassOutput>> {
+    match r {
+        Ok(g) => Ok(g),
+        Err(e) if e.is_cancelled() => Err(e),
+        Err(e) => {
+            notes.push(format!("layer {name}: glass: {e}"));
+            Ok(None)
+        }
+    }
 }
 
 fn control(shared: &Arc<Shared>, cancel: Arc<AtomicBool>) -> Control {
@@ -530,7 +663,14 @@ fn run(shared: Arc<Shared>, mut engine: Box<dyn Engine>, tx: Sender<Response>) {
                 let ids: Vec<u64> = req.inputs.layers.iter().map(|l| l.id).collect();
                 engine.retain(&ids);
                 let r = std::panic::catch_unwind(AssertUnwindSafe(|| {
-                    layers_maps(&mut *engine, &mut keys, &req.inputs, factor, &ctl)
+                    layers_maps(
+                        &mut *engine,
+                        &mut keys,
+                        &req.inputs,
+                        factor,
+                        req.background,
+                        &ctl,
+                    )
                 }));
                 let result = match r {
                     Ok(Ok(m)) => {

@@ -35,6 +35,8 @@ impl EditorApp {
                         self.preview.maps = Some(m.selected.clone());
                         self.preview.maps_layer = m.selected_id;
                         self.preview.layers = m.layers.clone();
+                        self.preview.glass = m.glass.clone();
+                        self.preview.background = m.background.clone();
                         self.preview.error = None;
                         self.preview.elapsed = Some(elapsed);
                         self.gpu_maps_uploaded = false;
@@ -45,6 +47,8 @@ impl EditorApp {
                         self.preview.kind = Some(kind);
                         self.preview.maps = None;
                         self.preview.layers.clear();
+                        self.preview.glass.clear();
+                        self.preview.background = None;
                         self.preview.error_is_hint = matches!(e, JobError::Hint(_));
                         self.preview.error = Some(e.to_string());
                         self.gpu_maps_uploaded = false;

@@ -686,7 +686,7 @@ impl Document {
     }
 }
 
-/// The parameters the maps depend on, as a key: all but α, quad and composite.
+/// The parameters the maps and the glass depend on, as a key: all but α, quad and composite.
 fn maps_params_key(params: &EditParams) -> u64 {
     let mut p = params.clone();
     // The focused maps carry the light placed by the quad: there the quad is an input.
@@ -694,6 +694,11 @@ fn maps_params_key(params: &EditParams) -> u64 {
     p.projection = Default::default();
     if p.mode == caustics::lens::Mode::Focused {
         p.projection.quad = quad;
+    }
+    // A glass without a colour of its own takes the light's (`composite.tint`): then that
+    // colour is an input of the glass, though the GPU draws the light's colour itself.
+    if p.glass.enabled && p.glass.tint.is_none() {
+        p.glass.tint = Some(p.composite.tint);
     }
     p.composite = Default::default();
     // Composite weights only (strength included), never inputs of the maps.

@@ -68,6 +68,35 @@ fn maps_key_ignores_alpha_and_quad() {
 }
 
 #[test]
+fn the_light_colour_is_an_input_of_a_glass_that_takes_it() {
+    let mut d = doc();
+    let k = d.maps_key();
+    // Glass off: the light's colour is drawn by the GPU alone.
+    d.params.composite.tint = [1.0, 0.8, 0.6];
+    assert_eq!(d.maps_key(), k);
+    d.params.glass.enabled = true;
+    let k = d.maps_key();
+    // Glass on, tint "same as the light": the glass's colour follows the light's.
+    d.params.composite.tint = [0.6, 0.8, 1.0];
+    assert_ne!(d.maps_key(), k);
+    // A colour of its own: the light's colour is the GPU's again.
+    d.params.glass.tint = Some([1.0, 0.5, 0.5]);
+    let k = d.maps_key();
+    d.params.composite.tint = [1.0, 1.0, 1.0];
+    assert_eq!(d.maps_key(), k);
+    // Every glass control is an input.
+    for change in [
+        |p: &mut caustics::edit::EditParams| p.glass.frost = 0.5,
+        |p: &mut caustics::edit::EditParams| p.glass.highlights = 0.2,
+        |p: &mut caustics::edit::EditParams| p.lens.ior = 1.33,
+    ] {
+        let k = d.maps_key();
+        change(&mut d.params);
+        assert_ne!(d.maps_key(), k);
+    }
+}
+
+#[test]
 fn in_the_focused_mode_the_quad_is_an_input_of_the_maps_and_strength_is_not() {
     let mut d = doc();
     d.params.mode = caustics::lens::Mode::Focused;

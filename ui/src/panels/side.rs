@@ -1,7 +1,7 @@
-//! The side panel: tools, the layers, the caustic's parameters, the view and the export settings.
+//! The side panel: tools, the layers, the selected layer's glass, the caustic's parameters, the view and the export settings.
 
 use super::sliders::{sliders, Group, SESSION};
-use super::{layers, params};
+use super::{glass, layers, params};
 use crate::document::{Document, Edit};
 use crate::intent::Intent;
 use crate::settings::UserPreset;
@@ -35,6 +35,8 @@ pub fn show(
                 ui.separator();
                 if let Some(doc) = doc {
                     intents.extend(layers::show(ui, doc, presets));
+                    ui.separator();
+                    intents.extend(glass::show(ui, &doc.params));
                     ui.separator();
                     intents.extend(params::show(ui, &doc.params, preview));
                     ui.separator();

@@ -25,6 +25,10 @@ pub enum Group {
     NoiseT,
     Epsilon,
     Frame,
+    /// The Glass panel's main controls (index, frosting, highlights).
+    Glass,
+    /// The Glass panel's "Shape and light" controls.
+    GlassShape,
     Brush,
     Overlay,
     Display,
@@ -205,6 +209,25 @@ pub(super) mod tips {
         light: 0 plain light, 1 fully patterned by the maps.";
     pub const GLOW: &str = "How much of the broad, dim light beside the bright cores is kept: \
         0 only the focused cores and crescents, 1 all the light that passes the glass.";
+    pub const GLASS_IOR: &str = "Index of refraction of the glass (1 bends nothing, 1.33 water, \
+        1.5 common glass, 2.4 diamond): how much what is behind the object is displaced as it \
+        is seen through it. The same index focuses the caustic (one object, one index).";
+    pub const FROST: &str = "0 clear … 1 frosted: blurs what is seen through the glass, up to \
+        5 % of the object's size (ground or sandblasted glass).";
+    pub const HIGHLIGHTS: &str = "The share of the photographed object's own highlights kept on \
+        the glass (what rises above its smooth shading): 1 keeps the photo's reflections of the \
+        lights, 0 a glass that reflects nothing but its rim.";
+    pub const REFRACTION: &str = "How far the view ray is bent through the body: the lookup's \
+        displacement is this times the body's thickness times the refracted ray's slope.";
+    pub const THICKNESS: &str = "The body's thickness at its deepest point, as a fraction of its \
+        width: thicker glass bends and absorbs more.";
+    pub const REFLECTION: &str = "The Fresnel rim: the light the glass reflects at grazing \
+        angles, as a multiple of the surroundings' mean colour.";
+    pub const SMOOTHING: &str = "The recovered depth is smoothed by this fraction of the body's \
+        width before its normals are taken: the photo's grain would show through the glass.";
+    pub const SILHOUETTE: &str = "The share of the body's shape taken from its outline (a round \
+        profile) rather than from the shading's \"dark is deep\" relief: 0 the recovered depth \
+        alone, 1 the outline alone.";
     pub const FIXED_T: &str =
         "Use a fixed noise threshold T instead of Kovesi's automatic estimate.";
 }
@@ -278,6 +301,29 @@ pub static PARAMS: [SliderSpec<P>; 29] = [
         |p: &mut P, v| p.composite.black_level = v as f32).logarithmic(),
 ];
 
+/// The Glass panel's sliders (the selected layer's `glass` and the index it shares with the
+/// caustic, `lens.ior`: the same value as the Caustic section's slider, under the same
+/// undo key).
+#[rustfmt::skip]
+pub static GLASS: [SliderSpec<P>; 8] = [
+    SliderSpec::new(Group::Glass, "index of refraction", "lens.ior", tips::GLASS_IOR, 1.0..=2.5,
+        |p: &P| p.lens.ior, |p: &mut P, v| p.lens.ior = v),
+    SliderSpec::new(Group::Glass, "frosting", "glass.frost", tips::FROST, 0.0..=1.0,
+        |p: &P| p.glass.frost, |p: &mut P, v| p.glass.frost = v),
+    SliderSpec::new(Group::Glass, "highlights kept", "glass.highlights", tips::HIGHLIGHTS,
+        0.0..=1.0, |p: &P| p.glass.highlights, |p: &mut P, v| p.glass.highlights = v),
+    SliderSpec::new(Group::GlassShape, "refraction", "glass.refraction", tips::REFRACTION,
+        0.0..=10.0, |p: &P| p.glass.refraction, |p: &mut P, v| p.glass.refraction = v),
+    SliderSpec::new(Group::GlassShape, "thickness", "glass.thickness", tips::THICKNESS,
+        0.0..=4.0, |p: &P| p.glass.thickness, |p: &mut P, v| p.glass.thickness = v),
+    SliderSpec::new(Group::GlassShape, "rim reflection", "glass.reflection", tips::REFLECTION,
+        0.0..=4.0, |p: &P| p.glass.reflection, |p: &mut P, v| p.glass.reflection = v),
+    SliderSpec::new(Group::GlassShape, "smoothing", "glass.smoothing", tips::SMOOTHING,
+        0.0..=0.5, |p: &P| p.glass.smoothing, |p: &mut P, v| p.glass.smoothing = v),
+    SliderSpec::new(Group::GlassShape, "from the outline", "glass.silhouette", tips::SILHOUETTE,
+        0.0..=1.0, |p: &P| p.glass.silhouette, |p: &mut P, v| p.glass.silhouette = v),
+];
+
 type U = UiState;
 
 /// The session's settings that have sliders.
@@ -346,6 +392,20 @@ mod tests {
     #[test]
     fn every_parameter_slider_edits_its_own_parameter() {
         each_slider_owns_one_value(&PARAMS, EditParams::default());
+    }
+
+    #[test]
+    fn every_glass_slider_edits_its_own_parameter() {
+        each_slider_owns_one_value(&GLASS, EditParams::default());
+        // The ranges are the engine's: every end of every slider validates.
+        for s in &GLASS {
+            for end in [*s.range.start(), *s.range.end()] {
+                let mut p = EditParams::default();
+                p.glass.enabled = true;
+                (s.set)(&mut p, end);
+                p.validate().unwrap_or_else(|e| panic!("{} = {end}: {e}", s.key));
+            }
+        }
     }
 
     #[test]
