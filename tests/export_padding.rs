@@ -75,8 +75,14 @@ fn the_export_rule_matches_unbounded_padding_on_the_demo_depth() {
     let mut worst = Vec::new();
     for d in DIRECTIONS {
         let pad = pipeline::export_padding(&frame, &filter, d);
-        assert!(!pad.is_uniform(), "the demo's small scales run on smaller frames");
-        let e = max_diff(&padded(&depth, &filter, &pad, d), &reference(&depth, &filter, d));
+        assert!(
+            !pad.is_uniform(),
+            "the demo's small scales run on smaller frames"
+        );
+        let e = max_diff(
+            &padded(&depth, &filter, &pad, d),
+            &reference(&depth, &filter, d),
+        );
         worst.push((d, e));
     }
     eprintln!("max |ΔS| per d: {worst:?}");
@@ -98,7 +104,8 @@ fn vase() -> (Image, Plane) {
         if !(0.0..=1.0).contains(&t) {
             return 0.0;
         }
-        18.0 + 30.0 * (std::f64::consts::PI * t).sin() - 10.0 * (t * 9.0).cos().max(0.0) * (t < 0.3) as u8 as f64
+        18.0 + 30.0 * (std::f64::consts::PI * t).sin()
+            - 10.0 * (t * 9.0).cos().max(0.0) * (t < 0.3) as u8 as f64
     };
     let inside = |x: usize, y: usize| (x as f64 + 0.5 - 75.0).abs() < radius(y as f64 + 0.5);
     let image = Image::from_fn(w, h, |x, y| {

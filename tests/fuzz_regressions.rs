@@ -101,14 +101,17 @@ fn project_checks(path: &Path) {
                 .to_json(path)
                 .unwrap_or_else(|e| panic!("{name}: loaded but cannot be written: {e}"));
             let again = Project::from_json(&text, path).unwrap_or_else(|e| panic!("{name}: {e}"));
-            assert_eq!(
-                again.params, p.params,
-                "{name}: parameters changed in a round trip"
-            );
-            assert!(
-                p.params.validate().is_ok(),
-                "{name}: loaded invalid parameters"
-            );
+            assert_eq!(again.layers.len(), p.layers.len(), "{name}: layers");
+            for (a, b) in again.layers.iter().zip(&p.layers) {
+                assert_eq!(
+                    a.params, b.params,
+                    "{name}: parameters changed in a round trip"
+                );
+                assert!(
+                    b.params.validate().is_ok(),
+                    "{name}: loaded invalid parameters"
+                );
+            }
             let _ = p.missing_files();
         }
         Err(e) => assert!(

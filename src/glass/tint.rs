@@ -25,7 +25,9 @@ pub fn frost(v: &[[f32; 3]], w: usize, h: usize, sigma: f64) -> Result<Vec<[f32;
         return Ok(a);
     }
     // Three boxes of width 2r + 1 have variance 3 · ((2r + 1)² − 1) / 12 = r (r + 1).
-    let r = ((-1.0 + (1.0 + 4.0 * sigma * sigma).sqrt()) / 2.0).round().max(1.0) as usize;
+    let r = ((-1.0 + (1.0 + 4.0 * sigma * sigma).sqrt()) / 2.0)
+        .round()
+        .max(1.0) as usize;
     let mut b = try_vec(STAGE, w * h, [0f32; 3])?;
     for _ in 0..3 {
         a.par_chunks_mut(w)

@@ -9,9 +9,9 @@ use super::geometry::{
     FrameGeometry,
 };
 use super::inputs::Inputs;
+use super::maps_padding;
 use crate::edit::EditParams;
 use crate::raster::bounding_box;
-use super::maps_padding;
 use crate::symmetry::fft_size;
 use crate::{Error, Result};
 
@@ -58,7 +58,10 @@ pub const FIXED_BYTES: u64 = 16 << 20;
 pub fn render_memory_bound(inputs: &Inputs, params: &EditParams) -> Result<u64> {
     let bbox = bounding_box(&inputs.mask, 0.0).ok_or(Error::EmptyMask)?;
     let full = geometry_from_bbox(bbox, params);
-    let mut pipes = vec![(full.at_factor(effective_factor(1, full.object_size, params)), true)];
+    let mut pipes = vec![(
+        full.at_factor(effective_factor(1, full.object_size, params)),
+        true,
+    )];
     if params.theta.is_none() {
         pipes.push((full.at_factor(theta_search_factor(&full, params)), false));
     }

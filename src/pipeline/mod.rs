@@ -36,9 +36,9 @@ mod layers;
 mod memory;
 
 pub use geometry::{
-    effective_factor, export_padding, filter_in_pixels, frame_geometry,
-    pad_pixels, theta_search_factor,
-    wavelength_floor_warning, FrameGeometry, FRAME_ALIGN, MIN_WAVELENGTH_PX, THETA_SEARCH_SIZE,
+    effective_factor, export_padding, filter_in_pixels, frame_geometry, pad_pixels,
+    theta_search_factor, wavelength_floor_warning, FrameGeometry, FRAME_ALIGN, MIN_WAVELENGTH_PX,
+    THETA_SEARCH_SIZE,
 };
 pub use glass::GlassOutput;
 pub use inputs::{content_key, image_key, plane_key, prepare, try_prepare, Inputs, Prepared};

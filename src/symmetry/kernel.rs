@@ -116,7 +116,11 @@ fn phase_symmetry_within(
     validate_d(d)?;
     p.validate()?;
     let spectra_error = |why: &str| {
-        crate::Error::param("spectra", spectra.len(), format!("{why} (phase_symmetry_scales)"))
+        crate::Error::param(
+            "spectra",
+            spectra.len(),
+            format!("{why} (phase_symmetry_scales)"),
+        )
     };
     if spectra.len() != p.nscale as usize {
         return Err(spectra_error("one spectrum per scale is needed"));

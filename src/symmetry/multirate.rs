@@ -71,7 +71,6 @@ pub(super) fn cubic_taps(
         .collect()
 }
 
-
 /// The radial bank a scale decimated by `q` reads, for a `w × h` padded frame: the bank of
 /// the `w/q × h/q` grid with the wavelengths in its samples (`λ/q`). Its bin `(kx, ky)` has
 /// the frequency of the frame's bin [`band_column`](super::spectrum::band_column) maps it to, so the log-Gabor (a function of

@@ -163,7 +163,12 @@ impl<T> DialogRunner<T> {
     /// Shows `kind` on a helper thread, `wake` called when it is answered (a repaint, so
     /// the answer is polled at once). Refused (false, nothing shown) while another dialog
     /// is open: there is one answer at a time to wait for.
-    pub fn start(&mut self, kind: DialogKind, tag: T, wake: impl FnOnce() + Send + 'static) -> bool {
+    pub fn start(
+        &mut self,
+        kind: DialogKind,
+        tag: T,
+        wake: impl FnOnce() + Send + 'static,
+    ) -> bool {
         if self.pending.is_some() {
             return false;
         }
@@ -258,7 +263,10 @@ mod tests {
         assert!(r.start(DialogKind::Open, 7, || {}));
         assert!(t0.elapsed() < Duration::from_millis(100), "start waited");
         assert!(r.poll().is_none() && r.is_pending());
-        assert!(!r.start(DialogKind::Open, 8, || {}), "a second dialog at once");
+        assert!(
+            !r.start(DialogKind::Open, 8, || {}),
+            "a second dialog at once"
+        );
         let a = wait(&mut r);
         assert_eq!((a.tag, a.path), (7, Some(PathBuf::from("picked.png"))));
         assert!(!r.is_pending());

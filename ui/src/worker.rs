@@ -23,8 +23,8 @@
 
 use caustics::control::Control;
 use caustics::edit::EditParams;
-use caustics::io::ExportOptions;
 use caustics::glass::Background;
+use caustics::io::ExportOptions;
 use caustics::pipeline::{GlassOutput, Inputs, LayerEdit, LayeredPipeline, MapsOutput, RunStats};
 use caustics::raster::{Image, Plane, Rect};
 use std::panic::AssertUnwindSafe;
@@ -118,7 +118,9 @@ impl Engine for LayeredPipeline {
         stats: &mut RunStats,
         ctl: &Control,
     ) -> caustics::Result<Option<Arc<Background>>> {
-        self.pipe(layer).background(inputs, maps, stats, ctl).map(Some)
+        self.pipe(layer)
+            .background(inputs, maps, stats, ctl)
+            .map(Some)
     }
 
     fn render(

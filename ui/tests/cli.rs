@@ -794,9 +794,9 @@ fn render_glass_makes_the_object_glass_and_the_project_keeps_it() {
         inside / n as f64
     );
     let p = Project::load(&proj).unwrap();
-    assert!(p.params.glass.enabled && p.params.glass.frost == 0.2);
-    assert_eq!(p.params.glass.tint, Some([0.9, 0.95, 1.0]));
-    assert_eq!(p.params.lens.ior, 1.4);
+    assert!(p.layers[0].params.glass.enabled && p.layers[0].params.glass.frost == 0.2);
+    assert_eq!(p.layers[0].params.glass.tint, Some([0.9, 0.95, 1.0]));
+    assert_eq!(p.layers[0].params.lens.ior, 1.4);
     let o = run(&["render", "--project", s(&proj), "-o", s(&again)]);
     assert_eq!(o.code, 0, "{}", o.stderr);
     let (c, _) = io::load_image(&again).unwrap();

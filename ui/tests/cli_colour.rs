@@ -100,7 +100,11 @@ fn a_p3_photo_renders_the_same_light_and_keeps_its_profile() {
     let (c, c_info, c_meta) = io::load_image_with_metadata(&out_p3_as_srgb).unwrap();
     assert_eq!(a_meta.icc, None);
     assert_eq!(b_info.colour, ColourSource::Profile);
-    assert_eq!(b_meta.icc, Some(p3_profile()), "the P3 profile written back");
+    assert_eq!(
+        b_meta.icc,
+        Some(p3_profile()),
+        "the P3 profile written back"
+    );
     assert_eq!(c_info.colour, ColourSource::Untagged);
     assert_eq!(c_meta.icc, None, "--colour srgb writes no profile");
     // The caustic added the same light: the renders agree in linear light to a few

@@ -128,11 +128,12 @@ fn two_layers_built_by_mouse_are_saved_reopened_and_exported() {
         .projection
         .quad
         .is_some());
-    // Alt+[ / Alt+] move the selection like image editors do.
-    h.key_press_modifiers(Modifiers::ALT, Key::OpenBracket);
+    // Alt+] / Alt+[ select the layer above / below like image editors do (the list shows
+    // layer 1 on top).
+    h.key_press_modifiers(Modifiers::ALT, Key::CloseBracket);
     h.step();
     assert_eq!(h.state().doc.as_ref().unwrap().selected_layer(), 0);
-    h.key_press_modifiers(Modifiers::ALT, Key::CloseBracket);
+    h.key_press_modifiers(Modifiers::ALT, Key::OpenBracket);
     h.step();
     assert_eq!(h.state().doc.as_ref().unwrap().selected_layer(), 1);
     // Save (Ctrl+S asks where), close, reopen.
@@ -140,7 +141,7 @@ fn two_layers_built_by_mouse_are_saved_reopened_and_exported() {
     setup.answer(Some(proj.clone()));
     h.key_press_modifiers(Modifiers::COMMAND, Key::S);
     h.step();
-    h.step();
+    wait_dialog(&mut h);
     let saved = Project::load(&proj).unwrap();
     assert_eq!(saved.layers.len(), 2);
     assert_eq!(
@@ -166,6 +167,7 @@ fn two_layers_built_by_mouse_are_saved_reopened_and_exported() {
     setup.answer(Some(out.clone()));
     h.key_press_modifiers(Modifiers::COMMAND, Key::E);
     h.step();
+    wait_dialog(&mut h);
     wait_export(&mut h);
     let (exported, _) = caustics::io::load_image(&out).unwrap();
     let doc = h.state().doc.as_ref().unwrap();

@@ -395,3 +395,92 @@ fn gpu_composite_of_two_layers_matches_the_engine_light_sum() {
     );
     assert!(worst <= TOLERANCE, "largest difference {worst}");
 }
+
+#[test]
+fn gpu_composite_over_the_pasted_glass_is_the_engines_glass_export() {
+    use caustics::control::Control;
+    use caustics::pipeline::{Inputs, Pipeline};
+    use caustics_editor::gpu::Patch;
+    let Some(rs) = render_state() else { return };
+    let (w, h) = (240usize, 180usize);
+    // A checker floor, a shaded disc on it (the opaque object), its mask.
+    let image = Image::from_fn(w, h, |x, y| {
+        let d = ((x as f32 - 110.0).powi(2) + (y as f32 - 80.0).powi(2)).sqrt();
+        if d < 40.0 {
+            let v = 0.2 + 0.6 * (1.0 - d / 40.0);
+            [v, v * 0.9, v * 0.8, 1.0]
+        } else {
+            let c = if (x / 12 + y / 12) % 2 == 0 {
+                0.7
+            } else {
+                0.25
+            };
+            [c, c * 0.95, c * 0.9, 1.0]
+        }
+    });
+    let mask = Plane::from_fn(w, h, |x, y| {
+        let d = ((x as f32 - 110.0).powi(2) + (y as f32 - 80.0).powi(2)).sqrt();
+        (40.5 - d).clamp(0.0, 1.0)
+    });
+    let mut params = params_with_quad();
+    params.projection.quad = Some([[90.0, 120.0], [200.0, 125.0], [210.0, 175.0], [80.0, 170.0]]);
+    params.glass.enabled = true;
+    params.glass.tint = Some([0.8, 0.9, 1.0]);
+    let inputs = Inputs::new(Arc::new(image.clone()), None, Arc::new(mask.clone())).unwrap();
+    let r = Pipeline::new()
+        .render(&inputs, &params, &Control::default())
+        .unwrap();
+    let g = r.glass.as_ref().expect("glass on");
+    assert_eq!(r.maps.geometry.factor, 1);
+    let mut gpu = GpuCompositor::new(&rs.device, &rs.queue);
+    gpu.set_image(&rs.device, &rs.queue, &image, 1);
+    gpu.update_mask(&rs.queue, 0, &mask, None, (1, 1));
+    for i in 0..2 {
+        let m = r.maps.maps[i].as_ref().map(|m| &m.map);
+        gpu.set_map(&rs.device, &rs.queue, 0, i, m);
+    }
+    let patch = Patch::Glass {
+        frame: g.frame,
+        factor: g.factor,
+        glass: g.glass.clone(),
+        mask: Arc::new(mask.clone()),
+    };
+    let render = |gpu: &mut GpuCompositor, mode| {
+        gpu.render_linear(
+            &rs.device,
+            &rs.queue,
+            &UniformInputs {
+                layers: vec![GpuLayer {
+                    params: &params,
+                    visible: true,
+                    maps_present: gpu.maps_present(0),
+                    map_sizes: gpu.map_sizes(0),
+                }],
+                mode,
+                display: Display::default(),
+                overlay: None,
+                background: [0.0; 3],
+                target_is_srgb: false,
+            },
+        )
+    };
+    gpu.set_patches(&rs.queue, &image, std::slice::from_ref(&patch), 7);
+    let out = render(&mut gpu, ShaderMode::Composite);
+    let mut worst = 0.0f32;
+    let mut changed = 0;
+    for (i, (a, b)) in out.iter().zip(&r.image.pixels).enumerate() {
+        for c in 0..3 {
+            worst = worst.max((a[c] - b[c]).abs());
+        }
+        changed += (mask.data[i] >= 1.0 && (b[0] - image.pixels[i][0]).abs() > 0.02) as usize;
+    }
+    eprintln!("glass: largest |GPU − export| = {worst:.2e}, {changed} object pixels changed");
+    assert!(changed > 500, "the glass changed the object ({changed} px)");
+    assert!(worst <= TOLERANCE, "largest difference {worst}");
+    // The patch taken away: the photo again, bit for bit.
+    gpu.set_patches(&rs.queue, &image, &[], 0);
+    let out = render(&mut gpu, ShaderMode::Original);
+    for (a, b) in out.iter().zip(&image.pixels) {
+        assert!((0..3).all(|c| (a[c] - b[c]).abs() <= 1e-6));
+    }
+}

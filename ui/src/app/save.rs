@@ -1,11 +1,11 @@
 //! Saving the project and exporting the composite.
 
-use super::paths::{default_dir, with_project_extension};
 use super::dialog::DialogFor;
+use super::paths::{default_dir, with_project_extension};
 use super::EditorApp;
 use crate::dialogs::DialogKind;
 use crate::document::Document;
-use crate::state::{Action, ExportState, Level, Modal, PathPurpose};
+use crate::state::{Action, ExportState, Level, PathPurpose};
 use crate::worker::ExportJob;
 use caustics::io::FileFormat;
 use caustics::project::PROJECT_EXTENSION;

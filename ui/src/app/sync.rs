@@ -2,9 +2,12 @@
 //! the GPU's copy of the image, the mask and the maps.
 
 use super::{EditorApp, STROKE_PREVIEW_INTERVAL};
-use crate::gpu::{GpuCompositor, GPU_LAYERS};
-use crate::state::Level;
+use crate::gpu::{GpuCompositor, Patch, GPU_LAYERS};
+use crate::state::{Level, ViewMode};
 use crate::worker::{JobError, JobInputs, JobLayer, Request, Response};
+use std::collections::hash_map::DefaultHasher;
+use std::hash::{Hash, Hasher};
+use std::sync::Arc;
 use std::time::Instant;
 
 impl EditorApp {
@@ -110,7 +113,10 @@ impl EditorApp {
     /// the worker always finishes a preview instead of being cancelled at every dab.
     pub fn sync_worker(&mut self) {
         let Some(doc) = &self.doc else { return };
-        let key = doc.maps_key();
+        // The "Background" view asks for the selected layer's reconstruction even while its
+        // glass is off.
+        let background = self.ui_state.view == ViewMode::Background;
+        let key = doc.maps_key() ^ (background as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15);
         if self.sent_maps_key == Some(key) {
             return;
         }
@@ -136,12 +142,63 @@ impl EditorApp {
             generation: self.sent_generation,
             inputs,
             preview_factor: None,
+            background,
         });
     }
 
     /// Whether the newest request's result is shown and nothing is computing.
     pub fn is_settled(&self) -> bool {
         self.preview.generation == self.sent_generation && !self.worker.is_busy()
+    }
+
+    /// What the GPU's copy of the photo has pasted in, and its key (0: nothing): every
+    /// visible layer's glass in the layers' order (the export's base), the selected layer's
+    /// rebuilt background in the "Background" view, nothing in the "Original" view or
+    /// while `\` shows the original.
+    fn patches(&self) -> (Vec<Patch>, u64) {
+        let Some(doc) = self.doc.as_ref() else {
+            return (Vec::new(), 0);
+        };
+        let compare = self.ctx.input(|i| i.key_down(egui::Key::Backslash))
+            && !self.ctx.egui_wants_keyboard_input();
+        let mut h = DefaultHasher::new();
+        let mut patches = Vec::new();
+        match self.ui_state.view {
+            _ if compare => {}
+            ViewMode::Original => {}
+            ViewMode::Background => {
+                if let Some(b) = &self.preview.background {
+                    (1u8, Arc::as_ptr(&b.background) as usize).hash(&mut h);
+                    patches.push(Patch::Background {
+                        frame: b.frame,
+                        factor: b.factor,
+                        background: b.background.clone(),
+                    });
+                }
+            }
+            _ => {
+                for (id, g) in &self.preview.glass {
+                    let Some(i) = (0..doc.layer_count()).find(|&i| doc.layer_id(i) == *id) else {
+                        continue;
+                    };
+                    let l = doc.layer(i);
+                    if !l.visible {
+                        continue;
+                    }
+                    (2u8, Arc::as_ptr(&g.glass) as usize, l.mask_gen).hash(&mut h);
+                    patches.push(Patch::Glass {
+                        frame: g.frame,
+                        factor: g.factor,
+                        glass: g.glass.clone(),
+                        mask: l.mask,
+                    });
+                }
+            }
+        }
+        if patches.is_empty() {
+            return (patches, 0);
+        }
+        (patches, h.finish().max(1))
     }
 
     /// Uploads what changed to the GPU: a new image, the mask's changed rectangle, new maps.
@@ -202,6 +259,12 @@ impl EditorApp {
                 }
             }
             self.gpu_maps_uploaded = true;
+        }
+        let (patches, key) = self.patches();
+        if comp.patch_key != key {
+            let doc = self.doc.as_ref().expect("document");
+            comp.set_patches(&rs.queue, &doc.image, &patches, key);
+            self.ctx.request_repaint();
         }
         drop(renderer);
         if let Some(text) = reduced {

@@ -18,7 +18,12 @@ pub(super) fn stage_table(scene: &Scene) -> Result<(RenderOutput, f64)> {
     let total = ms(t.elapsed());
     let g = r.maps.geometry;
     let filter = pipeline::filter_in_pixels(&scene.params, g.object_size);
-    let d_max = scene.params.enabled_maps().map(|(_, m)| m.d).max().unwrap_or(1);
+    let d_max = scene
+        .params
+        .enabled_maps()
+        .map(|(_, m)| m.d)
+        .max()
+        .unwrap_or(1);
     let pad = pipeline::export_padding(&scene.params.frame, &filter, d_max);
     let side = |pad: usize| {
         (

@@ -133,9 +133,13 @@ pub(super) fn accuracy_table(demo: &Scene) -> Result<()> {
         )?
         .0
         .remove(0);
-        let p = maps_with(depth, &filter, |_| preview.clone(), &[d], 57.0)?.0.remove(0);
+        let p = maps_with(depth, &filter, |_| preview.clone(), &[d], 57.0)?
+            .0
+            .remove(0);
         let pad = pipeline::export_padding(&params.frame, &filter, d);
-        let e = maps_with(depth, &filter, |_| pad.clone(), &[d], 57.0)?.0.remove(0);
+        let e = maps_with(depth, &filter, |_| pad.clone(), &[d], 57.0)?
+            .0
+            .remove(0);
         let err = max_diff(&e, &reference);
         worst = worst.max(err);
         println!(

@@ -81,7 +81,10 @@ pub fn image(
     };
     let shader_mode = match mode {
         ViewMode::Composite => ShaderMode::Composite,
-        ViewMode::Original | ViewMode::Depth | ViewMode::Map(_) => ShaderMode::Original,
+        // The GPU's photo has the rebuilt background pasted in (see `app::sync`).
+        ViewMode::Original | ViewMode::Background | ViewMode::Depth | ViewMode::Map(_) => {
+            ShaderMode::Original
+        }
         ViewMode::Mask => ShaderMode::Mask,
         ViewMode::Projected => ShaderMode::Projected,
     };

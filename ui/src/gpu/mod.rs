@@ -12,8 +12,10 @@
 //! pipeline renders into an offscreen `Rgba32Float` target for [`GpuCompositor::render_linear`],
 //! which the tests compare with the engine's CPU composite.
 
+mod patch;
 mod uniforms;
 
+pub use patch::Patch;
 pub use uniforms::{inverse_rows, GpuLayer, Placement, UniformInputs, Uniforms, GPU_LAYERS};
 
 use caustics::raster::{Image, Plane, Rect};
@@ -185,6 +187,10 @@ pub struct GpuCompositor {
     /// The image's own size, and the box-filter reduction of its GPU copy (1 when it fits).
     full_size: (usize, usize),
     reduction: usize,
+    /// The key of the patches pasted into the image texture (the glass; 0: none), and the
+    /// texel rectangles they changed (what is written back when they go).
+    pub patch_key: u64,
+    patched: Vec<(usize, usize, usize, usize)>,
 }
 
 impl GpuCompositor {
@@ -270,6 +276,8 @@ impl GpuCompositor {
             max_side: device.limits().max_texture_dimension_2d as usize,
             full_size: (1, 1),
             reduction: 1,
+            patch_key: 0,
+            patched: Vec::new(),
         }
     }
 
@@ -401,6 +409,8 @@ impl GpuCompositor {
         }
         self.mask_keys = [(0, 0); GPU_LAYERS];
         self.image_key = key;
+        self.patch_key = 0;
+        self.patched.clear();
         self.rebind(device);
         k
     }
@@ -470,6 +480,39 @@ impl GpuCompositor {
             );
         }
         self.mask_keys[slot] = (id, gen);
+    }
+
+    /// Pastes `patches` (in order) into the texture's copy of `image`, the image uploaded,
+    /// under the key `key` (0: no patches): the rectangles the previous patches changed are
+    /// written again and those of the new ones, nothing else. Unchanged key: nothing.
+    pub fn set_patches(&mut self, queue: &wgpu::Queue, image: &Image, patches: &[Patch], key: u64) {
+        if key == self.patch_key || (image.width, image.height) != self.full_size {
+            return;
+        }
+        let k = self.reduction;
+        let full = |r: &(usize, usize, usize, usize)| {
+            Rect::new((r.0 * k) as i64, (r.1 * k) as i64, r.2 * k, r.3 * k)
+        };
+        let mut rects: Vec<Rect> = self.patched.iter().map(full).collect();
+        let mut patched = Vec::new();
+        for p in patches {
+            if let Some(r) = p.rect(image.width, image.height) {
+                rects.push(r);
+            }
+        }
+        let n_old = self.patched.len();
+        for (i, r) in rects.into_iter().enumerate() {
+            let (t, px) = patch::texels(image, patches, r, k);
+            if t.2 == 0 || t.3 == 0 {
+                continue;
+            }
+            write_tex(queue, &self.image, t, bytemuck::cast_slice(&px), 16);
+            if i >= n_old {
+                patched.push(t);
+            }
+        }
+        self.patched = patched;
+        self.patch_key = key;
     }
 
     /// Uploads map `i` of slot `slot` (`None` removes it).

@@ -403,7 +403,8 @@ mod tests {
                 let mut p = EditParams::default();
                 p.glass.enabled = true;
                 (s.set)(&mut p, end);
-                p.validate().unwrap_or_else(|e| panic!("{} = {end}: {e}", s.key));
+                p.validate()
+                    .unwrap_or_else(|e| panic!("{} = {end}: {e}", s.key));
             }
         }
     }

@@ -1,0 +1,183 @@
+//! The Glass panel, driven by mouse through egui_kittest: the object painted, a quad
+//! placed, "make it glass" clicked; the preview holds the glass and its rebuilt background,
+//! the "Background" view asks for the reconstruction even with the glass off, the switch
+//! is one undo step, and the export is the engine's render with glass.
+
+mod common;
+
+use caustics::control::Control;
+use caustics::pipeline::{Inputs, LayerEdit, LayeredPipeline};
+use caustics_editor::app::EditorApp;
+use caustics_editor::state::{Tool, ViewMode};
+use common::*;
+use egui::{Key, Modifiers};
+use egui_kittest::kittest::Queryable;
+use egui_kittest::Harness;
+use std::time::{Duration, Instant};
+
+const LONG: Duration = Duration::from_secs(120);
+
+fn stroke(h: &mut Harness<'_, EditorApp>, a: [f32; 2], b: [f32; 2]) {
+    let (a, b) = (screen(h, a), screen(h, b));
+    move_to(h, a);
+    h.step();
+    press(h, a, true);
+    h.step();
+    move_to(h, b);
+    h.step();
+    press(h, b, false);
+    h.step();
+}
+
+fn click_label(h: &mut Harness<'_, EditorApp>, label: &str) {
+    h.get_by_label(label).hover();
+    h.step();
+    h.get_by_label(label).click();
+    h.step();
+    h.step();
+}
+
+#[test]
+fn the_glass_panel_makes_the_object_glass_in_the_preview_and_the_export() {
+    let setup = Setup::new();
+    let mut h = open_scene(&setup);
+    h.state_mut().ui_state.brush.radius = 60.0;
+    h.state_mut().ui_state.brush.hardness = 1.0;
+    h.key_press(Key::B);
+    h.step();
+    assert_eq!(h.state().ui_state.tool, Tool::Brush);
+    for y in [100.0, 170.0, 240.0] {
+        stroke(&mut h, [80.0, y], [260.0, y]);
+    }
+    h.key_press(Key::Q);
+    h.step();
+    for c in QUAD {
+        let p = screen(&h, [c[0] as f32, c[1] as f32]);
+        click(&mut h, p);
+    }
+    settle(&mut h, LONG);
+    assert!(
+        h.state().preview.glass.is_empty(),
+        "no glass before it is asked for"
+    );
+    let undo_before = h.state().doc.as_ref().unwrap().undo_len();
+    let ior_nodes = h.query_all_by_label("index of refraction").count();
+    assert_eq!(
+        h.query_all_by_label("frosting").count(),
+        0,
+        "the glass's controls wait for it"
+    );
+
+    // One click: the object is glass, as one undoable edit.
+    click_label(&mut h, "make it glass");
+    {
+        let doc = h.state().doc.as_ref().unwrap();
+        assert!(doc.params.glass.enabled);
+        assert!(doc.is_dirty());
+        assert_eq!(doc.undo_len(), undo_before + 1);
+    }
+    // Its controls appear under the switch (the index is the caustic's too: its slider is
+    // in both sections).
+    assert_eq!(
+        h.query_all_by_label("index of refraction").count(),
+        2 * ior_nodes
+    );
+    assert!(h.query_all_by_label("frosting").count() > 0);
+    assert!(h.query_all_by_label("highlights kept").count() > 0);
+    settle(&mut h, LONG);
+    {
+        let app = h.state();
+        assert!(app.preview.error.is_none(), "{:?}", app.preview.error);
+        assert_eq!(app.preview.glass.len(), 1, "the selected layer's glass");
+        let g = &app.preview.glass[0].1;
+        let b = app.preview.background.as_ref().expect("its background");
+        assert_eq!((b.frame, b.factor), (g.frame, g.factor));
+        // The glass is not the opaque object: the sphere's bright centre became what lies
+        // behind it (the floor, about 0.3), seen through glass.
+        let (gw, gh) = (g.glass.width, g.glass.height);
+        let centre = g.glass.rgb[gh / 2 * gw + gw / 2];
+        assert!(centre[1] < 0.7, "{centre:?}");
+    }
+
+    // Undo: the opaque object again, and no glass in the preview.
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.step();
+    assert!(!h.state().doc.as_ref().unwrap().params.glass.enabled);
+    settle(&mut h, LONG);
+    assert!(h.state().preview.glass.is_empty());
+
+    // The "Background" view, chosen in the View menu, rebuilds the hole with the
+    // glass off.
+    assert!(h.state().preview.background.is_none());
+    // The menu bar's "View" (the side panel has a "View" heading too).
+    let button = egui::accesskit::Role::Button;
+    h.get_by_role_and_label(button, "View").hover();
+    h.step();
+    h.get_by_role_and_label(button, "View").click();
+    h.step();
+    h.step();
+    click_label(&mut h, "Background");
+    assert_eq!(h.state().ui_state.view, ViewMode::Background);
+    settle(&mut h, LONG);
+    {
+        let b = h
+            .state()
+            .preview
+            .background
+            .as_ref()
+            .expect("the background view's");
+        let (bw, bh) = (b.background.width, b.background.height);
+        let centre = b.background.filled[bh / 2 * bw + bw / 2];
+        assert!(
+            (centre[1] - 0.3).abs() < 0.15,
+            "the floor behind: {centre:?}"
+        );
+    }
+
+    // Redo, then export: the engine's render of the glass layer, bit for bit.
+    h.key_press_modifiers(Modifiers::COMMAND | Modifiers::SHIFT, Key::Z);
+    h.step();
+    assert!(h.state().doc.as_ref().unwrap().params.glass.enabled);
+    let out = setup.dir.path().join("glass.exr");
+    setup.answer(Some(out.clone()));
+    h.key_press_modifiers(Modifiers::COMMAND, Key::E);
+    h.step();
+    wait_dialog(&mut h);
+    let t0 = Instant::now();
+    while h.state().exporting.is_some() {
+        h.step();
+        assert!(t0.elapsed() < LONG, "the export did not finish");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let (exported, _) = caustics::io::load_image(&out).unwrap();
+    let doc = h.state().doc.as_ref().unwrap();
+    let layers = doc.layers();
+    let inputs: Vec<Inputs> = layers
+        .iter()
+        .map(|l| Inputs::new(doc.image.clone(), None, l.mask.clone()).unwrap())
+        .collect();
+    let edits: Vec<LayerEdit> = layers
+        .iter()
+        .zip(&inputs)
+        .map(|(l, inputs)| LayerEdit {
+            id: l.id,
+            visible: l.visible,
+            inputs,
+            params: &l.params,
+        })
+        .collect();
+    let r = LayeredPipeline::new()
+        .render(&edits, None, true, &Control::default())
+        .unwrap();
+    assert!(r.glass_base.is_some(), "the export has glass");
+    let bits = |img: &caustics::Image| -> Vec<u32> {
+        img.pixels.iter().flatten().map(|v| v.to_bits()).collect()
+    };
+    assert!(
+        bits(&exported) == bits(&r.image),
+        "the export is not the engine's render"
+    );
+    // Inside the object the export is not the photo any more.
+    let (cx, cy) = (C.0 as usize, C.1 as usize);
+    assert!((exported.get(cx, cy)[1] - doc.image.get(cx, cy)[1]).abs() > 0.1);
+}
