@@ -254,9 +254,12 @@ mod tests {
             r.layers[0].maps.stats
         );
         assert!(r.layers[0].maps.stats.computed.is_empty());
+        // The edited map's inverse transforms, and one forward transform per spectrum its
+        // new d's export padding needs.
+        let spectra = crate::pipeline::tests::spectra_run(&r.layers[1].maps.stats);
         assert_eq!(
             r.layers[1].maps.stats.fft_count,
-            (12 * pb.filter.nscale) as usize
+            (12 * pb.filter.nscale) as usize + spectra
         );
         // A corner of one quad: no FFT anywhere.
         pb.projection.quad.as_mut().unwrap()[2] = [190.0, 112.0];

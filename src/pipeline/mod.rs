@@ -565,6 +565,15 @@ mod tests {
         p
     }
 
+    /// How many spectra a run computed (one forward transform each).
+    pub(crate) fn spectra_run(stats: &RunStats) -> usize {
+        stats
+            .computed
+            .iter()
+            .filter(|(s, _)| s.starts_with("spectrum"))
+            .count()
+    }
+
     #[test]
     fn alpha_and_quad_changes_run_no_fft_d_change_runs_one_map() {
         let inputs = scene();
@@ -581,9 +590,18 @@ mod tests {
         assert!(r.maps.stats.ran("projection1"));
         p.maps[1].d = 12;
         let r = pipe.render(&inputs, &p, &Control::default()).unwrap();
-        assert!(!r.maps.stats.ran("depth") && !r.maps.stats.ran("spectrum"));
+        assert!(!r.maps.stats.ran("depth"));
         assert!(!r.maps.stats.ran("map1") && r.maps.stats.ran("map2"));
-        assert_eq!(r.maps.stats.fft_count, (12 * p.filter.nscale) as usize);
+        // The export pads each map for its own d (`export_padding`): the new d may need a
+        // padding of its own, one forward transform per new spectrum, then the map's own
+        // inverse transforms; map 1's spectra and map stay cached.
+        let spectra = spectra_run(&r.maps.stats);
+        assert!(spectra <= p.filter.nscale as usize, "{:?}", r.maps.stats);
+        assert_eq!(
+            r.maps.stats.fft_count,
+            (12 * p.filter.nscale) as usize + spectra
+        );
+
     }
 
     #[test]
