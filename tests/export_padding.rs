@@ -74,7 +74,7 @@ fn the_export_rule_matches_unbounded_padding_on_the_demo_depth() {
     let frame = params().frame;
     let mut worst = Vec::new();
     for d in DIRECTIONS {
-        let pad = pipeline::export_padding(&frame, &filter, d);
+        let pad = pipeline::export_padding(&frame, &filter, d, (depth.width, depth.height));
         assert!(
             !pad.is_uniform(),
             "the demo's small scales run on smaller frames"
@@ -168,7 +168,8 @@ fn survey() {
             let pad = Padding::uniform((k * lmax).ceil() as usize, filter.nscale);
             line += &format!(" {:.4}", max_diff(&padded(&depth, &filter, &pad, d), &r));
         }
-        let pad = pipeline::export_padding(&params().frame, &filter, d);
+        let pad =
+            pipeline::export_padding(&params().frame, &filter, d, (depth.width, depth.height));
         line += &format!(
             " | rule {:.2} λ: {:.4}",
             symmetry::exact_pad_wavelengths(&filter, d),

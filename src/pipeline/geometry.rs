@@ -111,16 +111,33 @@ pub fn pad_pixels(frame: &FrameParams, filter: &FilterParams) -> usize {
     (frame.pad * filter.max_wavelength()).ceil() as usize
 }
 
-/// The padding of the export's (full-resolution) map of `d` directions: the exact rule,
-/// [`symmetry::exact_padding`], the largest scale's at least [`pad_pixels`]. The one rule for
-/// the pipeline's export and `caustics symmetry`.
-pub fn export_padding(frame: &FrameParams, filter: &FilterParams, d: u32) -> Padding {
+/// The side, in FFT samples, past which the exact padding is not pursued: a filter whose
+/// wavelengths dwarf the frame (a few px object with the largest scales) would otherwise
+/// ask for frames of millions of samples a side. A scale capped here is padded as much as
+/// this allows, and never less than the preview's rule ([`pad_pixels`]).
+pub const EXACT_PAD_MAX_SIDE: usize = 4096;
+
+/// The padding of the export's (full-resolution) map of `d` directions on a `width × height`
+/// frame: the exact rule, [`symmetry::exact_padding`], each scale's at most what keeps the
+/// padded side within [`EXACT_PAD_MAX_SIDE`], the largest scale's at least [`pad_pixels`],
+/// fitted to the frame ([`Padding::fitted`]). The one rule for the pipeline's export and
+/// `caustics symmetry`.
+pub fn export_padding(
+    frame: &FrameParams,
+    filter: &FilterParams,
+    d: u32,
+    (width, height): (usize, usize),
+) -> Padding {
     let mut pad = symmetry::exact_padding(filter, d);
     let floor = pad_pixels(frame, filter);
+    let cap = EXACT_PAD_MAX_SIDE.saturating_sub(width.max(height)) / 2;
+    for p in &mut pad.per_scale {
+        *p = (*p).min(cap.max(floor));
+    }
     if let Some(top) = pad.per_scale.last_mut() {
         *top = (*top).max(floor);
     }
-    pad
+    pad.fitted(width, height, filter)
 }
 
 /// The filter in a pipe's pixels, its smallest wavelength at least [`MIN_WAVELENGTH_PX`].

@@ -86,7 +86,7 @@ fn pipe_bytes(g: &FrameGeometry, params: &EditParams, maps: bool) -> Result<u64>
     let mut pads: Vec<usize> = if maps {
         params
             .enabled_maps()
-            .flat_map(|(_, m)| maps_padding(params, &filter, g.factor, m.d).per_scale)
+            .flat_map(|(_, m)| maps_padding(params, &filter, g.factor, m.d, (fw, fh)).per_scale)
             .collect()
     } else {
         vec![pad_pixels(&params.frame, &filter)]

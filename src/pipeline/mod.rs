@@ -310,7 +310,7 @@ impl Pipeline {
         // spectra and map as they were); maps of the same padding share the spectra.
         let pads: Vec<(usize, Padding)> = params
             .enabled_maps()
-            .map(|(i, m)| (i, maps_padding(params, &filter, f, m.d)))
+            .map(|(i, m)| (i, maps_padding(params, &filter, f, m.d, geom.size())))
             .collect();
         let (_, depth, depth_key) = self.depth(
             inputs,
@@ -465,9 +465,10 @@ pub fn maps_padding(
     filter: &symmetry::FilterParams,
     factor: usize,
     d: u32,
+    frame_size: (usize, usize),
 ) -> Padding {
     if factor == 1 {
-        export_padding(&params.frame, filter, d)
+        export_padding(&params.frame, filter, d, frame_size)
     } else {
         Padding::uniform(pad_pixels(&params.frame, filter), filter.nscale)
     }
@@ -601,7 +602,6 @@ mod tests {
             r.maps.stats.fft_count,
             (12 * p.filter.nscale) as usize + spectra
         );
-
     }
 
     #[test]

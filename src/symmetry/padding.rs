@@ -101,6 +101,36 @@ pub fn exact_padding(p: &FilterParams, d: u32) -> Padding {
 }
 
 impl Padding {
+    /// This padding as a `width × height` frame's spectra can take it. Which scales stay at
+    /// full size depends on the padded frame's divisibility, which [`exact_padding`] cannot
+    /// know; the full-size scales share one spectrum, so each of them takes the largest of
+    /// their paddings (repeated while that turns another scale full-size; at worst one
+    /// padding for all). A padding no FFT frame can hold is returned as it is, for
+    /// [`Padding::bands`] to refuse.
+    pub fn fitted(mut self, width: usize, height: usize, p: &FilterParams) -> Padding {
+        let n = self.per_scale.len();
+        for _ in 0..=n {
+            let mut full = Vec::with_capacity(n);
+            for (s, &pad) in self.per_scale.iter().enumerate() {
+                match fft_size(width, height, pad) {
+                    Ok((pw, ph)) if decimation(pw, ph, p, s) == 1 => full.push(s),
+                    Ok(_) => {}
+                    Err(_) => return self,
+                }
+            }
+            let top = full.iter().map(|&s| self.per_scale[s]).max().unwrap_or(0);
+            let mut changed = false;
+            for &s in &full {
+                changed |= self.per_scale[s] != top;
+                self.per_scale[s] = top;
+            }
+            if !changed {
+                return self;
+            }
+        }
+        Padding::uniform(self.largest(), n as u32)
+    }
+
     /// For a `width × height` frame, the band each scale's spectrum keeps
     /// ([`Spectrum::into_band`]): a scale alone on its padding keeps only its decimation's
     /// band, the scales sharing one (the full-size ones) the whole spectrum. Refused with

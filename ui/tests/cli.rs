@@ -13,7 +13,7 @@ use caustics::edit::EditParams;
 use caustics::io::{self, ExportOptions};
 use caustics::pipeline;
 use caustics::project::Project;
-use caustics::symmetry::{phase_symmetry, FilterParams, Spectrum};
+use caustics::symmetry::{FilterParams, Spectrum};
 use caustics::Plane;
 use caustics_editor::cli::main_with_args;
 use scenes::*;
@@ -100,18 +100,15 @@ fn symmetry_prints_theta_and_writes_an_exr_of_the_input_size() {
     let map = io::load_plane(&out).unwrap();
     assert_eq!((map.width, map.height), (w, h));
     assert!(map.data.iter().all(|v| (0.0..=1.0).contains(v)));
-    // The file holds exactly the library's map for that θ*, padded as the pipeline pads
-    // (`frame.pad`, 1 largest wavelength by default).
+    // The file holds exactly the library's map for that θ*, padded as the pipeline's export
+    // pads a map of d = 4 (`export_padding`).
     let p = FilterParams::default();
-    let pad = pipeline::pad_pixels(&EditParams::default().frame, &p);
-    let lib = phase_symmetry(
-        &Spectrum::new(&depth, pad),
-        &p,
-        4,
-        theta,
-        &Control::default(),
-    )
-    .unwrap();
+    let pad = pipeline::export_padding(&EditParams::default().frame, &p, 4, (w, h));
+    let spectra = pad.spectra(&depth, &p).unwrap();
+    let spectra: Vec<&Spectrum> = spectra.iter().map(|s| &**s).collect();
+    let lib =
+        caustics::symmetry::phase_symmetry_scales(&spectra, &p, 4, theta, &Control::default())
+            .unwrap();
     assert!(map
         .data
         .iter()

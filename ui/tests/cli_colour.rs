@@ -36,6 +36,9 @@ fn render(photo: &Path, mask: &Path, extra: &[&str]) {
         "6",
         "--alpha1",
         "3",
+        // θ* fixed: its search may land a step apart on inputs a 16-bit code apart.
+        "--theta",
+        "30",
     ];
     args.extend_from_slice(extra);
     let out = Command::new(env!("CARGO_BIN_EXE_caustics"))
@@ -60,7 +63,14 @@ fn max_abs_diff(a: &Image, b: &Image) -> f32 {
 #[test]
 fn a_p3_photo_renders_the_same_light_and_keeps_its_profile() {
     let dir = tempfile::tempdir().unwrap();
-    let (scene, mask) = ball_scene(160, 120, 55.0, 45.0, 24.0);
+    let (mut scene, mask) = ball_scene(160, 120, 55.0, 45.0, 24.0);
+    // Within [0, 1]: an 8/16-bit file clips above 1 in its own space, so a highlight past 1
+    // would clip differently in sRGB and in P3 (sRGB's [0, 1]³ lies inside P3's).
+    for px in &mut scene.pixels {
+        for c in &mut px[..3] {
+            *c = c.min(1.0);
+        }
+    }
     let mp = dir.path().join("mask.png");
     io::save_mask_png(&mp, &mask).unwrap();
     let sixteen = ExportOptions {
@@ -108,8 +118,18 @@ fn a_p3_photo_renders_the_same_light_and_keeps_its_profile() {
     assert_eq!(c_info.colour, ColourSource::Untagged);
     assert_eq!(c_meta.icc, None, "--colour srgb writes no profile");
     // The caustic added the same light: the renders agree in linear light to a few
-    // 16-bit codes (the scene's colours are inside sRGB, so the sRGB export clips nothing).
-    assert!(max_abs_diff(&a, &b) < 1e-3, "{}", max_abs_diff(&a, &b));
+    // 16-bit codes. Where the light passes 1 each file clips in its own space (P3's cube
+    // holds more than sRGB's), so the P3 export is compared where the sRGB one is below 1.
+    let mut below = 0;
+    for (p, q) in a.pixels.iter().zip(&b.pixels) {
+        if p[..3].iter().all(|&v| v < 0.99) {
+            below += 1;
+            let d = (0..3).map(|k| (p[k] - q[k]).abs()).fold(0.0, f32::max);
+            assert!(d < 1e-3, "{d}: {p:?} against {q:?}");
+        }
+    }
+    assert!(below > a.pixels.len() / 2, "{below} pixels compared");
+    // Both sRGB exports clip alike: equal everywhere.
     assert!(max_abs_diff(&a, &c) < 1e-3, "{}", max_abs_diff(&a, &c));
     // And the light was added at all (the test can fail).
     assert!(max_abs_diff(&a, &srgb_in) > 0.05);

@@ -341,7 +341,8 @@ fn real_worker_previews_then_refines_and_recomputes_only_what_changed() {
         std::thread::sleep(Duration::from_millis(10));
     }
     assert_eq!(h.state().preview.maps.as_ref().unwrap().geometry.factor, 1);
-    // d of map 1: only that map is recomputed (depth and spectrum are reused).
+    // d of map 1: only that map is recomputed (the depth and map 2 are reused; at full
+    // resolution the map's padding follows its d, so its spectra may be new).
     let mut p = h.state().doc.as_ref().unwrap().params.clone();
     p.maps[0].d = 7;
     h.state_mut().apply(Edit::SetParams {
@@ -350,10 +351,7 @@ fn real_worker_previews_then_refines_and_recomputes_only_what_changed() {
     });
     settle(&mut h, LONG);
     let s = &h.state().preview.maps.as_ref().unwrap().stats;
-    assert!(
-        s.ran("map1") && !s.ran("depth") && !s.ran("spectrum"),
-        "{s:?}"
-    );
+    assert!(s.ran("map1") && !s.ran("depth") && !s.ran("map2"), "{s:?}");
     // A stroke: depth and maps are recomputed.
     h.state_mut().apply(Edit::StrokeBegin {
         brush: caustics_editor::document::Brush {

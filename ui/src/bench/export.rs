@@ -24,7 +24,7 @@ pub(super) fn stage_table(scene: &Scene) -> Result<(RenderOutput, f64)> {
         .map(|(_, m)| m.d)
         .max()
         .unwrap_or(1);
-    let pad = pipeline::export_padding(&scene.params.frame, &filter, d_max);
+    let pad = pipeline::export_padding(&scene.params.frame, &filter, d_max, g.size());
     let side = |pad: usize| {
         (
             symmetry::padded_side(g.frame.width, pad),

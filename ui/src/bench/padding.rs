@@ -70,7 +70,8 @@ pub(super) fn cost_table(scene: &Scene, exact: &RenderOutput) -> Result<()> {
         pipeline::pad_pixels(&scene.params.frame, &filter),
         filter.nscale,
     );
-    let export = |d| pipeline::export_padding(&scene.params.frame, &filter, d);
+    let export =
+        |d| pipeline::export_padding(&scene.params.frame, &filter, d, (depth.width, depth.height));
     let d_max = ds.iter().copied().max().unwrap_or(1);
     println!(
         "\n### {}: the maps (d = {ds:?}) with each padding rule, spectra + filter banks + maps\n",
@@ -136,7 +137,7 @@ pub(super) fn accuracy_table(demo: &Scene) -> Result<()> {
         let p = maps_with(depth, &filter, |_| preview.clone(), &[d], 57.0)?
             .0
             .remove(0);
-        let pad = pipeline::export_padding(&params.frame, &filter, d);
+        let pad = pipeline::export_padding(&params.frame, &filter, d, (depth.width, depth.height));
         let e = maps_with(depth, &filter, |_| pad.clone(), &[d], 57.0)?
             .0
             .remove(0);

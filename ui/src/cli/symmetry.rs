@@ -60,7 +60,7 @@ pub fn run(c: &SymmetryCmd) -> Result<()> {
         Some(p) => (p, Padding::uniform(p, f.nscale)),
         None => (
             pipeline::pad_pixels(&frame, &f),
-            pipeline::export_padding(&frame, &f, c.directions),
+            pipeline::export_padding(&frame, &f, c.directions, (depth.width, depth.height)),
         ),
     };
     let (ctl, bar) = progress_control();
