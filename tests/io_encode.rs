@@ -439,3 +439,25 @@ fn save_checks_rasters_and_bits() {
     assert!(matches!(e, Error::Io { .. }), "{e:?}");
     assert_eq!(std::fs::read_dir(d.path()).unwrap().count(), 0);
 }
+
+#[test]
+fn mask_as_saved_is_what_a_saved_mask_loads_back_as() {
+    let dir = tempfile::tempdir().unwrap();
+    let mask = Plane::from_fn(67, 41, |x, y| {
+        let v = ((x * 37 + y * 101) % 997) as f32 / 900.0 - 0.05;
+        if (x + y) % 53 == 0 {
+            f32::NAN
+        } else {
+            v
+        }
+    });
+    let path = dir.path().join("m.png");
+    caustics::io::save_mask_png(&path, &mask).unwrap();
+    let back = caustics::io::load_mask(&path, Some((67, 41))).unwrap();
+    let q = caustics::io::mask_as_saved(&mask);
+    assert_eq!(
+        q.data.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+        back.data.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+    );
+    assert!(q.data != mask.data, "the test quantises something");
+}

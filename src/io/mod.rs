@@ -81,6 +81,7 @@ pub use load::{
 };
 pub use metadata::{Metadata, MAX_METADATA_BYTES};
 pub use save::{
-    save_image, save_image_with_metadata, save_mask_png, save_plane_exr, save_plane_png16,
+    mask_as_saved, save_image, save_image_with_metadata, save_mask_png, save_plane_exr,
+    save_plane_png16,
 };
 pub use srgb::{linear_to_srgb, srgb16_lut, srgb8_lut, srgb_to_linear};

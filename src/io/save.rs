@@ -79,6 +79,20 @@ pub fn save_mask_png(path: &Path, plane: &Plane) -> Result<()> {
     codecs::png::save_gray(path, plane, size, 8)
 }
 
+/// `plane` as [`save_mask_png`] then [`load_mask`](super::load_mask) give it back: each
+/// coverage on its 8-bit code. An editor that saves a mask takes this in place of its own,
+/// so the open document renders as the saved project does.
+pub fn mask_as_saved(plane: &Plane) -> Plane {
+    Plane {
+        data: plane
+            .data
+            .iter()
+            .map(|&v| super::quantise::q8(super::quantise::unit(v)) as f32 / 255.0)
+            .collect(),
+        ..*plane
+    }
+}
+
 /// The colour encoding and embedded metadata of an LDR export of a photo with `meta`.
 fn encoding<'a>(
     path: &Path,

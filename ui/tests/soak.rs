@@ -238,12 +238,16 @@ fn a_long_editing_session_on_12_mp_keeps_memory_flat_and_exports_what_the_cli_re
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let (a, _) = caustics::io::load_image(&out).unwrap();
     let (b, _) = caustics::io::load_image(&cli).unwrap();
+    let (mut n, mut worst) = (0usize, 0.0f32);
+    for (x, y) in a.pixels.iter().flatten().zip(b.pixels.iter().flatten()) {
+        if x.to_bits() != y.to_bits() {
+            n += 1;
+            worst = worst.max((x - y).abs());
+        }
+    }
     assert!(
-        a.pixels
-            .iter()
-            .flatten()
-            .zip(b.pixels.iter().flatten())
-            .all(|(x, y)| x.to_bits() == y.to_bits()),
-        "the editor's last export is not the CLI's render of the saved project"
+        n == 0,
+        "the editor's last export is not the CLI's render of the saved project: {n} samples \
+         differ, by up to {worst}"
     );
 }

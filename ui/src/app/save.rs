@@ -89,6 +89,14 @@ impl EditorApp {
             caustics::io::save_mask_png(p, m).map_err(|e| e.to_string())?;
         }
         project.save(&path).map_err(|e| e.to_string())?;
+        // The document goes on with the masks as the files hold them (8-bit coverage), so
+        // what it previews and exports is what the saved project renders.
+        for (i, (_, m)) in masks.iter().enumerate() {
+            let saved = caustics::io::mask_as_saved(m);
+            if saved.data != m.data {
+                doc.adopt_saved_mask(i, saved);
+            }
+        }
         doc.project_path = Some(path.clone());
         doc.mark_saved();
         self.discard_recovery();

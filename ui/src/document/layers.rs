@@ -54,6 +54,20 @@ impl Document {
         self.unstash();
     }
 
+    /// Replaces layer `i`'s mask by the same mask as its saved file holds it (not an undoable
+    /// edit: the history keeps its steps; the mask's generation changes, so the worker and
+    /// the GPU take it).
+    pub fn adopt_saved_mask(&mut self, i: usize, mask: Plane) {
+        let (w, h) = self.size();
+        assert_eq!((mask.width, mask.height), (w, h), "mask size");
+        if i == self.selected {
+            self.set_mask(mask);
+        } else {
+            self.layers[i].mask = Arc::new(mask);
+            self.layers[i].mask_gen = unique_key();
+        }
+    }
+
     /// How many layers.
     pub fn layer_count(&self) -> usize {
         self.layers.len()

@@ -148,6 +148,30 @@ enum Change {
     },
 }
 
+/// The most the undo history holds, bytes: the oldest steps go past it (a 12 MP mask is
+/// 46 MiB, so a full-image mask change costs 92 MiB: the budget keeps a few of those, or
+/// hundreds of brush strokes).
+pub const HISTORY_BUDGET: usize = 256 << 20;
+
+/// What an undo step holds: its mask pixels, and the masks of a layer list change that no
+/// one else shares (a deleted layer's).
+fn entry_bytes(e: &Entry) -> usize {
+    let list = |l: &LayerList| -> usize {
+        l.slots
+            .iter()
+            .filter(|s| Arc::strong_count(&s.mask) == 1)
+            .map(|s| s.mask.data.len() * 4)
+            .sum()
+    };
+    match &e.change {
+        Change::Mask(p) => (p.before.len() + p.after.len()) * 4,
+        Change::Layers { before, after } => {
+            list(before) + list(after) + std::mem::size_of::<EditParams>() * 2
+        }
+        _ => std::mem::size_of::<EditParams>() * 2,
+    }
+}
+
 #[derive(Clone, Debug)]
 struct Entry {
     change: Change,
@@ -197,6 +221,11 @@ pub struct Document {
     undo: Vec<Entry>,
     redo: Vec<Entry>,
     revision: u64,
+    /// The revision undoing every step in the history returns to (0: the opened document;
+    /// the oldest dropped step's once [`HISTORY_BUDGET`] dropped some).
+    base_revision: u64,
+    /// [`HISTORY_BUDGET`], unless a test sets it smaller.
+    history_budget: usize,
     saved_revision: u64,
     stroke: Option<Stroke>,
     /// Every layer, in compositing order (at least one).
@@ -236,6 +265,8 @@ impl Document {
             undo: Vec::new(),
             redo: Vec::new(),
             revision: 0,
+            base_revision: 0,
+            history_budget: HISTORY_BUDGET,
             saved_revision: 0,
             stroke: None,
             layers: vec![first],
@@ -343,6 +374,23 @@ impl Document {
             revision: self.revision,
         });
         self.redo.clear();
+        self.trim_history();
+    }
+
+    /// Drops the oldest undo steps while the history holds more than [`HISTORY_BUDGET`]
+    /// (the newest step always stays). Undoing every step left then reaches the state the
+    /// oldest dropped step made, not the opened document: `base_revision` says which.
+    fn trim_history(&mut self) {
+        let mut total = self.history_bytes();
+        let mut drop = 0;
+        while total > self.history_budget && drop + 1 < self.undo.len() {
+            total -= entry_bytes(&self.undo[drop]);
+            drop += 1;
+        }
+        if drop > 0 {
+            self.base_revision = self.undo[drop - 1].revision;
+            self.undo.drain(..drop);
+        }
     }
 
     /// Applies one edit. Returns whether anything changed.
@@ -601,7 +649,7 @@ impl Document {
         };
         self.select_id(e.layer);
         self.revert(&e.change);
-        self.revision = self.undo.last().map_or(0, |e| e.revision);
+        self.revision = self.undo.last().map_or(self.base_revision, |e| e.revision);
         self.redo.push(e);
         true
     }
@@ -641,16 +689,16 @@ impl Document {
         }
     }
 
-    /// Bytes held by the history (mask patches dominate).
+    /// Sets the history's budget (bytes) in place of [`HISTORY_BUDGET`].
+    pub fn set_history_budget(&mut self, bytes: usize) {
+        self.history_budget = bytes;
+        self.trim_history();
+    }
+
+    /// Bytes held by the history (mask patches dominate), at most about
+    /// [`HISTORY_BUDGET`] plus the newest step.
     pub fn history_bytes(&self) -> usize {
-        self.undo
-            .iter()
-            .chain(&self.redo)
-            .map(|e| match &e.change {
-                Change::Mask(p) => (p.before.len() + p.after.len()) * 4,
-                _ => std::mem::size_of::<EditParams>() * 2,
-            })
-            .sum()
+        self.undo.iter().chain(&self.redo).map(entry_bytes).sum()
     }
 
     /// A key of everything the maps of every visible layer depend on (and which layer is

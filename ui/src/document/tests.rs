@@ -218,3 +218,39 @@ fn the_maps_key_follows_every_visible_layer_but_not_the_hidden_ones_params() {
     d.apply(Edit::SelectLayer(1));
     assert_eq!(d.preview_order(4), vec![1, 0]);
 }
+
+#[test]
+fn the_history_keeps_within_its_budget_and_knows_it_lost_the_oldest_steps() {
+    let mut d = doc();
+    let stroke = |d: &mut Document, y: f32| {
+        d.apply(Edit::StrokeBegin {
+            brush: Brush {
+                radius: 6.0,
+                hardness: 1.0,
+                erase: false,
+            },
+            at: [10.0, y],
+        });
+        d.apply(Edit::StrokeTo([150.0, y]));
+        d.apply(Edit::StrokeEnd);
+    };
+    stroke(&mut d, 20.0);
+    let one = d.history_bytes();
+    // Room for about three strokes.
+    d.set_history_budget(3 * one + one / 2);
+    for k in 1..10 {
+        stroke(&mut d, 20.0 + 10.0 * k as f32);
+        assert!(d.history_bytes() <= 3 * one + one / 2, "step {k}");
+    }
+    assert_eq!(d.undo_len(), 3);
+    // Undoing all that is left reaches the state after the seventh stroke: still painted,
+    // still unsaved (not the opened, empty document).
+    while d.undo() {}
+    assert!(d.mask.get(60, 20) > 0.99 && d.mask.get(60, 80) > 0.99);
+    assert!(d.mask.get(60, 110) == 0.0);
+    assert!(d.is_dirty());
+    // A budget below one step keeps the newest step.
+    d.redo();
+    d.set_history_budget(1);
+    assert_eq!(d.undo_len(), 1);
+}
