@@ -11,7 +11,6 @@ use caustics::lens::{self, Mode};
 use caustics::pipeline::{composite_projected, Inputs, Pipeline};
 use caustics::projection::Quad;
 use caustics::raster::luminance;
-use caustics::symmetry::phase_symmetry;
 use caustics::{Image, Plane};
 use std::sync::Arc;
 
@@ -218,10 +217,17 @@ fn the_paper_mode_is_eq_1_unchanged() {
     // The map is the symmetry stage's own output on the pipeline's depth, bit for bit.
     let g = r.maps.geometry;
     let filter = caustics::pipeline::filter_in_pixels(&p, g.object_size);
-    let pad = caustics::pipeline::pad_pixels(&p.frame, &filter);
-    let spectrum = caustics::symmetry::Spectrum::try_new(&r.maps.depth, pad).unwrap();
-    let direct = phase_symmetry(
-        &spectrum,
+    let depth = &r.maps.depth;
+    let pad = caustics::pipeline::export_padding(
+        &p.frame,
+        &filter,
+        p.maps[0].d,
+        (depth.width, depth.height),
+    );
+    let spectra = pad.spectra(depth, &filter).unwrap();
+    let spectra: Vec<&caustics::symmetry::Spectrum> = spectra.iter().map(|s| &**s).collect();
+    let direct = caustics::symmetry::phase_symmetry_scales(
+        &spectra,
         &filter,
         p.maps[0].d,
         r.maps.theta,
