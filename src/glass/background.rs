@@ -146,8 +146,8 @@ impl Level {
                         Role::Outside => {}
                         Role::Hole => hole = true,
                         Role::Known => {
-                            for c in 0..3 {
-                                sum[c] += self.rgb[i][c];
+                            for (s, v) in sum.iter_mut().zip(self.rgb[i]) {
+                                *s += v;
                             }
                             n += 1;
                         }
@@ -474,8 +474,8 @@ fn onion_fill(lv: &mut Level) -> Result<()> {
                         }
                         let j = yy as usize * w + xx as usize;
                         if filled[j] {
-                            for c in 0..3 {
-                                s[c] += lv.rgb[j][c];
+                            for (s, v) in s.iter_mut().zip(lv.rgb[j]) {
+                                *s += v;
                             }
                             n += 1;
                         }

@@ -45,9 +45,8 @@ pub fn highlights(bg: &Background, fw: usize, fh: usize, object_size: f64) -> Re
     let (w, h, m) = (bg.width, bg.height, bg.margin);
     // Luminance × coverage and coverage, blurred together: a normalised convolution.
     let mut lc = try_vec(STAGE, w * h, [0f32; 3])?;
-    for i in 0..w * h {
-        let c = bg.coverage[i];
-        lc[i] = [luminance(bg.photo[i]) * c, c, 0.0];
+    for ((out, &c), &px) in lc.iter_mut().zip(&bg.coverage).zip(&bg.photo) {
+        *out = [luminance(px) * c, c, 0.0];
     }
     let b = frost(&lc, w, h, 0.04 * object_size)?;
     let mut out = try_vec(STAGE, fw * fh, 0f32)?;

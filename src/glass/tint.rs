@@ -61,8 +61,8 @@ fn box_row(row: &mut [[f32; 3]], tmp: &mut [[f32; 3]], r: usize) {
     let at = |i: i64| tmp[i.clamp(0, n as i64 - 1) as usize];
     let mut s = [0f64; 3];
     for i in -(r as i64)..=(r as i64) {
-        for c in 0..3 {
-            s[c] += at(i)[c] as f64;
+        for (s, v) in s.iter_mut().zip(at(i)) {
+            *s += v as f64;
         }
     }
     let k = (2 * r + 1) as f64;

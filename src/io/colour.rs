@@ -58,8 +58,8 @@ pub enum ColourSource {
 pub(super) enum Embedded {
     /// Describes sRGB: the sRGB tables are exact.
     Srgb,
-    /// Any other usable profile.
-    Other(ColorProfile),
+    /// Any other usable profile (boxed: a profile is large, the other variants small).
+    Other(Box<ColorProfile>),
     /// Not readable; the reason.
     Unusable(String),
 }
@@ -68,7 +68,7 @@ pub(super) enum Embedded {
 pub(super) fn parse(bytes: &[u8]) -> Embedded {
     match ColorProfile::new_from_slice(bytes) {
         Ok(p) if describes_srgb(&p) => Embedded::Srgb,
-        Ok(p) => Embedded::Other(p),
+        Ok(p) => Embedded::Other(Box::new(p)),
         Err(e) => Embedded::Unusable(e.to_string()),
     }
 }

@@ -83,7 +83,7 @@ pub fn exact_padding(p: &FilterParams, d: u32) -> Padding {
     let top = (k * p.max_wavelength()).ceil() as usize;
     // Padded frames are multiples of MAX_DECIMATION, so only the wavelength decides.
     let m = MAX_DECIMATION;
-    let full_top = (0..n).filter(|&s| decimation(m, m, p, s) == 1).last();
+    let full_top = (0..n).rev().find(|&s| decimation(m, m, p, s) == 1);
     let per_scale = (0..n)
         .map(|s| {
             let own = match full_top {

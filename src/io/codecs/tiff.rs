@@ -97,11 +97,14 @@ pub(in crate::io) fn save(
     }
 }
 
+/// A file's embedded ICC profile and XMP packet, each if present.
+type IccXmp = (Option<Vec<u8>>, Option<Vec<u8>>);
+
 /// The ICC profile and XMP packet of the TIFF at `path`, read with the `tiff` crate (the
 /// `image` crate's TIFF decoder gives none back here): each bounded by the decoder's limit on
 /// one tag's size, [`MAX_ICC_BYTES`] for the profile (a larger one is an error naming the
 /// bound), [`MAX_METADATA_BYTES`] for XMP (a larger one is left out).
-pub(in crate::io) fn read_icc_xmp(path: &Path) -> Result<(Option<Vec<u8>>, Option<Vec<u8>>)> {
+pub(in crate::io) fn read_icc_xmp(path: &Path) -> Result<IccXmp> {
     use ::tiff::decoder::{Decoder, Limits};
     let open = |limit: usize| -> Option<Decoder<std::io::BufReader<std::fs::File>>> {
         let f = std::fs::File::open(path).ok()?;
