@@ -684,7 +684,13 @@ mod tests {
     #[test]
     fn stripes_continue_behind_the_hole() {
         // Vertical stripes 6 px wide: the truth is recovered, not a grey smear.
-        let stripes = |x: usize, _y: usize| if (x / 6) % 2 == 0 { [0.8; 3] } else { [0.1; 3] };
+        let stripes = |x: usize, _y: usize| {
+            if (x / 6).is_multiple_of(2) {
+                [0.8; 3]
+            } else {
+                [0.1; 3]
+            }
+        };
         let (truth, out, role) = run(128, 96, stripes, disc(64.0, 48.0, 22.0));
         let mae = hole_mae(&truth, &out, &role);
         // A mean fill would be off by 0.35 everywhere.
@@ -694,7 +700,7 @@ mod tests {
     #[test]
     fn a_checker_continues_behind_the_hole() {
         let checker = |x: usize, y: usize| {
-            if ((x / 8) + (y / 8)) % 2 == 0 {
+            if ((x / 8) + (y / 8)).is_multiple_of(2) {
                 [0.7, 0.6, 0.5]
             } else {
                 [0.2, 0.15, 0.1]

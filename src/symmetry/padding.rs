@@ -177,8 +177,8 @@ mod tests {
         // 70 px: scale 0 at full size, the rest decimated, each padded for itself.
         let pad = exact_padding(&p, 20).per_scale;
         let w = |s: i32| 70.0 * 2.1f64.powi(s);
-        for s in 0..3 {
-            assert_eq!(pad[s], (SCALE_MARGIN * k[19] * w(s as i32)).ceil() as usize);
+        for (s, &pad) in pad.iter().enumerate().take(3) {
+            assert_eq!(pad, (SCALE_MARGIN * k[19] * w(s as i32)).ceil() as usize);
         }
         assert_eq!(pad[3], (k[19] * p.max_wavelength()).ceil() as usize);
         assert!(pad.windows(2).all(|w| w[0] < w[1]), "{pad:?}");

@@ -144,8 +144,11 @@ pub struct DialogAnswer<T> {
 /// that polls for it, so the UI thread never waits on a dialog.
 pub struct DialogRunner<T> {
     dialogs: Arc<Mutex<Box<dyn FileDialogs>>>,
-    pending: Option<(T, Receiver<(Option<PathBuf>, Option<String>)>)>,
+    pending: Option<(T, Receiver<Answer>)>,
 }
+
+/// A dialog's answer: the path picked (`None`: cancelled), and why no dialog could be shown.
+type Answer = (Option<PathBuf>, Option<String>);
 
 impl<T> DialogRunner<T> {
     pub fn new(dialogs: Box<dyn FileDialogs>) -> Self {

@@ -352,9 +352,9 @@ fn gpu_composite_of_two_layers_matches_the_engine_light_sum() {
     gpu.set_image(&rs.device, &rs.queue, &image, 1);
     for k in 0..2 {
         gpu.update_mask(&rs.queue, k, &masks[k], None, (k as u64 + 1, 1));
-        for i in 0..2 {
+        for (i, map) in maps[k].iter().enumerate() {
             let on = params[k].maps[i].enabled;
-            gpu.set_map(&rs.device, &rs.queue, k, i, on.then_some(&maps[k][i]));
+            gpu.set_map(&rs.device, &rs.queue, k, i, on.then_some(map));
         }
     }
     let layers = (0..2)

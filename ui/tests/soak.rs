@@ -180,7 +180,11 @@ fn a_long_editing_session_on_12_mp_keeps_memory_flat_and_exports_what_the_cli_re
         h.step();
         assert_eq!(h.state().ui_state.tool, Tool::Quad);
         let c = QUAD12[2];
-        let off = if cycle % 2 == 0 { 120.0 } else { -120.0 };
+        let off = if cycle.is_multiple_of(2) {
+            120.0
+        } else {
+            -120.0
+        };
         image_drag(&mut h, c, [c[0] + off, c[1] + off * 0.5]);
         image_drag(&mut h, [c[0] + off, c[1] + off * 0.5], [c[0] + 10.0, c[1]]);
         // A slider swept.

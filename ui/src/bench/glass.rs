@@ -202,10 +202,10 @@ pub fn run_with(dir: &Path, images: Option<&Path>, params: &EditParams) -> Resul
             if closest { "ours" } else { "no" }
         );
         let e = sums.entry(r.split.clone()).or_default();
-        for k in 0..3 {
-            e.0[k].ssim += s[k].ssim;
-            e.0[k].mae += s[k].mae;
-            e.0[k].colour += s[k].colour;
+        for (sum, s) in e.0.iter_mut().zip(&s) {
+            sum.ssim += s.ssim;
+            sum.mae += s.mae;
+            sum.colour += s.colour;
         }
         e.1 += 1;
         e.2 += closest as usize;
@@ -231,25 +231,6 @@ pub fn run_with(dir: &Path, images: Option<&Path>, params: &EditParams) -> Resul
         );
     }
     Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn an_image_scores_perfectly_against_itself_and_worse_against_another() {
-        let a = Image::from_fn(40, 30, |x, y| {
-            let v = ((x * 7 + y * 3) % 11) as f32 / 11.0;
-            [v, v * 0.8, v * 0.6, 1.0]
-        });
-        let mask = Plane::filled(40, 30, 1.0);
-        let s = score(&a, &a, &mask, 1.0);
-        assert!((s.ssim - 1.0).abs() < 1e-9 && s.mae == 0.0 && s.colour == 0.0);
-        let b = Image::from_fn(40, 30, |_, _| [0.5, 0.4, 0.3, 1.0]);
-        let t = score(&a, &b, &mask, 1.0);
-        assert!(t.ssim < 0.5 && t.mae > 0.1 && t.colour > 0.1, "{t:?}");
-    }
 }
 
 /// The glass's cost on `scene` (the opaque photo made glass, the edit's two maps): the
@@ -298,7 +279,8 @@ pub fn speed_table(scene: &super::scenes::Scene, factor: usize) -> Result<f64> {
     };
     let (first, _) = preview(&mut pipe, &params)?;
     println!("| first preview (background, depth, maps, glass) | {first:.1} | all |");
-    let edits: [(&str, fn(&mut EditParams)); 5] = [
+    type GlassEdit = (&'static str, fn(&mut EditParams));
+    let edits: [GlassEdit; 5] = [
         ("index of refraction 1.5 → 1.3", |p| p.lens.ior = 1.3),
         ("glass tint → 0.8, 0.9, 1", |p| {
             p.glass.tint = Some([0.8, 0.9, 1.0])
@@ -313,4 +295,23 @@ pub fn speed_table(scene: &super::scenes::Scene, factor: usize) -> Result<f64> {
         println!("| {name} | {ms:.1} | {} |", ran.join(", "));
     }
     Ok(total)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_image_scores_perfectly_against_itself_and_worse_against_another() {
+        let a = Image::from_fn(40, 30, |x, y| {
+            let v = ((x * 7 + y * 3) % 11) as f32 / 11.0;
+            [v, v * 0.8, v * 0.6, 1.0]
+        });
+        let mask = Plane::filled(40, 30, 1.0);
+        let s = score(&a, &a, &mask, 1.0);
+        assert!((s.ssim - 1.0).abs() < 1e-9 && s.mae == 0.0 && s.colour == 0.0);
+        let b = Image::from_fn(40, 30, |_, _| [0.5, 0.4, 0.3, 1.0]);
+        let t = score(&a, &b, &mask, 1.0);
+        assert!(t.ssim < 0.5 && t.mae > 0.1 && t.colour > 0.1, "{t:?}");
+    }
 }

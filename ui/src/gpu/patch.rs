@@ -255,7 +255,7 @@ mod tests {
             glass: Arc::new(glass(8, 8)),
             mask: Arc::new(mask.clone()),
         };
-        let ((x0, y0, w, _), t) = texels(&image, &[patch.clone()], frame, 1);
+        let ((x0, y0, w, _), t) = texels(&image, std::slice::from_ref(&patch), frame, 1);
         for (i, v) in t.iter().enumerate() {
             let (x, y) = (x0 + i % w, y0 + i / w);
             if mask.get(x, y) == 0.0 {
