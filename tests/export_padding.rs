@@ -96,6 +96,31 @@ fn the_export_rule_matches_unbounded_padding_on_the_demo_depth() {
     assert!(e > TOLERANCE, "the preview's padding is within {e}");
 }
 
+#[test]
+fn the_largest_scale_capped_as_on_the_12_mp_scene_stays_within_the_promise() {
+    // On the bench's 12 MP scene (a 1152×1120 object) the largest scale reaches
+    // `EXACT_PAD_MAX_SIDE` and is padded by 2.02 of its wavelengths instead of up to 2.47.
+    // The error depends on the padding in wavelengths: the same cap on the demo's depth.
+    let (depth, filter) = demo_depth(2);
+    let frame = params().frame;
+    let cap = (2.02 * filter.max_wavelength()).ceil() as usize;
+    let mut worst = Vec::new();
+    for d in DIRECTIONS {
+        let mut pad = pipeline::export_padding(&frame, &filter, d, (depth.width, depth.height));
+        for p in &mut pad.per_scale {
+            *p = (*p).min(cap);
+        }
+        let pad = pad.fitted(depth.width, depth.height, &filter);
+        let e = max_diff(
+            &padded(&depth, &filter, &pad, d),
+            &reference(&depth, &filter, d),
+        );
+        worst.push((d, e));
+    }
+    eprintln!("max |ΔS| per d, largest scale capped at 2.02 λ: {worst:?}");
+    assert!(worst.iter().all(|&(_, e)| e <= TOLERANCE), "{worst:?}");
+}
+
 /// A vase: a tall body with a neck, lit from the left, on a grey table.
 fn vase() -> (Image, Plane) {
     let (w, h) = (150, 170);

@@ -502,7 +502,11 @@ impl GpuCompositor {
         }
         let n_old = self.patched.len();
         for (i, r) in rects.into_iter().enumerate() {
-            let (t, px) = patch::texels(image, patches, r, k);
+            // Out of memory: this rectangle keeps what it shows (the preview only; the
+            // export pastes the glass itself).
+            let Some((t, px)) = patch::texels(image, patches, r, k) else {
+                continue;
+            };
             if t.2 == 0 || t.3 == 0 {
                 continue;
             }

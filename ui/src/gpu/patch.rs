@@ -161,13 +161,14 @@ fn composed(image: &Image, patches: &[Patch], x: usize, y: usize) -> [f32; 4] {
 
 /// The texels of `rect` (full-resolution pixels) of a texture that holds `image` reduced
 /// by `k` (each texel the mean of its k × k block, as the upload has it): the texel
-/// rectangle `(x, y, w, h)` and its row-major values.
+/// rectangle `(x, y, w, h)` and its row-major values. At most the texture's size (16 bytes
+/// a texel); `None` when that much memory cannot be had.
 pub fn texels(
     image: &Image,
     patches: &[Patch],
     rect: Rect,
     k: usize,
-) -> ((usize, usize, usize, usize), Vec<[f32; 4]>) {
+) -> Option<((usize, usize, usize, usize), Vec<[f32; 4]>)> {
     let k = k.max(1);
     let (tw, th) = (image.width.div_ceil(k), image.height.div_ceil(k));
     let x0 = rect.x.max(0) as usize / k;
@@ -175,7 +176,8 @@ pub fn texels(
     let x1 = ((rect.x.max(0) as usize + rect.width).div_ceil(k)).min(tw);
     let y1 = ((rect.y.max(0) as usize + rect.height).div_ceil(k)).min(th);
     let (w, h) = (x1.saturating_sub(x0), y1.saturating_sub(y0));
-    let mut out = Vec::with_capacity(w * h);
+    let mut out = Vec::new();
+    out.try_reserve_exact(w * h).ok()?;
     for ty in y0..y0 + h {
         for tx in x0..x0 + w {
             if k == 1 {
@@ -196,7 +198,7 @@ pub fn texels(
             out.push(s.map(|v| v / n.max(1) as f32));
         }
     }
-    ((x0, y0, w, h), out)
+    Some(((x0, y0, w, h), out))
 }
 
 #[cfg(test)]
@@ -234,7 +236,7 @@ mod tests {
             glass: Arc::new(g),
             mask: Arc::new(mask),
         };
-        let ((x0, y0, w, h), t) = texels(&image, &[patch], frame, 1);
+        let ((x0, y0, w, h), t) = texels(&image, &[patch], frame, 1).unwrap();
         assert_eq!((x0, y0, w, h), (10, 5, 20, 20));
         for y in 0..h {
             for x in 0..w {
@@ -255,7 +257,7 @@ mod tests {
             glass: Arc::new(glass(8, 8)),
             mask: Arc::new(mask.clone()),
         };
-        let ((x0, y0, w, _), t) = texels(&image, std::slice::from_ref(&patch), frame, 1);
+        let ((x0, y0, w, _), t) = texels(&image, std::slice::from_ref(&patch), frame, 1).unwrap();
         for (i, v) in t.iter().enumerate() {
             let (x, y) = (x0 + i % w, y0 + i / w);
             if mask.get(x, y) == 0.0 {
@@ -265,13 +267,13 @@ mod tests {
             }
         }
         // Nothing pasted: the photo (a patch that goes away writes this back).
-        let ((_, _, _, _), t0) = texels(&image, &[], frame, 1);
+        let ((_, _, _, _), t0) = texels(&image, &[], frame, 1).unwrap();
         for (i, v) in t0.iter().enumerate() {
             let (x, y) = (x0 + i % w, y0 + i / w);
             assert_eq!(*v, image.get(x, y));
         }
         // Reduced by 2: each texel the mean of its block, as the upload reduces the photo.
-        let ((rx, ry, rw, rh), t2) = texels(&image, &[], Rect::new(0, 0, 40, 30), 2);
+        let ((rx, ry, rw, rh), t2) = texels(&image, &[], Rect::new(0, 0, 40, 30), 2).unwrap();
         assert_eq!((rx, ry, rw, rh), (0, 0, 20, 15));
         let want =
             image.get(2, 2)[0] + image.get(3, 2)[0] + image.get(2, 3)[0] + image.get(3, 3)[0];
