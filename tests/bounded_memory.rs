@@ -419,6 +419,11 @@ fn random_params(rng: &mut Rng, quad: [[f64; 2]; 4]) -> EditParams {
     p.projection.on_object = u(0.0, 1.0) < 0.5;
     p.composite.tint = [u(0.0, 2.0) as f32, u(0.01, 2.0) as f32, u(0.0, 2.0) as f32];
     p.composite.black_level = 10f64.powf(u(-6.0, 0.0)) as f32;
+    p.glass.enabled = u(0.0, 1.0) < 0.4;
+    p.glass.frost = [0.0, u(0.0, 1.0), 1.0][(u(0.0, 3.0)) as usize];
+    p.glass.highlights = u(0.0, 1.0);
+    p.glass.tint = (u(0.0, 1.0) < 0.5).then(|| [u(0.01, 1.0) as f32, u(0.01, 1.0) as f32, 1.0]);
+    p.lens.ior = u(1.0, 2.5);
     p
 }
 
@@ -432,7 +437,7 @@ fn random_params(rng: &mut Rng, quad: [[f64; 2]; 4]) -> EditParams {
 fn the_whole_render_stays_under_its_stated_bound_for_random_inputs() {
     let _serial = serial();
     let mut rng = Rng(0x5eed_0010);
-    let (mut rendered, mut refused) = (0, 0);
+    let (mut rendered, mut refused, mut with_glass) = (0, 0, 0);
     let mut worst = 0.0f64;
     let mut case = 0;
     while case < 30 {
@@ -461,6 +466,7 @@ fn the_whole_render_stays_under_its_stated_bound_for_random_inputs() {
         match (result, bound) {
             (Ok(out), Some(bound)) => {
                 rendered += 1;
+                with_glass += out.glass.is_some() as usize;
                 assert!(
                     out.image.pixels.iter().flatten().all(|v| v.is_finite()),
                     "case {case} ({what}): non-finite output\n{params:?}"
@@ -482,6 +488,13 @@ fn the_whole_render_stays_under_its_stated_bound_for_random_inputs() {
             }
         }
     }
-    eprintln!("{rendered} rendered, {refused} refused; worst peak {worst:.2} of the bound");
+    eprintln!(
+        "{rendered} rendered ({with_glass} with glass), {refused} refused; worst peak \
+         {worst:.2} of the bound"
+    );
     assert!(rendered >= 15, "only {rendered} of 30 cases rendered");
+    assert!(
+        with_glass >= 3,
+        "only {with_glass} rendered cases made the object glass"
+    );
 }

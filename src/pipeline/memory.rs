@@ -46,6 +46,20 @@ pub const LENS_BYTES_PER_CELL: u64 = 4 * (crate::lens::trace::CHUNKS as u64 + 1)
 /// of at most 161²) and the shadow finder's reduced copy (at most 512² pixels, 64 bytes each).
 pub const LENS_FIXED_BYTES: u64 = 20 << 20;
 
+/// The glass stage (when the object is made glass), per pixel of the background's region
+/// (the frame grown by the context on every side, at the pipe's scale): the photo, its
+/// rebuilt copy, the coverage and the roles (29), the inpainting's pyramid (a third more)
+/// and, at each level, its matching field, distances, votes and lookup tables (about 40),
+/// with room to spare.
+pub const GLASS_REGION_BYTES: u64 = 160;
+
+/// The glass stage per frame pixel: the body's depth and normals, the refracted lookups,
+/// the absorption, frosting's two passes, the highlights and the glass itself.
+pub const GLASS_FRAME_BYTES: u64 = 128;
+
+/// The glass per image pixel: the photo with the glass pasted in (the composite's base).
+pub const GLASS_IMAGE_BYTES: u64 = 16;
+
 /// Bytes independent of the sizes: FFT plans, the bilateral grid's minimum, thread-local
 /// scratch rows, the stages' small tables.
 pub const FIXED_BYTES: u64 = 16 << 20;
@@ -53,7 +67,9 @@ pub const FIXED_BYTES: u64 = 16 << 20;
 /// The most bytes [`super::Pipeline::render`] allocates for `inputs` and `params`, beyond
 /// the inputs themselves, starting from an empty pipeline: `IMAGE_BYTES·N + Σ_pipes
 /// (FRAME_BYTES·F + (FFT_BYTES + FFT_BYTES_PER_SCALE·nscale)·P) + FIXED_BYTES`, over the θ*
-/// search's pipe (when θ* is searched) and the full-resolution pipe. An error where the
+/// search's pipe (when θ* is searched) and the full-resolution pipe; with glass,
+/// `GLASS_REGION_BYTES·G + GLASS_FRAME_BYTES·F + GLASS_IMAGE_BYTES·N` more (G the
+/// background's region); in the focused mode, the light's grid. An error where the
 /// render itself would refuse the sizes (an empty mask, an FFT frame past its bound).
 pub fn render_memory_bound(inputs: &Inputs, params: &EditParams) -> Result<u64> {
     let bbox = bounding_box(&inputs.mask, 0.0).ok_or(Error::EmptyMask)?;
@@ -67,6 +83,17 @@ pub fn render_memory_bound(inputs: &Inputs, params: &EditParams) -> Result<u64> 
     }
     let n = (inputs.image.width * inputs.image.height) as u64;
     let mut bytes = IMAGE_BYTES * n + FIXED_BYTES;
+    if params.glass.enabled {
+        let g = &pipes[0].0;
+        let (fw, fh) = g.size();
+        let f = g.factor.max(1);
+        let context = crate::glass::context_pixels(g.object_size * f as f64).div_ceil(f);
+        let region = ((fw + 2 * context) * (fh + 2 * context)) as u64;
+        bytes = bytes
+            .saturating_add(GLASS_REGION_BYTES * region)
+            .saturating_add(GLASS_FRAME_BYTES * (fw * fh) as u64)
+            .saturating_add(GLASS_IMAGE_BYTES * n);
+    }
     for (g, maps) in pipes {
         bytes = bytes.saturating_add(pipe_bytes(&g, params, maps)?);
     }
