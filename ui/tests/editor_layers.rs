@@ -280,3 +280,18 @@ fn hiding_a_layer_leaves_its_light_out_and_a_preset_is_one_click() {
     settle(&mut h, LONG);
     assert!(h.state().preview.layers.is_empty());
 }
+
+#[test]
+fn more_visible_layers_than_the_live_preview_holds_are_said_so() {
+    let setup = Setup::new();
+    let mut h = open_scene(&setup);
+    let note = "The live preview shows";
+    for _ in 0..3 {
+        press_button(&mut h, "Add");
+    }
+    assert_eq!(h.state().doc.as_ref().unwrap().layer_count(), 4);
+    assert!(h.query_by_label_contains(note).is_none(), "four fit");
+    press_button(&mut h, "Add");
+    assert_eq!(h.state().doc.as_ref().unwrap().layer_count(), 5);
+    h.get_by_label_contains("shows 4 of the 5 visible layers");
+}

@@ -2,6 +2,7 @@
 //! selected layer's looks: the paper's Table 1 presets and the artist's own.
 
 use crate::document::{Document, Edit};
+use crate::gpu::GPU_LAYERS;
 use crate::intent::Intent;
 use crate::settings::UserPreset;
 use caustics::edit::TABLE_1;
@@ -37,6 +38,23 @@ pub fn show(ui: &mut egui::Ui, doc: &Document, presets: &[&UserPreset]) -> Vec<I
                 intents.push(Edit::SelectLayer(i).into());
             }
         });
+    }
+    // The GPU composites a few layers in one pass: say which are live when more are on.
+    let live = doc
+        .preview_order(GPU_LAYERS)
+        .into_iter()
+        .filter(|&i| doc.layer_visible(i))
+        .count();
+    let visible = (0..n).filter(|&i| doc.layer_visible(i)).count();
+    if visible > live {
+        ui.label(
+            egui::RichText::new(format!(
+                "The live preview shows {live} of the {visible} visible layers (the selected \
+                 one first); the export has every one."
+            ))
+            .small()
+            .weak(),
+        );
     }
     ui.horizontal_wrapped(|ui| {
         if ui
