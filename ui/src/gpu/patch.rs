@@ -159,6 +159,9 @@ fn composed(image: &Image, patches: &[Patch], x: usize, y: usize) -> [f32; 4] {
     px
 }
 
+/// A texture's rectangle of texels: x, y, width, height.
+pub type TexelRect = (usize, usize, usize, usize);
+
 /// The texels of `rect` (full-resolution pixels) of a texture that holds `image` reduced
 /// by `k` (each texel the mean of its k × k block, as the upload has it): the texel
 /// rectangle `(x, y, w, h)` and its row-major values. At most the texture's size (16 bytes
@@ -168,7 +171,7 @@ pub fn texels(
     patches: &[Patch],
     rect: Rect,
     k: usize,
-) -> Option<((usize, usize, usize, usize), Vec<[f32; 4]>)> {
+) -> Option<(TexelRect, Vec<[f32; 4]>)> {
     let k = k.max(1);
     let (tw, th) = (image.width.div_ceil(k), image.height.div_ceil(k));
     let x0 = rect.x.max(0) as usize / k;
