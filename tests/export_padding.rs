@@ -44,15 +44,6 @@ fn demo_depth(factor: usize) -> (Plane, FilterParams) {
     ((*out.depth).clone(), filter)
 }
 
-fn max_diff(a: &SymmetryMap, b: &SymmetryMap) -> f32 {
-    a.map
-        .data
-        .iter()
-        .zip(&b.map.data)
-        .map(|(x, y)| (x - y).abs())
-        .fold(0.0, f32::max)
-}
-
 /// The unbounded-padding reference: one spectrum padded by 6 largest wavelengths.
 fn reference(depth: &Plane, filter: &FilterParams, d: u32) -> SymmetryMap {
     let spec = Spectrum::new(depth, (6.0 * filter.max_wavelength()).ceil() as usize);
@@ -79,7 +70,7 @@ fn the_export_rule_matches_unbounded_padding_on_the_demo_depth() {
             !pad.is_uniform(),
             "the demo's small scales run on smaller frames"
         );
-        let e = max_diff(
+        let e = symmetry::max_abs_diff(
             &padded(&depth, &filter, &pad, d),
             &reference(&depth, &filter, d),
         );
@@ -89,7 +80,7 @@ fn the_export_rule_matches_unbounded_padding_on_the_demo_depth() {
     assert!(worst.iter().all(|&(_, e)| e <= TOLERANCE), "{worst:?}");
     // The test can fail: the preview's padding (1 largest wavelength) does not meet it.
     let cheap = Padding::uniform(pipeline::pad_pixels(&frame, &filter), filter.nscale);
-    let e = max_diff(
+    let e = symmetry::max_abs_diff(
         &padded(&depth, &filter, &cheap, 20),
         &reference(&depth, &filter, 20),
     );
@@ -111,7 +102,7 @@ fn the_largest_scale_capped_as_on_the_12_mp_scene_stays_within_the_promise() {
             *p = (*p).min(cap);
         }
         let pad = pad.fitted(depth.width, depth.height, &filter);
-        let e = max_diff(
+        let e = symmetry::max_abs_diff(
             &padded(&depth, &filter, &pad, d),
             &reference(&depth, &filter, d),
         );
@@ -162,7 +153,10 @@ fn the_pipeline_s_full_resolution_maps_match_unbounded_padding() {
         let filter = pipeline::filter_in_pixels(&p, out.geometry.object_size);
         let map = out.maps[0].as_ref().unwrap();
         assert!(map.map.sum() > 1.0, "d = {d}: an empty map proves nothing");
-        worst.push((d, max_diff(map, &reference(&out.depth, &filter, d))));
+        worst.push((
+            d,
+            symmetry::max_abs_diff(map, &reference(&out.depth, &filter, d)),
+        ));
     }
     eprintln!("max |ΔS| per d: {worst:?}");
     assert!(worst.iter().all(|&(_, e)| e <= TOLERANCE), "{worst:?}");
@@ -191,14 +185,17 @@ fn survey() {
         let mut line = format!("d = {d:2}:");
         for k in ks {
             let pad = Padding::uniform((k * lmax).ceil() as usize, filter.nscale);
-            line += &format!(" {:.4}", max_diff(&padded(&depth, &filter, &pad, d), &r));
+            line += &format!(
+                " {:.4}",
+                symmetry::max_abs_diff(&padded(&depth, &filter, &pad, d), &r)
+            );
         }
         let pad =
             pipeline::export_padding(&params().frame, &filter, d, (depth.width, depth.height));
         line += &format!(
             " | rule {:.2} λ: {:.4}",
             symmetry::exact_pad_wavelengths(&filter, d),
-            max_diff(&padded(&depth, &filter, &pad, d), &r)
+            symmetry::max_abs_diff(&padded(&depth, &filter, &pad, d), &r)
         );
         eprintln!("{line}");
     }

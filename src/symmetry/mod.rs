@@ -45,9 +45,9 @@ pub fn clear_caches() {
     kernel::clear_spare_products();
 }
 
-/// The largest |a − b| between two maps of one frame (the kernel's and the multirate tests').
-#[cfg(test)]
-fn max_abs_diff(a: &SymmetryMap, b: &SymmetryMap) -> f32 {
+/// The largest |a − b| between two maps of one frame (the padding rules' accuracy, and the
+/// kernel's and the multirate tests').
+pub fn max_abs_diff(a: &SymmetryMap, b: &SymmetryMap) -> f32 {
     a.map
         .data
         .iter()

@@ -94,15 +94,6 @@ pub(super) fn cost_table(scene: &Scene, exact: &RenderOutput) -> Result<()> {
     Ok(())
 }
 
-fn max_diff(a: &SymmetryMap, b: &SymmetryMap) -> f32 {
-    a.map
-        .data
-        .iter()
-        .zip(&b.map.data)
-        .map(|(x, y)| (x - y).abs())
-        .fold(0.0, f32::max)
-}
-
 /// Both rules' max |ΔS| against 6 largest wavelengths, d = 1..20, on the demo's depth at
 /// 1/2 (the error depends on the padding in wavelengths; `tests/export_padding.rs` checks
 /// the export rule the same way).
@@ -141,11 +132,11 @@ pub(super) fn accuracy_table(demo: &Scene) -> Result<()> {
         let e = maps_with(depth, &filter, |_| pad.clone(), &[d], 57.0)?
             .0
             .remove(0);
-        let err = max_diff(&e, &reference);
+        let err = symmetry::max_abs_diff(&e, &reference);
         worst = worst.max(err);
         println!(
             "| {d} | {:.4} | {:?} | {err:.4} |",
-            max_diff(&p, &reference),
+            symmetry::max_abs_diff(&p, &reference),
             pad.per_scale
         );
     }
