@@ -5,12 +5,11 @@
 
 mod common;
 
-use caustics_editor::app::{AppOptions, EditorApp};
+use caustics_editor::app::AppOptions;
 use caustics_editor::dialogs::FileDialogs;
 use caustics_editor::state::Tool;
 use common::*;
 use egui::{Key, Modifiers};
-use egui_kittest::Harness;
 use std::path::{Path, PathBuf};
 use std::sync::mpsc::{channel, Receiver, Sender};
 use std::sync::{Arc, Mutex};
@@ -48,18 +47,6 @@ impl FileDialogs for SlowDialogs {
     fn locate(&mut self, _: &Path) -> Option<PathBuf> {
         self.wait("locate")
     }
-}
-
-fn stroke(h: &mut Harness<'_, EditorApp>, a: [f32; 2], b: [f32; 2]) {
-    let (a, b) = (screen(h, a), screen(h, b));
-    move_to(h, a);
-    h.step();
-    press(h, a, true);
-    h.step();
-    move_to(h, b);
-    h.step();
-    press(h, b, false);
-    h.step();
 }
 
 #[test]

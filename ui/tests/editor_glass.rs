@@ -5,37 +5,13 @@
 
 mod common;
 
-use caustics::control::Control;
-use caustics::pipeline::{Inputs, LayerEdit, LayeredPipeline};
-use caustics_editor::app::EditorApp;
 use caustics_editor::state::{Tool, ViewMode};
 use common::*;
 use egui::{Key, Modifiers};
 use egui_kittest::kittest::Queryable;
-use egui_kittest::Harness;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 const LONG: Duration = Duration::from_secs(120);
-
-fn stroke(h: &mut Harness<'_, EditorApp>, a: [f32; 2], b: [f32; 2]) {
-    let (a, b) = (screen(h, a), screen(h, b));
-    move_to(h, a);
-    h.step();
-    press(h, a, true);
-    h.step();
-    move_to(h, b);
-    h.step();
-    press(h, b, false);
-    h.step();
-}
-
-fn click_label(h: &mut Harness<'_, EditorApp>, label: &str) {
-    h.get_by_label(label).hover();
-    h.step();
-    h.get_by_label(label).click();
-    h.step();
-    h.step();
-}
 
 #[test]
 fn the_glass_panel_makes_the_object_glass_in_the_preview_and_the_export() {
@@ -69,7 +45,7 @@ fn the_glass_panel_makes_the_object_glass_in_the_preview_and_the_export() {
     );
 
     // One click: the object is glass, as one undoable edit.
-    click_label(&mut h, "make it glass");
+    press_button(&mut h, "make it glass");
     {
         let doc = h.state().doc.as_ref().unwrap();
         assert!(doc.params.glass.enabled);
@@ -116,7 +92,7 @@ fn the_glass_panel_makes_the_object_glass_in_the_preview_and_the_export() {
     h.get_by_role_and_label(button, "View").click();
     h.step();
     h.step();
-    click_label(&mut h, "Background");
+    press_button(&mut h, "Background");
     assert_eq!(h.state().ui_state.view, ViewMode::Background);
     settle(&mut h, LONG);
     {
@@ -143,36 +119,11 @@ fn the_glass_panel_makes_the_object_glass_in_the_preview_and_the_export() {
     h.key_press_modifiers(Modifiers::COMMAND, Key::E);
     h.step();
     wait_dialog(&mut h);
-    let t0 = Instant::now();
-    while h.state().exporting.is_some() {
-        h.step();
-        assert!(t0.elapsed() < LONG, "the export did not finish");
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    wait_export(&mut h, LONG);
     let (exported, _) = caustics::io::load_image(&out).unwrap();
     let doc = h.state().doc.as_ref().unwrap();
-    let layers = doc.layers();
-    let inputs: Vec<Inputs> = layers
-        .iter()
-        .map(|l| Inputs::new(doc.image.clone(), None, l.mask.clone()).unwrap())
-        .collect();
-    let edits: Vec<LayerEdit> = layers
-        .iter()
-        .zip(&inputs)
-        .map(|(l, inputs)| LayerEdit {
-            id: l.id,
-            visible: l.visible,
-            inputs,
-            params: &l.params,
-        })
-        .collect();
-    let r = LayeredPipeline::new()
-        .render(&edits, None, true, &Control::default())
-        .unwrap();
+    let r = engine_render(doc);
     assert!(r.glass_base.is_some(), "the export has glass");
-    let bits = |img: &caustics::Image| -> Vec<u32> {
-        img.pixels.iter().flatten().map(|v| v.to_bits()).collect()
-    };
     assert!(
         bits(&exported) == bits(&r.image),
         "the export is not the engine's render"

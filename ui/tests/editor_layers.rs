@@ -3,8 +3,6 @@
 
 mod common;
 
-use caustics::control::Control;
-use caustics::pipeline::{Inputs, LayerEdit, LayeredPipeline};
 use caustics::project::Project;
 use caustics_editor::app::EditorApp;
 use caustics_editor::state::Tool;
@@ -13,22 +11,9 @@ use egui::{Key, Modifiers};
 use egui_kittest::kittest::Queryable;
 use egui_kittest::Harness;
 use std::sync::Arc;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 const LONG: Duration = Duration::from_secs(120);
-
-/// A stroke of the brush from `a` to `b` (image pixels), by mouse.
-fn stroke(h: &mut Harness<'_, EditorApp>, a: [f32; 2], b: [f32; 2]) {
-    let (a, b) = (screen(h, a), screen(h, b));
-    move_to(h, a);
-    h.step();
-    press(h, a, true);
-    h.step();
-    move_to(h, b);
-    h.step();
-    press(h, b, false);
-    h.step();
-}
 
 /// The quad tool, then four clicks at `corners`.
 fn place_quad(h: &mut Harness<'_, EditorApp>, corners: [[f32; 2]; 4]) {
@@ -37,24 +22,6 @@ fn place_quad(h: &mut Harness<'_, EditorApp>, corners: [[f32; 2]; 4]) {
     for c in corners {
         let p = screen(h, c);
         click(h, p);
-    }
-}
-
-/// A click on the button labelled `label`, the pointer brought over it a frame before.
-fn press_button(h: &mut Harness<'_, EditorApp>, label: &str) {
-    h.get_by_label(label).hover();
-    h.step();
-    h.get_by_label(label).click();
-    h.step();
-    h.step();
-}
-
-fn wait_export(h: &mut Harness<'_, EditorApp>) {
-    let t0 = Instant::now();
-    while h.state().exporting.is_some() {
-        h.step();
-        assert!(t0.elapsed() < LONG, "the export did not finish");
-        std::thread::sleep(Duration::from_millis(20));
     }
 }
 
@@ -168,31 +135,10 @@ fn two_layers_built_by_mouse_are_saved_reopened_and_exported() {
     h.key_press_modifiers(Modifiers::COMMAND, Key::E);
     h.step();
     wait_dialog(&mut h);
-    wait_export(&mut h);
+    wait_export(&mut h, LONG);
     let (exported, _) = caustics::io::load_image(&out).unwrap();
     let doc = h.state().doc.as_ref().unwrap();
-    let inputs: Vec<Inputs> = doc
-        .layers()
-        .iter()
-        .map(|l| Inputs::new(doc.image.clone(), None, l.mask.clone()).unwrap())
-        .collect();
-    let layers = doc.layers();
-    let edits: Vec<LayerEdit> = layers
-        .iter()
-        .zip(&inputs)
-        .map(|(l, inputs)| LayerEdit {
-            id: l.id,
-            visible: l.visible,
-            inputs,
-            params: &l.params,
-        })
-        .collect();
-    let r = LayeredPipeline::new()
-        .render(&edits, None, true, &Control::default())
-        .unwrap();
-    let bits = |img: &caustics::Image| -> Vec<u32> {
-        img.pixels.iter().flatten().map(|v| v.to_bits()).collect()
-    };
+    let r = engine_render(doc);
     assert!(
         bits(&exported) == bits(&r.image),
         "the export is not the engine's render"

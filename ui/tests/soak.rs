@@ -103,15 +103,6 @@ fn sweep(h: &mut Harness<'_, EditorApp>, label: &str, from: f32, to: f32) {
     drag(h, at(from), at(to));
 }
 
-fn wait_export(h: &mut Harness<'_, EditorApp>) {
-    let t0 = Instant::now();
-    while h.state().exporting.is_some() {
-        h.step();
-        assert!(t0.elapsed() < LONG, "the export did not finish");
-        std::thread::sleep(Duration::from_millis(20));
-    }
-}
-
 /// Every request answered: the newest result shown, no error.
 fn answered(h: &mut Harness<'_, EditorApp>, what: &str) {
     settle(h, LONG);
@@ -206,7 +197,7 @@ fn a_long_editing_session_on_12_mp_keeps_memory_flat_and_exports_what_the_cli_re
         h.key_press_modifiers(Modifiers::COMMAND, Key::E);
         h.step();
         wait_dialog(&mut h);
-        wait_export(&mut h);
+        wait_export(&mut h, LONG);
         let t = t0.elapsed().as_secs_f64();
         let history = h.state().doc.as_ref().unwrap().history_bytes() as f64 / (1 << 20) as f64;
         let rss = resident_mib() - history;

@@ -1,6 +1,8 @@
 //! Shared helpers: a small synthetic scene on disk and a harness over the real app.
 #![allow(dead_code)]
 
+use caustics::control::Control;
+use caustics::pipeline::{Inputs, LayerEdit, LayeredPipeline, LayeredRender};
 use caustics::raster::{Image, Plane};
 use caustics_editor::app::{AppOptions, EditorApp};
 use caustics_editor::dialogs::FileDialogs;
@@ -210,4 +212,64 @@ pub fn open_scene(setup: &Setup) -> Harness<'static, EditorApp> {
     h.step();
     h.step();
     h
+}
+
+/// A stroke of the brush from `a` to `b` (image pixels), by mouse.
+pub fn stroke(h: &mut Harness<'_, EditorApp>, a: [f32; 2], b: [f32; 2]) {
+    let (a, b) = (screen(h, a), screen(h, b));
+    move_to(h, a);
+    h.step();
+    press(h, a, true);
+    h.step();
+    move_to(h, b);
+    h.step();
+    press(h, b, false);
+    h.step();
+}
+
+/// A click on the widget labelled `label`, the pointer brought over it a frame before.
+pub fn press_button(h: &mut Harness<'_, EditorApp>, label: &str) {
+    use egui_kittest::kittest::Queryable;
+    h.get_by_label(label).hover();
+    h.step();
+    h.get_by_label(label).click();
+    h.step();
+    h.step();
+}
+
+/// Steps until the running export has finished.
+pub fn wait_export(h: &mut Harness<'_, EditorApp>, timeout: Duration) {
+    let t0 = Instant::now();
+    while h.state().exporting.is_some() {
+        h.step();
+        assert!(t0.elapsed() < timeout, "the export did not finish");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// The engine's render of every layer of `doc`, as the editor's export must write it.
+pub fn engine_render(doc: &caustics_editor::document::Document) -> LayeredRender {
+    let layers = doc.layers();
+    let inputs: Vec<Inputs> = layers
+        .iter()
+        .map(|l| Inputs::new(doc.image.clone(), None, l.mask.clone()).unwrap())
+        .collect();
+    let edits: Vec<LayerEdit> = layers
+        .iter()
+        .zip(&inputs)
+        .map(|(l, inputs)| LayerEdit {
+            id: l.id,
+            visible: l.visible,
+            inputs,
+            params: &l.params,
+        })
+        .collect();
+    LayeredPipeline::new()
+        .render(&edits, None, true, &Control::default())
+        .unwrap()
+}
+
+/// An image's samples as bits, to compare exactly.
+pub fn bits(img: &Image) -> Vec<u32> {
+    img.pixels.iter().flatten().map(|v| v.to_bits()).collect()
 }
