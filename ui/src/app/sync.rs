@@ -159,8 +159,7 @@ impl EditorApp {
         let Some(doc) = self.doc.as_ref() else {
             return (Vec::new(), 0);
         };
-        let compare = self.ctx.input(|i| i.key_down(egui::Key::Backslash))
-            && !self.ctx.egui_wants_keyboard_input();
+        let compare = crate::canvas::showing_original(&self.ctx);
         let mut h = DefaultHasher::new();
         let mut patches = Vec::new();
         match self.ui_state.view {
@@ -181,16 +180,16 @@ impl EditorApp {
                     let Some(i) = (0..doc.layer_count()).find(|&i| doc.layer_id(i) == *id) else {
                         continue;
                     };
-                    let l = doc.layer(i);
-                    if !l.visible {
+                    if !doc.layer_visible(i) {
                         continue;
                     }
-                    (2u8, Arc::as_ptr(&g.glass) as usize, l.mask_gen).hash(&mut h);
+                    let (mask, mask_gen) = doc.layer_mask(i);
+                    (2u8, Arc::as_ptr(&g.glass) as usize, mask_gen).hash(&mut h);
                     patches.push(Patch::Glass {
                         frame: g.frame,
                         factor: g.factor,
                         glass: g.glass.clone(),
-                        mask: l.mask,
+                        mask,
                     });
                 }
             }

@@ -11,6 +11,7 @@
 mod paint;
 mod view;
 
+pub use paint::showing_original;
 use paint::GRAB_RADIUS;
 pub use view::ViewTransform;
 

@@ -60,6 +60,11 @@ fn caption(painter: &egui::Painter, rect: Rect, text: &str, size: f32) {
     );
 }
 
+/// Whether `\` is held to show the original (not while a text field takes the keys).
+pub fn showing_original(ctx: &egui::Context) -> bool {
+    ctx.input(|i| i.key_down(Key::Backslash)) && !ctx.egui_wants_keyboard_input()
+}
+
 /// The image as `look.view` shows it (the original while `\` is held).
 #[allow(clippy::too_many_arguments)]
 pub fn image(
@@ -73,7 +78,7 @@ pub fn image(
     textures: &mut Textures,
 ) {
     let ppp = ui.ctx().pixels_per_point();
-    let compare = ui.input(|i| i.key_down(Key::Backslash)) && !ui.ctx().egui_wants_keyboard_input();
+    let compare = showing_original(ui.ctx());
     let mode = if compare {
         ViewMode::Original
     } else {

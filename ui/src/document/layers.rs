@@ -90,6 +90,16 @@ impl Document {
         l
     }
 
+    /// Layer `i`'s current mask and its generation, without copying the rest of the layer
+    /// (the document's own for the selected one).
+    pub fn layer_mask(&self, i: usize) -> (Arc<Plane>, u64) {
+        if i == self.selected {
+            (self.mask.clone(), self.mask_gen)
+        } else {
+            (self.layers[i].mask.clone(), self.layers[i].mask_gen)
+        }
+    }
+
     /// The id of layer `i`.
     pub fn layer_id(&self, i: usize) -> u64 {
         self.layers[i].id
