@@ -4,9 +4,11 @@
 //!
 //! 1. [`background`]: what the object hides, rebuilt from the photo around it (a
 //!    multi-scale patch inpainting), keyed by the photo and the mask only;
-//! 2. [`refract`]: that background seen through the object, each pixel's lookup displaced
-//!    along the refracted view ray through the thickness the recovered depth gives
-//!    (index 1 bends nothing; thin parts bend less than thick ones);
+//! 2. [`refract`] and [`view`]: that background seen through the object, half from each
+//!    pixel's lookup displaced along the refracted view ray through the thickness the
+//!    recovered depth gives (index 1 bends nothing; thin parts bend less than thick ones),
+//!    half from the view ray traced through the focused light's glass body of revolution
+//!    ([`TRACED_SHARE`]);
 //! 3. [`specular`]: the opaque object's highlights kept (what rises above its smooth
 //!    diffuse shading) and a Fresnel rim that reflects more at grazing angles;
 //! 4. [`tint`]: Beer–Lambert absorption with the thickness, and the frosting blur of what
@@ -20,6 +22,7 @@ pub mod background;
 pub mod refract;
 pub mod specular;
 pub mod tint;
+pub mod view;
 
 use crate::control::Control;
 use crate::error::try_vec;
@@ -45,8 +48,9 @@ pub struct GlassParams {
     pub frost: f64,
     /// The share of the opaque object's highlights kept (0 none, 1 all).
     pub highlights: f64,
-    /// How far the view ray is bent through the body: the lookup's displacement is this
-    /// times the body's thickness times the refracted ray's slope.
+    /// How far the view ray is bent through the relief (the half of the view that the
+    /// recovered depth gives; the traced half follows Snell alone): the lookup's
+    /// displacement is this times the body's thickness times the refracted ray's slope.
     pub refraction: f64,
     /// The body's thickness at its deepest point, as a fraction of its width (the widest
     /// disc its silhouette holds: a sphere's diameter, a bottle's body).
@@ -112,6 +116,18 @@ impl GlassParams {
         Ok(())
     }
 }
+
+/// The share of what the glass shows that comes from the view traced through the body of
+/// revolution ([`view`]); the rest is the relief's view (the recovered depth's normals, one
+/// refraction, [`refract`]). The traced view gets a thick lens right (a bottle's floor
+/// inverted and squeezed, a sphere's upside down, the dark bands of total internal
+/// reflection) where the body is turned; the relief's view is smooth and follows the
+/// photo's own shading, and hedges where the body is not a solid of revolution (a torus's
+/// hole). On the tune half of the reference scenes (`caustics bench --glass`), the relief's
+/// view alone gave mean SSIM 0.523 and MAE 0.107, the traced one alone 0.440 and 0.088
+/// (sharp, and where its details are misplaced SSIM punishes them); shares 0.3, 0.5 and 0.7
+/// gave SSIM 0.535, 0.535, 0.528 and MAE 0.094, 0.087, 0.083: 0.5 is taken.
+pub const TRACED_SHARE: f32 = 0.5;
 
 /// The photo around the object and what it hides, on the pipe's grid: the region is the
 /// frame grown by `margin` pipe pixels on every side.
@@ -256,6 +272,19 @@ pub fn make_glass(
     let smooth = tint::blur_plane(&body, p.smoothing * width)?;
     let normals = refract::normals(&smooth, p.thickness * width)?;
     let through = refract::refracted(&seen, bg, &smooth, &normals, width, ior, p)?;
+    let cov = Plane {
+        width: bg.width,
+        height: bg.height,
+        data: bg.coverage.clone(),
+    };
+    let views = view::trace_view(
+        &cov,
+        bg.margin,
+        fw,
+        fh,
+        ior,
+        crate::lens::CAMERA_TILT_DEG.to_radians(),
+    )?;
     let highlights = specular::highlights(bg, fw, fh, object_size)?;
     let tmax = tint.iter().cloned().fold(0f32, f32::max).max(1e-6);
     let tint = tint.map(|c| c / tmax);
@@ -267,6 +296,7 @@ pub fn make_glass(
             let n = normals[i];
             let fres = specular::fresnel(n[2] as f64, ior) as f32;
             let absorb = tint::beer_lambert(tint, d);
+            // The relief's view: the depth's normals, one refraction.
             let t = through[i];
             let mut v = [0f32; 3];
             for c in 0..3 {
@@ -277,6 +307,18 @@ pub fn make_glass(
                 };
                 let reflected = fres * p.reflection as f32 * bg.surround[c];
                 v[c] = transmitted + reflected;
+            }
+            // The body's view: traced through the solid of revolution, blended in.
+            if let Some(vs) = &views {
+                let vw = vs[i];
+                let b =
+                    refract::bilinear(&seen, bg.width, bg.height, vw.at[0] - 0.5, vw.at[1] - 0.5);
+                let k = TRACED_SHARE;
+                for c in 0..3 {
+                    let traced = b[c] * absorb[c] * vw.transmitted
+                        + vw.reflected * p.reflection as f32 * bg.surround[c];
+                    v[c] = (1.0 - k) * v[c] + k * traced;
+                }
             }
             let hl = p.highlights as f32 * highlights[i];
             if hl > 0.0 {

@@ -38,6 +38,16 @@ use serde::{Deserialize, Serialize};
 /// smallest light-direction error there, 11° on average).
 pub const CAMERA_TILT_DEG: f64 = 30.0;
 
+/// The exponent the shaped light is raised to, its energy kept ([`trace::sharpen_cores`]).
+/// The rays are traced through a smooth body of revolution, so the cores they gather are
+/// broader than a real, slightly irregular glass's; raising the light to a power > 1
+/// narrows them without moving them, and without changing the light's sum. 1.25 was chosen
+/// on the tune half of the reference scenes as the exponent that brings the solids'
+/// mean concentration (0.61 at 1) to the traced caustics' own (0.70): 0.69, with r 0.47
+/// (0.48 at 1), offset 0.032 (0.035) and silhouette share 0.093 (0.110). 1.5 and 2 went
+/// past the traced concentration (0.75, 0.84) and lowered r (0.45, 0.40).
+pub const CORE_CONTRAST: f32 = 1.25;
+
 /// Which look the edit computes.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -150,6 +160,7 @@ impl FocusedLight {
         let sigma_px = blur_sigma(params.focus, object_size, self.cell);
         let mut p = trace::gaussian_blur(&self.sharp, sigma_px / self.cell);
         trace::suppress_glow(&mut p, params.glow);
+        trace::sharpen_cores(&mut p, CORE_CONTRAST);
         p
     }
 

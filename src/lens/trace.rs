@@ -130,14 +130,17 @@ pub enum Path {
     Landed([f64; 2], f64),
 }
 
+/// Where the ray from `start` along `v` first meets the body, if it does.
+pub fn entry(body: &Body, start: [f64; 3], v: [f64; 3], eps: f64) -> Option<[f64; 3]> {
+    let (t0, t1) = body.clip(start, v)?;
+    let from = add(start, v, t0.max(0.0));
+    march(body, from, v, true, eps, (t1 - t0.max(0.0)).max(0.0) + eps)
+}
+
 /// One ray's path from `start` along `v`.
 pub fn path(body: &Body, start: [f64; 3], v: [f64; 3], ior: f64, eps: f64, limit: f64) -> Path {
     // Only the part of the ray inside the body's box is marched.
-    let Some((t0, t1)) = body.clip(start, v) else {
-        return Path::Miss;
-    };
-    let from = add(start, v, t0.max(0.0));
-    let Some(p) = march(body, from, v, true, eps, (t1 - t0.max(0.0)).max(0.0) + eps) else {
+    let Some(p) = entry(body, start, v, eps) else {
         return Path::Miss;
     };
     through(body, p, v, ior, eps, limit).map_or(Path::Lost, |(q, w)| Path::Landed(q, w))
@@ -151,6 +154,27 @@ fn through(
     eps: f64,
     limit: f64,
 ) -> Option<([f64; 2], f64)> {
+    let (q, out, w) = exit(body, p, v, ior, eps, limit)?;
+    if out[2] >= -1e-9 {
+        return None;
+    }
+    let s = -q[2].max(0.0) / out[2];
+    let land = add(q, out, s);
+    Some(([land[0], land[1]], w))
+}
+
+/// A ray of direction `v` that meets the body at its surface point `p`: refracted in, across
+/// (up to [`MAX_BOUNCES`] total internal reflections) and out. The exit point, the direction
+/// out and the Fresnel transmittance of the two crossings; `None` when the ray stays
+/// trapped.
+pub fn exit(
+    body: &Body,
+    p: [f64; 3],
+    v: [f64; 3],
+    ior: f64,
+    eps: f64,
+    limit: f64,
+) -> Option<([f64; 3], [f64; 3], f64)> {
     let n = body.normal(p);
     let facing = if dot(v, n) < 0.0 {
         n
@@ -158,7 +182,7 @@ fn through(
         [-n[0], -n[1], -n[2]]
     };
     let (mut d, t_in) = refract(v, facing, 1.0 / ior)?;
-    let mut w = t_in;
+    let w = t_in;
     let mut p = add(p, d, 2.0 * eps);
     for _ in 0..=MAX_BOUNCES {
         let q = march(body, p, d, false, eps, limit)?;
@@ -170,16 +194,7 @@ fn through(
             n
         };
         match refract(d, facing, ior) {
-            Some((out, t_out)) => {
-                w *= t_out;
-                if out[2] >= -1e-9 {
-                    return None;
-                }
-                let q = add(q, out, 0.0);
-                let s = -q[2].max(0.0) / out[2];
-                let land = add(q, out, s);
-                return Some(([land[0], land[1]], w));
-            }
+            Some((out, t_out)) => return Some((q, out, w * t_out)),
             None => {
                 d = reflect(d, facing);
                 p = add(q, d, 2.0 * eps);
@@ -398,9 +413,86 @@ pub fn suppress_glow(p: &mut Plane, glow: f64) {
     }
 }
 
+/// Raises the light to `gamma` and rescales it so its sum is what it was: the brightest
+/// cells gain on the dim ones (γ > 1) while the total light, and so the energy balance with
+/// the shadow, is unchanged. Where the light is brightest stays where it was (a monotone
+/// map), and the result does not depend on the light's scale (exposure).
+pub fn sharpen_cores(p: &mut Plane, gamma: f32) {
+    if gamma == 1.0 {
+        return;
+    }
+    let before: f64 = p.data.iter().map(|v| v.max(0.0) as f64).sum();
+    let peak = p.data.iter().cloned().fold(0f32, f32::max);
+    if before <= 0.0 || peak <= 0.0 || !peak.is_finite() {
+        return;
+    }
+    // Relative to the peak, so a light of any scale neither underflows nor overflows.
+    let mut after = 0f64;
+    for v in &mut p.data {
+        *v = (v.max(0.0) / peak).powf(gamma);
+        after += *v as f64;
+    }
+    let k = (before / after) as f32;
+    for v in &mut p.data {
+        *v *= k;
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn sharpening_keeps_the_energy_and_the_peak_and_ignores_the_scale() {
+        let spot = |scale: f32| {
+            let mut p = Plane::new(41, 41);
+            for y in 0..41 {
+                for x in 0..41 {
+                    let r2 = ((x as f32 - 25.0).powi(2) + (y as f32 - 18.0).powi(2)) / 40.0;
+                    p.set(x, y, scale * (-r2).exp());
+                }
+            }
+            p
+        };
+        let share = |p: &Plane| {
+            let mut v = p.data.clone();
+            v.sort_by(|a, b| b.total_cmp(a));
+            let top: f32 = v[..v.len() / 20].iter().sum();
+            top / v.iter().sum::<f32>()
+        };
+        let before = spot(1.0);
+        let mut p = before.clone();
+        sharpen_cores(&mut p, 1.25);
+        let (s0, s1): (f32, f32) = (before.data.iter().sum(), p.data.iter().sum());
+        assert!((s1 - s0).abs() < 1e-4 * s0, "{s0} → {s1}");
+        assert!(
+            share(&p) > share(&before) + 0.02,
+            "{} → {}",
+            share(&before),
+            share(&p)
+        );
+        let argmax = |p: &Plane| {
+            (0..p.data.len())
+                .max_by(|&a, &b| p.data[a].total_cmp(&p.data[b]))
+                .unwrap()
+        };
+        assert_eq!(argmax(&p), argmax(&before));
+        // At a thousandth and a thousand times the light, the same shape at its own scale.
+        for scale in [1e-3f32, 1e3] {
+            let mut q = spot(scale);
+            sharpen_cores(&mut q, 1.25);
+            for (a, b) in q.data.iter().zip(&p.data) {
+                assert!((a / scale - b).abs() < 1e-5 * p.data[argmax(&p)], "{a} {b}");
+            }
+        }
+        // γ = 1 and an unlit grid are left as they are.
+        let mut q = before.clone();
+        sharpen_cores(&mut q, 1.0);
+        assert_eq!(q.data, before.data);
+        let mut dark = Plane::new(4, 4);
+        sharpen_cores(&mut dark, 1.25);
+        assert!(dark.data.iter().all(|v| *v == 0.0));
+    }
 
     #[test]
     fn refraction_obeys_snell_and_fresnel_at_normal_incidence() {
