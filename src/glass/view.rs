@@ -62,9 +62,11 @@ pub fn trace_view_every(
         return Ok(None);
     };
     // The silhouette's rows give whole-pixel widths: a staircase whose steps would show as
-    // bands through the glass. The profile is smoothed along the height first.
-    body.radius = smooth_profile(&body.radius, 3.0);
-    body.axis_x = smooth_profile(&body.axis_x, 3.0);
+    // bands through the glass; and a profile interpolated linearly between its samples has
+    // a slope, so a normal, constant between them: facets. So the profile is taken at
+    // UPSAMPLE times its samples and smoothed along the height.
+    body.radius = smooth_profile(&upsample(&body.radius, UPSAMPLE), 3.0 * UPSAMPLE as f64);
+    body.axis_x = smooth_profile(&upsample(&body.axis_x, UPSAMPLE), 3.0 * UPSAMPLE as f64);
     let (ct, st) = (body.cos_t, body.sin_t);
     let v = [0.0, ct, -st];
     let front = -(2.0 * body.max_radius + body.height + 10.0);
@@ -159,6 +161,34 @@ pub const MAX_VIEW_RAYS: usize = 1 << 18;
 /// [`MAX_VIEW_RAYS`].
 pub fn view_step(covered: usize) -> usize {
     ((covered as f64 / MAX_VIEW_RAYS as f64).sqrt().ceil() as usize).max(1)
+}
+
+/// How many times the body's profile is resampled for the view ([`trace_view`]).
+const UPSAMPLE: usize = 4;
+
+/// A profile at `k` times its samples, linear between them (its ends kept).
+fn upsample(p: &[f64], k: usize) -> Vec<f64> {
+    if p.len() < 2 || k <= 1 {
+        return p.to_vec();
+    }
+    let n = (p.len() - 1) * k + 1;
+    (0..n)
+        .map(|i| {
+            let (j, f) = (i / k, (i % k) as f64 / k as f64);
+            if j + 1 >= p.len() {
+                p[p.len() - 1]
+            } else if p[j] == 0.0 || p[j + 1] == 0.0 {
+                // A height the silhouette leaves empty stays empty to its neighbours' middle.
+                if f < 0.5 {
+                    p[j]
+                } else {
+                    p[j + 1]
+                }
+            } else {
+                p[j] * (1.0 - f) + p[j + 1] * f
+            }
+        })
+        .collect()
 }
 
 /// A Gaussian of σ samples along a profile, its ends clamped; the profile's zeros (heights

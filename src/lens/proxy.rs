@@ -16,7 +16,7 @@ const PROFILE_SAMPLES: usize = 128;
 /// The body, in full-resolution image pixels: x right, depth away from the camera, z up.
 #[derive(Clone, Debug)]
 pub struct Body {
-    /// Radius at height `i · height / (n − 1)`.
+    /// Radius at height `i · height / (n − 1)`, `n` samples (at least 2).
     pub radius: Vec<f64>,
     /// The axis's x at the same heights.
     pub axis_x: Vec<f64>,
@@ -135,8 +135,9 @@ impl Body {
         if !(0.0..=self.height).contains(&z) {
             return (0.0, self.foot[0]);
         }
-        let t = z / self.height * (PROFILE_SAMPLES - 1) as f64;
-        let i = (t.floor() as usize).min(PROFILE_SAMPLES - 2);
+        let n = self.radius.len();
+        let t = z / self.height * (n - 1) as f64;
+        let i = (t.floor() as usize).min(n - 2);
         let f = t - i as f64;
         (
             self.radius[i] * (1.0 - f) + self.radius[i + 1] * f,
