@@ -13,9 +13,15 @@
 //! the field is no longer searched, only carried up and re-voted: a 1 MP object costs one
 //! patch distance and one vote per pixel at full resolution.
 //!
+//! A straight edge that runs on behind the object (a wall's foot, a table's edge: found by
+//! [`super::lines`]) splits the hole: each side is rebuilt only from its own side of the
+//! edge, and the patches along it only from patches along it at the same offset, so the
+//! region with the longer border cannot flood the other and the edge stays where it was.
+//!
 //! Pixels outside the hole are returned bit for bit. Pixels outside the photo (a frame that
 //! overhangs the border) are neither filled nor used as sources.
 
+use super::lines::Line;
 use crate::control::Control;
 use crate::error::try_vec;
 use crate::{Error, Result};
@@ -59,10 +65,19 @@ struct Level {
     /// Source patch centres: the whole patch known and away from the hole.
     valid: Vec<bool>,
     valid_list: Vec<u32>,
+    /// The straight edges running behind the object, on this level's grid
+    /// ([`super::lines`]): each side of one is rebuilt from its own side.
+    lines: Vec<Line>,
 }
 
 impl Level {
-    fn new(w: usize, h: usize, rgb: Vec<[f32; 3]>, role: Vec<Role>) -> Result<Level> {
+    fn new(
+        w: usize,
+        h: usize,
+        rgb: Vec<[f32; 3]>,
+        role: Vec<Role>,
+        lines: Vec<Line>,
+    ) -> Result<Level> {
         let mut lv = Level {
             w,
             h,
@@ -70,6 +85,7 @@ impl Level {
             role,
             valid: Vec::new(),
             valid_list: Vec::new(),
+            lines,
         };
         lv.find_sources()?;
         Ok(lv)
@@ -162,7 +178,51 @@ impl Level {
                 }
             }
         }
-        Level::new(w2, h2, rgb, role)
+        let lines = self.lines.iter().map(|l| l.coarser(2.0)).collect();
+        Level::new(w2, h2, rgb, role, lines)
+    }
+
+    /// Whether the patch at `s` may stand in for the one at `t`: for every edge, a target
+    /// along it takes a source along it at the same offset (so the edge goes on straight),
+    /// any other target a source wholly on its own side.
+    #[inline]
+    fn allowed(&self, t: usize, s: usize) -> bool {
+        if self.lines.is_empty() {
+            return true;
+        }
+        let r = PATCH_RADIUS as f32;
+        let band = 2.0 * r + 1.0;
+        let (tx, ty, sx, sy) = (t % self.w, t / self.w, s % self.w, s / self.w);
+        self.lines.iter().all(|l| {
+            let (dt, ds) = (l.signed(tx, ty), l.signed(sx, sy));
+            if dt.abs() <= band {
+                (ds - dt).abs() <= 1.0
+            } else {
+                // As far from the edge as the target, up to a patch beyond the band: no
+                // source patch brings the edge's own soft fringe in.
+                ds.signum() == dt.signum() && ds.abs() >= dt.abs().min(band + r) - 1.0
+            }
+        })
+    }
+
+    /// A random source allowed for `t` (a few tries; the last one drawn otherwise).
+    fn random_source(&self, t: usize, rng: &mut Rng) -> u32 {
+        let mut s = self.valid_list[rng.below(self.valid_list.len())];
+        for _ in 0..32 {
+            if self.allowed(t, s as usize) {
+                break;
+            }
+            s = self.valid_list[rng.below(self.valid_list.len())];
+        }
+        s
+    }
+
+    /// Whether pixels `i` and `j` lie on the same side of every edge.
+    fn same_side(&self, i: usize, j: usize) -> bool {
+        let (ix, iy, jx, jy) = (i % self.w, i / self.w, j % self.w, j / self.w);
+        self.lines
+            .iter()
+            .all(|l| l.signed(ix, iy).signum() == l.signed(jx, jy).signum())
     }
 
     fn side(&self) -> usize {
@@ -276,8 +336,8 @@ impl Field {
         let (targets, slot) = Field::targets_of(lv)?;
         let n = targets.len();
         let mut source = try_vec(STAGE, n, 0u32)?;
-        for s in source.iter_mut() {
-            *s = lv.valid_list[rng.below(lv.valid_list.len())];
+        for (s, &t) in source.iter_mut().zip(&targets) {
+            *s = lv.random_source(t as usize, rng);
         }
         let mut f = Field {
             targets,
@@ -304,11 +364,12 @@ impl Field {
                 let ps = coarse.source[ps as usize] as usize;
                 let (px, py) = (ps % cw, ps / cw);
                 let (sx, sy) = (2 * px + x % 2, 2 * py + y % 2);
-                if sx < lv.w && sy < lv.h && lv.valid[sy * lv.w + sx] {
-                    s = Some((sy * lv.w + sx) as u32);
+                let c = sy * lv.w + sx;
+                if sx < lv.w && sy < lv.h && lv.valid[c] && lv.allowed(t as usize, c) {
+                    s = Some(c as u32);
                 }
             }
-            source[k] = s.unwrap_or_else(|| lv.valid_list[rng.below(lv.valid_list.len())]);
+            source[k] = s.unwrap_or_else(|| lv.random_source(t as usize, rng));
         }
         Ok(Field {
             targets,
@@ -354,7 +415,7 @@ impl Field {
                     continue;
                 }
                 let s = (sy * w + sx) as usize;
-                if lv.valid[s] && s as u32 != best.0 {
+                if lv.valid[s] && s as u32 != best.0 && lv.allowed(t as usize, s) {
                     let d = distance(lv, t as usize, s, best.1);
                     if d < best.1 {
                         best = (s as u32, d);
@@ -369,7 +430,7 @@ impl Field {
                 let sy = (by + rng.below(2 * radius as usize + 1) as i64 - radius)
                     .clamp(0, lv.h as i64 - 1);
                 let s = (sy * w + sx) as usize;
-                if lv.valid[s] && s as u32 != best.0 {
+                if lv.valid[s] && s as u32 != best.0 && lv.allowed(t as usize, s) {
                     let d = distance(lv, t as usize, s, best.1);
                     if d < best.1 {
                         best = (s as u32, d);
@@ -453,10 +514,18 @@ impl Field {
 }
 
 /// Fills the coarsest level's hole from its rim inwards (each ring the mean of its known
-/// 8-neighbours), the start the patch search refines.
+/// 8-neighbours on its own side of every edge, then of any), the start the patch search
+/// refines.
 fn onion_fill(lv: &mut Level) -> Result<()> {
-    let (w, h) = (lv.w, lv.h);
     let mut filled: Vec<bool> = lv.role.iter().map(|r| *r == Role::Known).collect();
+    for sided in [true, false] {
+        onion_rings(lv, &mut filled, sided);
+    }
+    Ok(())
+}
+
+fn onion_rings(lv: &mut Level, filled: &mut [bool], sided: bool) {
+    let (w, h) = (lv.w, lv.h);
     loop {
         let mut next = Vec::new();
         for y in 0..h {
@@ -473,7 +542,7 @@ fn onion_fill(lv: &mut Level) -> Result<()> {
                             continue;
                         }
                         let j = yy as usize * w + xx as usize;
-                        if filled[j] {
+                        if filled[j] && (!sided || lv.same_side(i, j)) {
                             for (s, v) in s.iter_mut().zip(lv.rgb[j]) {
                                 *s += v;
                             }
@@ -494,7 +563,6 @@ fn onion_fill(lv: &mut Level) -> Result<()> {
             filled[i] = true;
         }
     }
-    Ok(())
 }
 
 /// Rebuilds the `Hole` pixels of `rgb` (`w × h`, roles in `role`) from the `Known` ones.
@@ -518,7 +586,8 @@ pub fn inpaint(
     }
     let mut r0 = try_vec(STAGE, w * h, Role::Known)?;
     r0.copy_from_slice(role);
-    let finest = Level::new(w, h, out, r0)?;
+    let lines = super::lines::through_hole(w, h, rgb, role);
+    let finest = Level::new(w, h, out, r0, lines)?;
     if finest.valid_list.is_empty() {
         return Err(Error::Stage {
             stage: STAGE,
@@ -608,178 +677,4 @@ fn hole_extent(lv: &Level) -> usize {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn run(
-        w: usize,
-        h: usize,
-        f: impl Fn(usize, usize) -> [f32; 3],
-        hole: impl Fn(usize, usize) -> bool,
-    ) -> (Vec<[f32; 3]>, Vec<[f32; 3]>, Vec<Role>) {
-        let truth: Vec<[f32; 3]> = (0..w * h).map(|i| f(i % w, i / w)).collect();
-        let role: Vec<Role> = (0..w * h)
-            .map(|i| {
-                if hole(i % w, i / w) {
-                    Role::Hole
-                } else {
-                    Role::Known
-                }
-            })
-            .collect();
-        let input: Vec<[f32; 3]> = truth
-            .iter()
-            .zip(&role)
-            .map(|(v, r)| {
-                if *r == Role::Hole {
-                    [1.0, 0.0, 1.0]
-                } else {
-                    *v
-                }
-            })
-            .collect();
-        let out = inpaint(w, h, &input, &role, &Control::default()).unwrap();
-        for i in 0..w * h {
-            if role[i] != Role::Hole {
-                assert_eq!(out[i].map(f32::to_bits), input[i].map(f32::to_bits));
-            }
-        }
-        (truth, out, role)
-    }
-
-    fn disc(cx: f64, cy: f64, r: f64) -> impl Fn(usize, usize) -> bool {
-        move |x, y| ((x as f64 - cx).powi(2) + (y as f64 - cy).powi(2)).sqrt() < r
-    }
-
-    fn hole_mae(truth: &[[f32; 3]], out: &[[f32; 3]], role: &[Role]) -> f64 {
-        let (mut s, mut n) = (0.0, 0);
-        for i in 0..truth.len() {
-            if role[i] == Role::Hole {
-                s += (0..3)
-                    .map(|c| (truth[i][c] - out[i][c]).abs() as f64)
-                    .sum::<f64>()
-                    / 3.0;
-                n += 1;
-            }
-        }
-        s / n as f64
-    }
-
-    #[test]
-    fn a_constant_background_stays_constant() {
-        let (_, out, role) = run(96, 80, |_, _| [0.3, 0.4, 0.5], disc(48.0, 40.0, 20.0));
-        for i in 0..out.len() {
-            if role[i] == Role::Hole {
-                for c in 0..3 {
-                    assert!(
-                        (out[i][c] - [0.3, 0.4, 0.5][c]).abs() < 1e-5,
-                        "{:?}",
-                        out[i]
-                    );
-                }
-            }
-        }
-    }
-
-    #[test]
-    fn stripes_continue_behind_the_hole() {
-        // Vertical stripes 6 px wide: the truth is recovered, not a grey smear.
-        let stripes = |x: usize, _y: usize| {
-            if (x / 6).is_multiple_of(2) {
-                [0.8; 3]
-            } else {
-                [0.1; 3]
-            }
-        };
-        let (truth, out, role) = run(128, 96, stripes, disc(64.0, 48.0, 22.0));
-        let mae = hole_mae(&truth, &out, &role);
-        // A mean fill would be off by 0.35 everywhere.
-        assert!(mae < 0.06, "stripes: hole MAE {mae}");
-    }
-
-    #[test]
-    fn a_checker_continues_behind_the_hole() {
-        let checker = |x: usize, y: usize| {
-            if ((x / 8) + (y / 8)).is_multiple_of(2) {
-                [0.7, 0.6, 0.5]
-            } else {
-                [0.2, 0.15, 0.1]
-            }
-        };
-        let (truth, out, role) = run(128, 112, checker, disc(60.0, 52.0, 20.0));
-        let mae = hole_mae(&truth, &out, &role);
-        assert!(mae < 0.08, "checker: hole MAE {mae}");
-    }
-
-    #[test]
-    fn a_straight_edge_behind_the_hole_stays_straight() {
-        // A wall (dark) over a floor (bright), the edge at y = 40, a disc hole across it.
-        let edge = |_x: usize, y: usize| {
-            if y < 40 {
-                [0.1, 0.1, 0.12]
-            } else {
-                [0.6, 0.55, 0.5]
-            }
-        };
-        let (w, h) = (120, 90);
-        let (_, out, role) = run(w, h, edge, disc(60.0, 42.0, 18.0));
-        // In every column through the hole, the edge (where luminance crosses the middle)
-        // stays within 1.5 px of y = 40, and no pixel is far from either side's value.
-        for x in 43..78 {
-            if !(0..h).any(|y| role[y * w + x] == Role::Hole) {
-                continue;
-            }
-            let lum = |y: usize| out[y * w + x][1];
-            let cross = (1..h)
-                .find(|&y| lum(y) >= 0.325 && lum(y - 1) < 0.325)
-                .unwrap();
-            assert!(
-                (cross as f64 - 40.0).abs() <= 1.5,
-                "column {x}: edge at {cross}"
-            );
-            let mut blurred = 0;
-            for y in 0..h {
-                let l = lum(y);
-                if l > 0.15 && l < 0.5 {
-                    blurred += 1;
-                }
-            }
-            assert!(blurred <= 2, "column {x}: {blurred} px of smear");
-        }
-    }
-
-    #[test]
-    fn a_hole_touching_the_border_is_filled_and_a_full_hole_is_an_error() {
-        let (_, out, role) = run(80, 60, |x, _| [x as f32 / 80.0; 3], |x, _| x < 20);
-        assert!(role
-            .iter()
-            .zip(&out)
-            .all(|(r, v)| *r != Role::Hole || v[0].is_finite()));
-        let w = 40;
-        let rgb = vec![[0.5f32; 3]; w * w];
-        let role = vec![Role::Hole; w * w];
-        let e = inpaint(w, w, &rgb, &role, &Control::default()).unwrap_err();
-        assert!(e.to_string().contains("nothing to rebuild"), "{e}");
-        // Outside pixels are neither filled nor sources.
-        let mut role = vec![Role::Known; w * w];
-        for (i, r) in role.iter_mut().enumerate() {
-            if i % w < 5 {
-                *r = Role::Outside;
-            } else if disc(20.0, 20.0, 6.0)(i % w, i / w) {
-                *r = Role::Hole;
-            }
-        }
-        let mut rgb = vec![[0.5f32; 3]; w * w];
-        for (i, v) in rgb.iter_mut().enumerate() {
-            if i % w < 5 {
-                *v = [9.0; 3];
-            }
-        }
-        let out = inpaint(w, w, &rgb, &role, &Control::default()).unwrap();
-        for i in 0..w * w {
-            if role[i] == Role::Hole {
-                assert!((out[i][0] - 0.5).abs() < 1e-5);
-            }
-        }
-    }
-}
+mod tests;

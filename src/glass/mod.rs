@@ -19,6 +19,7 @@
 //! coverage, so pixels outside the mask are the photo's, bit for bit.
 
 pub mod background;
+pub mod lines;
 pub mod refract;
 pub mod specular;
 pub mod tint;
