@@ -47,6 +47,8 @@ const MIN_CONTRAST: f32 = 0.12;
 
 /// The straight edges of `rgb` (`w × h`, roles in `role`) that run through the hole, the
 /// strongest first.
+// The channel loop indexes each of the 8 neighbours' colour by the channel.
+#[allow(clippy::needless_range_loop)]
 pub fn through_hole(w: usize, h: usize, rgb: &[[f32; 3]], role: &[Role]) -> Vec<Line> {
     if w < 8 || h < 8 {
         return Vec::new();
@@ -133,10 +135,10 @@ pub fn through_hole(w: usize, h: usize, rgb: &[[f32; 3]], role: &[Role]) -> Vec<
     for a in 0..ANGLES {
         let row = &mut acc[a * nrho..(a + 1) * nrho];
         let orig = row.to_vec();
-        for r in 0..nrho {
-            let lo = r.saturating_sub(2);
-            let hi = (r + 2).min(nrho - 1);
-            row[r] = orig[lo..=hi].iter().sum();
+        for (r, v) in row.iter_mut().enumerate() {
+            *v = orig[r.saturating_sub(2)..=(r + 2).min(nrho - 1)]
+                .iter()
+                .sum();
         }
     }
     // Candidate peaks, strongest first.
