@@ -586,7 +586,7 @@ pub fn inpaint(
     }
     let mut r0 = try_vec(STAGE, w * h, Role::Known)?;
     r0.copy_from_slice(role);
-    let lines = super::lines::through_hole(w, h, rgb, role);
+    let lines = super::lines::through_hole(w, h, rgb, role)?;
     let finest = Level::new(w, h, out, r0, lines)?;
     if finest.valid_list.is_empty() {
         return Err(Error::Stage {

@@ -13,6 +13,10 @@
 //! floorboards have similar colours on both sides and are left to the patches).
 
 use super::background::Role;
+use crate::error::{try_vec, try_with_capacity};
+use crate::Result;
+
+const STAGE: &str = "background";
 
 /// A line `nx·x + ny·y = rho` over pixel centres (pixel (i, j) at (i + 0.5, j + 0.5)).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -46,12 +50,13 @@ const ANGLES: usize = 180;
 const MIN_CONTRAST: f32 = 0.12;
 
 /// The straight edges of `rgb` (`w × h`, roles in `role`) that run through the hole, the
-/// strongest first.
+/// strongest first. Memory: a distance and a gradient per pixel (20 bytes) and the Hough
+/// accumulator (180 angles × twice the diagonal, 4 bytes each), all fallible.
 // The channel loop indexes each of the 8 neighbours' colour by the channel.
 #[allow(clippy::needless_range_loop)]
-pub fn through_hole(w: usize, h: usize, rgb: &[[f32; 3]], role: &[Role]) -> Vec<Line> {
+pub fn through_hole(w: usize, h: usize, rgb: &[[f32; 3]], role: &[Role]) -> Result<Vec<Line>> {
     if w < 8 || h < 8 {
-        return Vec::new();
+        return Ok(Vec::new());
     }
     let (mut x0, mut y0, mut x1, mut y1) = (usize::MAX, usize::MAX, 0, 0);
     for y in 0..h {
@@ -65,14 +70,15 @@ pub fn through_hole(w: usize, h: usize, rgb: &[[f32; 3]], role: &[Role]) -> Vec<
         }
     }
     if x0 > x1 {
-        return Vec::new();
+        return Ok(Vec::new());
     }
     let extent = (x1 - x0).max(y1 - y0) + 1;
     let ring = (extent as f32 * 0.15).max(6.0);
-    let near = distance_to_hole(w, h, role, ring);
+    let near = distance_to_hole(w, h, role, ring)?;
     let known = |x: usize, y: usize| role[y * w + x] == Role::Known;
     // Gradients of the ring's known pixels (Sobel, where all 8 neighbours are known).
-    let mut grads: Vec<(usize, usize, f32, f32)> = Vec::new();
+    let ring_px = near.iter().filter(|d| **d <= ring).count();
+    let mut grads: Vec<(usize, usize, f32, f32)> = try_with_capacity(STAGE, ring_px)?;
     for y in 1..h - 1 {
         for x in 1..w - 1 {
             let i = y * w + x;
@@ -101,15 +107,16 @@ pub fn through_hole(w: usize, h: usize, rgb: &[[f32; 3]], role: &[Role]) -> Vec<
         }
     }
     if grads.len() < 16 {
-        return Vec::new();
+        return Ok(Vec::new());
     }
-    let mut mags: Vec<f32> = grads.iter().map(|g| g.2.hypot(g.3)).collect();
+    let mut mags = try_with_capacity(STAGE, grads.len())?;
+    mags.extend(grads.iter().map(|g| g.2.hypot(g.3)));
     let k = mags.len() * 4 / 5;
     mags.select_nth_unstable_by(k, |a, b| a.total_cmp(b));
     let strong = mags[k].max(1e-6);
     let diag = ((w * w + h * h) as f32).sqrt();
     let nrho = 2 * diag.ceil() as usize + 1;
-    let mut acc = vec![0f32; ANGLES * nrho];
+    let mut acc = try_vec(STAGE, ANGLES * nrho, 0f32)?;
     let unit = |a: usize| {
         let t = a as f32 * std::f32::consts::PI / ANGLES as f32;
         (t.cos(), t.sin())
@@ -132,9 +139,10 @@ pub fn through_hole(w: usize, h: usize, rgb: &[[f32; 3]], role: &[Role]) -> Vec<
         }
     }
     // A soft edge spreads its votes over a few distances: summed over 5 bins.
+    let mut orig = try_vec(STAGE, nrho, 0f32)?;
     for a in 0..ANGLES {
         let row = &mut acc[a * nrho..(a + 1) * nrho];
-        let orig = row.to_vec();
+        orig.copy_from_slice(row);
         for (r, v) in row.iter_mut().enumerate() {
             *v = orig[r.saturating_sub(2)..=(r + 2).min(nrho - 1)]
                 .iter()
@@ -174,7 +182,7 @@ pub fn through_hole(w: usize, h: usize, rgb: &[[f32; 3]], role: &[Role]) -> Vec<
             break;
         }
     }
-    out
+    Ok(out)
 }
 
 /// The line fitted (total least squares, weighted by the gradient) to the edge pixels
@@ -355,12 +363,14 @@ fn contrasted(
 }
 
 /// Each pixel's distance to the nearest hole pixel (chamfer, 1 and √2), capped past `cap`.
-fn distance_to_hole(w: usize, h: usize, role: &[Role], cap: f32) -> Vec<f32> {
+fn distance_to_hole(w: usize, h: usize, role: &[Role], cap: f32) -> Result<Vec<f32>> {
     let big = cap + 10.0;
-    let mut d: Vec<f32> = role
-        .iter()
-        .map(|r| if *r == Role::Hole { 0.0 } else { big })
-        .collect();
+    let mut d = try_vec(STAGE, role.len(), big)?;
+    for (v, r) in d.iter_mut().zip(role) {
+        if *r == Role::Hole {
+            *v = 0.0;
+        }
+    }
     let s2 = std::f32::consts::SQRT_2;
     for y in 0..h {
         for x in 0..w {
@@ -400,7 +410,7 @@ fn distance_to_hole(w: usize, h: usize, role: &[Role], cap: f32) -> Vec<f32> {
             d[i] = v;
         }
     }
-    d
+    Ok(d)
 }
 
 #[cfg(test)]
@@ -432,7 +442,7 @@ mod tests {
     fn a_wall_edge_through_the_hole_is_found_and_a_plain_photo_has_none() {
         for slope in [0.0f32, 0.2] {
             let (w, h, rgb, role) = scene(slope);
-            let lines = through_hole(w, h, &rgb, &role);
+            let lines = through_hole(w, h, &rgb, &role).unwrap();
             assert!(!lines.is_empty(), "slope {slope}");
             let l = lines[0];
             // On the edge either side of the hole (the rows' staircase leaves it ±0.5 px).
@@ -444,7 +454,7 @@ mod tests {
         }
         let (w, h, _, role) = scene(0.0);
         let flat = vec![[0.5f32; 3]; w * h];
-        assert!(through_hole(w, h, &flat, &role).is_empty());
+        assert!(through_hole(w, h, &flat, &role).unwrap().is_empty());
     }
 
     #[test]
@@ -456,6 +466,6 @@ mod tests {
                 rgb[y * w + x] = [0.8, 0.8, 0.8];
             }
         }
-        assert!(through_hole(w, h, &rgb, &role).is_empty());
+        assert!(through_hole(w, h, &rgb, &role).unwrap().is_empty());
     }
 }

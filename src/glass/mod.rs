@@ -273,10 +273,12 @@ pub fn make_glass(
     let smooth = tint::blur_plane(&body, p.smoothing * width)?;
     let normals = refract::normals(&smooth, p.thickness * width)?;
     let through = refract::refracted(&seen, bg, &smooth, &normals, width, ior, p)?;
+    let mut data = try_vec(STAGE, bg.coverage.len(), 0f32)?;
+    data.copy_from_slice(&bg.coverage);
     let cov = Plane {
         width: bg.width,
         height: bg.height,
-        data: bg.coverage.clone(),
+        data,
     };
     let views = view::trace_view(
         &cov,

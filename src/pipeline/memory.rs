@@ -50,12 +50,15 @@ pub const LENS_FIXED_BYTES: u64 = 20 << 20;
 /// (the frame grown by the context on every side, at the pipe's scale): the photo, its
 /// rebuilt copy, the coverage and the roles (29), the inpainting's pyramid (a third more)
 /// and, at each level, its matching field, distances, votes and lookup tables (about 40),
-/// with room to spare.
-pub const GLASS_REGION_BYTES: u64 = 160;
+/// the straight edges' search (a distance and a gradient, 20, and the Hough accumulator
+/// over the region's diagonal) and the coverage the view is traced over (4), with room to
+/// spare.
+pub const GLASS_REGION_BYTES: u64 = 192;
 
 /// The glass stage per frame pixel: the body's depth and normals, the refracted lookups,
-/// the absorption, frosting's two passes, the highlights and the glass itself.
-pub const GLASS_FRAME_BYTES: u64 = 128;
+/// the view traced through the body (16), the absorption, frosting's two passes, the
+/// highlights and the glass itself.
+pub const GLASS_FRAME_BYTES: u64 = 144;
 
 /// The glass per image pixel: the photo with the glass pasted in (the composite's base).
 pub const GLASS_IMAGE_BYTES: u64 = 16;
