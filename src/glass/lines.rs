@@ -42,6 +42,8 @@ impl Line {
     }
 }
 
+/// The Hough peaks looked at, strongest first.
+const CANDIDATES: usize = 16;
 /// Lines kept at most.
 const MAX_LINES: usize = 2;
 /// Angle bins over 180°.
@@ -74,11 +76,18 @@ pub fn through_hole(w: usize, h: usize, rgb: &[[f32; 3]], role: &[Role]) -> Resu
     }
     let extent = (x1 - x0).max(y1 - y0) + 1;
     let ring = (extent as f32 * 0.15).max(6.0);
-    let near = distance_to_hole(w, h, role, ring)?;
+    let near = distance_to_hole(w, h, role, ring, [x0, y0, x1, y1])?;
     let known = |x: usize, y: usize| role[y * w + x] == Role::Known;
     // Gradients of the ring's known pixels (Sobel, where all 8 neighbours are known).
-    let ring_px = near.iter().filter(|d| **d <= ring).count();
-    let mut grads: Vec<(usize, usize, f32, f32)> = try_with_capacity(STAGE, ring_px)?;
+    let ring_count = near.iter().filter(|d| **d <= ring).count();
+    let mut grads: Vec<(usize, usize, f32, f32)> = try_with_capacity(STAGE, ring_count)?;
+    // The known pixels of the ring, where the sides' colours are compared.
+    let mut ring_px: Vec<u32> = try_with_capacity(STAGE, ring_count)?;
+    ring_px.extend(
+        (0..w * h)
+            .filter(|&i| role[i] == Role::Known && near[i] <= ring)
+            .map(|i| i as u32),
+    );
     for y in 1..h - 1 {
         for x in 1..w - 1 {
             let i = y * w + x;
@@ -161,7 +170,7 @@ pub fn through_hole(w: usize, h: usize, rgb: &[[f32; 3]], role: &[Role]) -> Resu
     }
     peaks.sort_by(|p, q| q.0.total_cmp(&p.0));
     let mut out: Vec<Line> = Vec::new();
-    for &(_, a, r) in peaks.iter().take(24) {
+    for &(_, a, r) in peaks.iter().take(CANDIDATES) {
         let (c, s) = unit(a);
         let line = Line {
             nx: c,
@@ -171,10 +180,16 @@ pub fn through_hole(w: usize, h: usize, rgb: &[[f32; 3]], role: &[Role]) -> Resu
         let dup = out.iter().any(|l| {
             (l.nx * line.nx + l.ny * line.ny).abs() > 0.98 && (l.rho - line.rho).abs() < ring
         });
+        // A loose look first (the peak places the line within a few pixels), then the
+        // line refitted and looked at closely.
+        if dup || crosses(&line, w, h, role, &grads, strong, ring, &near, 3.0).is_none() {
+            continue;
+        }
         let line = (0..3).fold(line, |l, _| refine(l, &grads, strong));
-        let cr = crosses(&line, w, h, role, &grads, strong, ring, &near);
-        let co = contrasted(&line, w, h, rgb, role, &near, ring);
-        if dup || !cr || !co {
+        let Some(middle) = crosses(&line, w, h, role, &grads, strong, ring, &near, 1.5) else {
+            continue;
+        };
+        if !contrasted(&line, middle, &ring_px, w, rgb, ring) {
             continue;
         }
         out.push(line);
@@ -238,7 +253,9 @@ fn refine(line: Line, grads: &[(usize, usize, f32, f32)], strong: f32) -> Line {
     }
 }
 
-/// Whether the line meets the hole and has edge support in the ring before and after it.
+/// Whether the line meets the hole and has edge support (edge pixels within `tol` of it)
+/// in the ring before and after it:
+/// the hole's middle along the line (the distance along `(−ny, nx)` from the origin) if so.
 #[allow(clippy::too_many_arguments)]
 fn crosses(
     line: &Line,
@@ -249,7 +266,8 @@ fn crosses(
     strong: f32,
     ring: f32,
     near: &[f32],
-) -> bool {
+    tol: f32,
+) -> Option<f32> {
     // Walk along the line: direction (−ny, nx), from the point nearest the origin.
     let (dx, dy) = (-line.ny, line.nx);
     let (px, py) = (line.nx * line.rho, line.ny * line.rho);
@@ -266,9 +284,7 @@ fn crosses(
         }
         t += 0.5;
     }
-    let Some((ta, tb)) = hole_t else {
-        return false;
-    };
+    let (ta, tb) = hole_t?;
     // Edge pixels near the line whose gradient is along its normal, before and after.
     let (mut before, mut after) = (0usize, 0usize);
     for &(x, y, gx, gy) in grads {
@@ -277,7 +293,7 @@ fn crosses(
             continue;
         }
         let d = line.signed(x, y);
-        if d.abs() > 1.5 || near[y * w + x] > ring {
+        if d.abs() > tol || near[y * w + x] > ring {
             continue;
         }
         if (gx * line.nx + gy * line.ny).abs() < 0.94 * m {
@@ -291,7 +307,7 @@ fn crosses(
         }
     }
     let need = (0.6 * ring).max(4.0) as usize;
-    before >= need && after >= need
+    (before >= need && after >= need).then_some(0.5 * (ta + tb))
 }
 
 /// Whether the two sides of the line differ in colour near the hole, before it and after it
@@ -300,52 +316,33 @@ fn crosses(
 /// where it leaves than where it meets the object.)
 fn contrasted(
     line: &Line,
+    middle: f32,
+    ring_px: &[u32],
     w: usize,
-    h: usize,
     rgb: &[[f32; 3]],
-    role: &[Role],
-    near: &[f32],
     ring: f32,
 ) -> bool {
     let (dx, dy) = (-line.ny, line.nx);
     let along = |x: usize, y: usize| dx * (x as f32 + 0.5) + dy * (y as f32 + 0.5);
-    // The hole's middle along the line.
-    let (mut tm, mut n) = (0f64, 0usize);
-    for y in 0..h {
-        for x in 0..w {
-            if role[y * w + x] == Role::Hole && line.signed(x, y).abs() <= 2.0 {
-                tm += along(x, y) as f64;
-                n += 1;
-            }
-        }
-    }
-    if n == 0 {
-        return false;
-    }
-    let tm = (tm / n as f64) as f32;
     // Colour sums: [before, after] × [positive side, negative side].
     let mut sum = [[[0f64; 3]; 2]; 2];
     let mut cnt = [[0usize; 2]; 2];
-    for y in 0..h {
-        for x in 0..w {
-            let i = y * w + x;
-            if role[i] != Role::Known || near[i] > ring {
-                continue;
-            }
-            let d = line.signed(x, y);
-            let side = if (4.0..=4.0 + ring * 0.5).contains(&d) {
-                0
-            } else if (-(4.0 + ring * 0.5)..=-4.0).contains(&d) {
-                1
-            } else {
-                continue;
-            };
-            let part = (along(x, y) > tm) as usize;
-            for c in 0..3 {
-                sum[part][side][c] += rgb[i][c] as f64;
-            }
-            cnt[part][side] += 1;
+    for &i in ring_px {
+        let i = i as usize;
+        let (x, y) = (i % w, i / w);
+        let d = line.signed(x, y);
+        let side = if (4.0..=4.0 + ring * 0.5).contains(&d) {
+            0
+        } else if (-(4.0 + ring * 0.5)..=-4.0).contains(&d) {
+            1
+        } else {
+            continue;
+        };
+        let part = (along(x, y) > middle) as usize;
+        for c in 0..3 {
+            sum[part][side][c] += rgb[i][c] as f64;
         }
+        cnt[part][side] += 1;
     }
     if cnt.iter().flatten().any(|&k| k < 8) {
         return false;
@@ -362,9 +359,20 @@ fn contrasted(
         && dist(b1, a1) < 0.5 * cb.min(ca)
 }
 
-/// Each pixel's distance to the nearest hole pixel (chamfer, 1 and √2), capped past `cap`.
-fn distance_to_hole(w: usize, h: usize, role: &[Role], cap: f32) -> Result<Vec<f32>> {
+/// Each pixel's distance to the nearest hole pixel (chamfer, 1 and √2), capped past `cap`:
+/// computed only over the hole's box (`[x0, y0, x1, y1]`) grown by `cap`, everything
+/// farther being past it.
+fn distance_to_hole(
+    w: usize,
+    h: usize,
+    role: &[Role],
+    cap: f32,
+    hole_box: [usize; 4],
+) -> Result<Vec<f32>> {
     let big = cap + 10.0;
+    let m = cap.ceil() as usize + 2;
+    let (bx0, by0) = (hole_box[0].saturating_sub(m), hole_box[1].saturating_sub(m));
+    let (bx1, by1) = ((hole_box[2] + m).min(w - 1), (hole_box[3] + m).min(h - 1));
     let mut d = try_vec(STAGE, role.len(), big)?;
     for (v, r) in d.iter_mut().zip(role) {
         if *r == Role::Hole {
@@ -372,8 +380,8 @@ fn distance_to_hole(w: usize, h: usize, role: &[Role], cap: f32) -> Result<Vec<f
         }
     }
     let s2 = std::f32::consts::SQRT_2;
-    for y in 0..h {
-        for x in 0..w {
+    for y in by0..=by1 {
+        for x in bx0..=bx1 {
             let i = y * w + x;
             let mut v = d[i];
             if x > 0 {
@@ -391,8 +399,8 @@ fn distance_to_hole(w: usize, h: usize, role: &[Role], cap: f32) -> Result<Vec<f
             d[i] = v;
         }
     }
-    for y in (0..h).rev() {
-        for x in (0..w).rev() {
+    for y in (by0..=by1).rev() {
+        for x in (bx0..=bx1).rev() {
             let i = y * w + x;
             let mut v = d[i];
             if x + 1 < w {

@@ -242,6 +242,33 @@ pub struct GlassFrame {
     pub rgb: Vec<[f32; 3]>,
 }
 
+/// The view traced through the body for every pixel of `bg`'s frame (`fw × fh`), for the
+/// index `ior` ([`view::trace_view`]): what [`make_glass_with`] blends in. It depends on
+/// the mask and the index only, so the pipe caches it apart from tint, frosting and the
+/// rest.
+pub fn trace_views(
+    bg: &Background,
+    fw: usize,
+    fh: usize,
+    ior: f64,
+) -> Result<Option<Vec<view::View>>> {
+    let mut data = try_vec(STAGE, bg.coverage.len(), 0f32)?;
+    data.copy_from_slice(&bg.coverage);
+    let cov = Plane {
+        width: bg.width,
+        height: bg.height,
+        data,
+    };
+    view::trace_view(
+        &cov,
+        bg.margin,
+        fw,
+        fh,
+        ior,
+        crate::lens::CAMERA_TILT_DEG.to_radians(),
+    )
+}
+
 /// The glass stage: the object of `bg` made glass, over the frame (`depth`'s grid).
 /// `object_size` in the pipe's pixels; `tint` the transmittance at the thickest part.
 pub fn make_glass(
@@ -251,6 +278,20 @@ pub fn make_glass(
     ior: f64,
     tint: [f32; 3],
     p: &GlassParams,
+) -> Result<GlassFrame> {
+    let views = trace_views(bg, depth.width, depth.height, ior)?;
+    make_glass_with(bg, depth, object_size, ior, tint, p, views.as_deref())
+}
+
+/// [`make_glass`] with the view through the body already traced ([`trace_views`]).
+pub fn make_glass_with(
+    bg: &Background,
+    depth: &Plane,
+    object_size: f64,
+    ior: f64,
+    tint: [f32; 3],
+    p: &GlassParams,
+    views: Option<&[view::View]>,
 ) -> Result<GlassFrame> {
     let (fw, fh) = (depth.width, depth.height);
     if fw + 2 * bg.margin != bg.width || fh + 2 * bg.margin != bg.height {
@@ -273,21 +314,6 @@ pub fn make_glass(
     let smooth = tint::blur_plane(&body, p.smoothing * width)?;
     let normals = refract::normals(&smooth, p.thickness * width)?;
     let through = refract::refracted(&seen, bg, &smooth, &normals, width, ior, p)?;
-    let mut data = try_vec(STAGE, bg.coverage.len(), 0f32)?;
-    data.copy_from_slice(&bg.coverage);
-    let cov = Plane {
-        width: bg.width,
-        height: bg.height,
-        data,
-    };
-    let views = view::trace_view(
-        &cov,
-        bg.margin,
-        fw,
-        fh,
-        ior,
-        crate::lens::CAMERA_TILT_DEG.to_radians(),
-    )?;
     let highlights = specular::highlights(bg, fw, fh, object_size)?;
     let tmax = tint.iter().cloned().fold(0f32, f32::max).max(1e-6);
     let tint = tint.map(|c| c / tmax);
@@ -312,7 +338,7 @@ pub fn make_glass(
                 v[c] = transmitted + reflected;
             }
             // The body's view: traced through the solid of revolution, blended in.
-            if let Some(vs) = &views {
+            if let Some(vs) = views {
                 let vw = vs[i];
                 let b =
                     refract::bilinear(&seen, bg.width, bg.height, vw.at[0] - 0.5, vw.at[1] - 0.5);

@@ -154,8 +154,8 @@ pub fn trace_view_every(
 }
 
 /// View rays traced per image, at most: past it the view is traced on a coarser grid and
-/// interpolated ([`view_step`]). 2¹⁸ rays take about a quarter of a second on two cores.
-pub const MAX_VIEW_RAYS: usize = 1 << 18;
+/// interpolated ([`view_step`]). 2¹⁶ rays take about a tenth of a second on two cores.
+pub const MAX_VIEW_RAYS: usize = 1 << 16;
 
 /// The grid step (pixels) that keeps the rays over `covered` pixels within
 /// [`MAX_VIEW_RAYS`].

@@ -4,6 +4,7 @@
 
 use super::inputs::Prepared;
 use super::RunStats;
+use crate::glass::view::View;
 use crate::glass::{Background, GlassFrame};
 use crate::lens::{FocusedLight, LensScene};
 use crate::projection::PlacedPlane;
@@ -51,7 +52,7 @@ impl<T> StageCache<T> {
         Ok(v)
     }
 
-    fn get(&mut self, key: u64) -> Option<Arc<T>> {
+    pub(super) fn get(&mut self, key: u64) -> Option<Arc<T>> {
         let i = self.entries.iter().position(|(k, _)| *k == key)?;
         let e = self.entries.remove(i)?;
         let v = e.1.clone();
@@ -89,6 +90,8 @@ pub(super) struct Cache {
     /// What the object hides, and the object made glass.
     pub background: StageCache<Background>,
     pub glass: StageCache<GlassFrame>,
+    /// The view traced through the glass body: the mask's and the index's only.
+    pub glass_view: StageCache<Option<Vec<View>>>,
     /// The object's bounding box for the last mask: scanning a 24 MP mask costs more than
     /// a whole α edit.
     bbox: Option<(u64, Option<Rect>)>,
@@ -108,6 +111,7 @@ impl Cache {
             shaped: StageCache::new(2, |_| 0),
             background: StageCache::new(2, |_| 0),
             glass: StageCache::new(2, |_| 0),
+            glass_view: StageCache::new(2, |_| 0),
             bbox: None,
         }
     }
@@ -139,6 +143,7 @@ impl Cache {
         self.shaped.clear();
         self.background.clear();
         self.glass.clear();
+        self.glass_view.clear();
         self.bbox = None;
         fft::clear_plans();
         symmetry::clear_caches();

@@ -7,8 +7,10 @@
 //! ```
 //!
 //! The background is keyed by the photo, the mask and the pipe's frame and factor only, so a
-//! change of index, tint or frosting reuses it; the glass by the background, the depth and
-//! the glass's own parameters, so a change of d or α (maps and composite) reuses both.
+//! change of index, tint or frosting reuses it; the view traced through the body by the
+//! background and the index, so tint, frosting and the highlights reuse it too; the glass by
+//! the background, the depth and the glass's own parameters, so a change of d or α (maps
+//! and composite) reuses all three.
 
 use super::cache::{key_of, Json};
 use super::{Inputs, MapsOutput, Pipeline, RunStats};
@@ -108,16 +110,34 @@ impl Pipeline {
             &params.lens.ior.to_bits(),
             &Json(&tint_bits),
         ]);
-        let glass = self.cache.glass.run(key, "glass", stats, || {
-            glass::make_glass(
-                &background,
-                &maps.depth,
-                geom.object_size,
-                params.lens.ior,
-                tint,
-                &params.glass,
-            )
-        })?;
+        let (fw, fh) = (maps.depth.width, maps.depth.height);
+        let view_key = key_of(&[&"glass view", &bg_key, &fw, &fh, &params.lens.ior.to_bits()]);
+        let glass = match self.cache.glass.get(key) {
+            Some(g) => {
+                stats.reused.push("glass".to_string());
+                g
+            }
+            None => {
+                let views = self
+                    .cache
+                    .glass_view
+                    .run(view_key, "glass view", stats, || {
+                        glass::trace_views(&background, fw, fh, params.lens.ior)
+                    })?;
+                ctl.check()?;
+                self.cache.glass.run(key, "glass", stats, || {
+                    glass::make_glass_with(
+                        &background,
+                        &maps.depth,
+                        geom.object_size,
+                        params.lens.ior,
+                        tint,
+                        &params.glass,
+                        views.as_deref(),
+                    )
+                })?
+            }
+        };
         Ok(Some(GlassOutput {
             frame: geom.frame,
             factor: geom.factor,
