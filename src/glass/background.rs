@@ -658,10 +658,16 @@ pub fn inpaint(
 
 /// The larger side of the hole's bounding box.
 fn hole_extent(lv: &Level) -> usize {
+    hole_box(lv.w, lv.h, &lv.role).map_or(0, |[x0, y0, x1, y1]| (x1 - x0 + 1).max(y1 - y0 + 1))
+}
+
+/// The hole's bounding box `[x0, y0, x1, y1]` (inclusive) in a `w × h` grid of roles, or
+/// `None` when there is no hole.
+pub fn hole_box(w: usize, h: usize, role: &[Role]) -> Option<[usize; 4]> {
     let (mut x0, mut y0, mut x1, mut y1) = (usize::MAX, usize::MAX, 0, 0);
-    for y in 0..lv.h {
-        for x in 0..lv.w {
-            if lv.role[y * lv.w + x] == Role::Hole {
+    for y in 0..h {
+        for x in 0..w {
+            if role[y * w + x] == Role::Hole {
                 x0 = x0.min(x);
                 x1 = x1.max(x);
                 y0 = y0.min(y);
@@ -669,11 +675,7 @@ fn hole_extent(lv: &Level) -> usize {
             }
         }
     }
-    if x0 == usize::MAX {
-        0
-    } else {
-        (x1 - x0 + 1).max(y1 - y0 + 1)
-    }
+    (x0 != usize::MAX).then_some([x0, y0, x1, y1])
 }
 
 #[cfg(test)]

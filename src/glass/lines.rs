@@ -60,20 +60,9 @@ pub fn through_hole(w: usize, h: usize, rgb: &[[f32; 3]], role: &[Role]) -> Resu
     if w < 8 || h < 8 {
         return Ok(Vec::new());
     }
-    let (mut x0, mut y0, mut x1, mut y1) = (usize::MAX, usize::MAX, 0, 0);
-    for y in 0..h {
-        for x in 0..w {
-            if role[y * w + x] == Role::Hole {
-                x0 = x0.min(x);
-                x1 = x1.max(x);
-                y0 = y0.min(y);
-                y1 = y1.max(y);
-            }
-        }
-    }
-    if x0 > x1 {
+    let Some([x0, y0, x1, y1]) = super::background::hole_box(w, h, role) else {
         return Ok(Vec::new());
-    }
+    };
     let extent = (x1 - x0).max(y1 - y0) + 1;
     let ring = (extent as f32 * 0.15).max(6.0);
     let near = distance_to_hole(w, h, role, ring, [x0, y0, x1, y1])?;

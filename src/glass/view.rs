@@ -91,15 +91,11 @@ pub fn trace_view_every(
         let Some(p) = trace::entry(&body, [px, front, z], v, eps) else {
             return o;
         };
-        let n = body.normal(p);
-        let facing = if n[0] * v[0] + n[1] * v[1] + n[2] * v[2] < 0.0 {
-            n
-        } else {
-            [-n[0], -n[1], -n[2]]
+        let Some((inside, t_in)) = trace::enter(&body, p, v, ior) else {
+            return o;
         };
-        let t_in = trace::refract(v, facing, 1.0 / ior).map_or(0.0, |(_, t)| t);
         o.reflected = (1.0 - t_in) as f32;
-        let Some((q, d, w)) = trace::exit(&body, p, v, ior, eps, limit) else {
+        let Some((q, d, w)) = trace::leave(&body, p, inside, t_in, ior, eps, limit) else {
             o.transmitted = 0.0;
             return o;
         };

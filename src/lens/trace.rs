@@ -175,14 +175,34 @@ pub fn exit(
     eps: f64,
     limit: f64,
 ) -> Option<([f64; 3], [f64; 3], f64)> {
+    let (d, t_in) = enter(body, p, v, ior)?;
+    leave(body, p, d, t_in, ior, eps, limit)
+}
+
+/// The ray of direction `v` refracted into the body at its surface point `p`: its direction
+/// inside and the front surface's Fresnel transmittance (entering from air never reflects
+/// totally).
+pub fn enter(body: &Body, p: [f64; 3], v: [f64; 3], ior: f64) -> Option<([f64; 3], f64)> {
     let n = body.normal(p);
     let facing = if dot(v, n) < 0.0 {
         n
     } else {
         [-n[0], -n[1], -n[2]]
     };
-    let (mut d, t_in) = refract(v, facing, 1.0 / ior)?;
-    let w = t_in;
+    refract(v, facing, 1.0 / ior)
+}
+
+/// A ray inside the body, from its entry point `p` along `d` with the share `w` of its
+/// energy left, carried across and out as [`exit`] says.
+pub fn leave(
+    body: &Body,
+    p: [f64; 3],
+    mut d: [f64; 3],
+    w: f64,
+    ior: f64,
+    eps: f64,
+    limit: f64,
+) -> Option<([f64; 3], [f64; 3], f64)> {
     let mut p = add(p, d, 2.0 * eps);
     for _ in 0..=MAX_BOUNCES {
         let q = march(body, p, d, false, eps, limit)?;

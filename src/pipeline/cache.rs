@@ -52,7 +52,7 @@ impl<T> StageCache<T> {
         Ok(v)
     }
 
-    pub(super) fn get(&mut self, key: u64) -> Option<Arc<T>> {
+    fn get(&mut self, key: u64) -> Option<Arc<T>> {
         let i = self.entries.iter().position(|(k, _)| *k == key)?;
         let e = self.entries.remove(i)?;
         let v = e.1.clone();

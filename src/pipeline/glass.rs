@@ -112,32 +112,26 @@ impl Pipeline {
         ]);
         let (fw, fh) = (maps.depth.width, maps.depth.height);
         let view_key = key_of(&[&"glass view", &bg_key, &fw, &fh, &params.lens.ior.to_bits()]);
-        let glass = match self.cache.glass.get(key) {
-            Some(g) => {
-                stats.reused.push("glass".to_string());
-                g
-            }
-            None => {
-                let views = self
-                    .cache
-                    .glass_view
-                    .run(view_key, "glass view", stats, || {
-                        glass::trace_views(&background, fw, fh, params.lens.ior)
-                    })?;
-                ctl.check()?;
-                self.cache.glass.run(key, "glass", stats, || {
-                    glass::make_glass_with(
-                        &background,
-                        &maps.depth,
-                        geom.object_size,
-                        params.lens.ior,
-                        tint,
-                        &params.glass,
-                        views.as_deref(),
-                    )
-                })?
-            }
-        };
+        // Both caches hold two entries and a new glass touches one view, so whenever the
+        // glass is cached its view is too: asking for the view first costs a look-up.
+        let views = self
+            .cache
+            .glass_view
+            .run(view_key, "glass view", stats, || {
+                glass::trace_views(&background, fw, fh, params.lens.ior)
+            })?;
+        ctl.check()?;
+        let glass = self.cache.glass.run(key, "glass", stats, || {
+            glass::make_glass_with(
+                &background,
+                &maps.depth,
+                geom.object_size,
+                params.lens.ior,
+                tint,
+                &params.glass,
+                views.as_deref(),
+            )
+        })?;
         Ok(Some(GlassOutput {
             frame: geom.frame,
             factor: geom.factor,
