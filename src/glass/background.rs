@@ -130,16 +130,26 @@ impl Level {
         if w < 2 * PATCH_RADIUS + 1 || h < 2 * PATCH_RADIUS + 1 {
             return Ok(());
         }
-        for y in r..h as i64 - r {
-            for x in r..w as i64 - r {
-                let ok = count(&out_sat, x - r, y - r, x + r, y + r) == 0
-                    && count(&hole_sat, x - r - g, y - r - g, x + r + g, y + r + g) == 0;
-                if ok {
-                    self.valid[y as usize * w + x as usize] = true;
-                    self.valid_list.push((y as usize * w + x as usize) as u32);
+        self.valid
+            .par_chunks_mut(w)
+            .enumerate()
+            .filter(|(y, _)| (r..h as i64 - r).contains(&(*y as i64)))
+            .for_each(|(y, row)| {
+                let y = y as i64;
+                for x in r..w as i64 - r {
+                    row[x as usize] = count(&out_sat, x - r, y - r, x + r, y + r) == 0
+                        && count(&hole_sat, x - r - g, y - r - g, x + r + g, y + r + g) == 0;
                 }
-            }
-        }
+            });
+        let n = self.valid.iter().filter(|v| **v).count();
+        self.valid_list = crate::error::try_with_capacity(STAGE, n)?;
+        self.valid_list.extend(
+            self.valid
+                .iter()
+                .enumerate()
+                .filter(|(_, v)| **v)
+                .map(|(i, _)| i as u32),
+        );
         Ok(())
     }
 
@@ -460,6 +470,14 @@ impl Field {
         } else {
             1.0
         };
+        // One weight per target, not one per pixel it covers (49 exponentials a pixel).
+        let mut weight = try_vec(STAGE, self.dist.len(), 1f64)?;
+        if weighted {
+            weight
+                .par_iter_mut()
+                .zip(&self.dist)
+                .for_each(|(wt, d)| *wt = (-(d / sigma2) as f64 * 0.5).exp());
+        }
         let mut out = try_vec(STAGE, w * h, [0f32; 3])?;
         let lvr = &*lv;
         out.par_chunks_mut(w).enumerate().for_each(|(y, row)| {
@@ -486,11 +504,7 @@ impl Field {
                         let s = self.source[sl as usize] as i64;
                         let (sx, sy) = (s % w as i64 - dx, s / w as i64 - dy);
                         let v = lvr.rgb[(sy * w as i64 + sx) as usize];
-                        let wt = if weighted {
-                            (-(self.dist[sl as usize] / sigma2) as f64 * 0.5).exp()
-                        } else {
-                            1.0
-                        };
+                        let wt = weight[sl as usize];
                         for c in 0..3 {
                             acc[c] += wt * v[c] as f64;
                         }

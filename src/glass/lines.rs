@@ -51,15 +51,158 @@ const ANGLES: usize = 180;
 /// The least relative brightness difference between the line's two sides.
 const MIN_CONTRAST: f32 = 0.12;
 
+/// The hole's larger side, in pixels, up to which the edges are searched at the photo's own
+/// resolution. A larger hole is searched on a block-averaged copy whose hole is at most
+/// this (an edge is a long, straight feature: a few hundred pixels of it place it well) and
+/// each line found is refitted at full resolution in a band around it. Without this the
+/// search of a 12 MP photo's 1 MP object took longer than its whole inpainting.
+pub const SEARCH_EXTENT: usize = 512;
+
 /// The straight edges of `rgb` (`w × h`, roles in `role`) that run through the hole, the
-/// strongest first. Memory: a distance and a gradient per pixel (20 bytes) and the Hough
-/// accumulator (180 angles × twice the diagonal, 4 bytes each), all fallible.
-// The channel loop indexes each of the 8 neighbours' colour by the channel.
-#[allow(clippy::needless_range_loop)]
+/// strongest first. Memory: a distance and a gradient per pixel of the searched copy
+/// (20 bytes), the copy itself when the hole is larger than [`SEARCH_EXTENT`] (16 bytes a
+/// block) and the Hough accumulator (180 angles × twice the diagonal, 4 bytes each), all
+/// fallible.
 pub fn through_hole(w: usize, h: usize, rgb: &[[f32; 3]], role: &[Role]) -> Result<Vec<Line>> {
     if w < 8 || h < 8 {
         return Ok(Vec::new());
     }
+    let Some([x0, y0, x1, y1]) = super::background::hole_box(w, h, role) else {
+        return Ok(Vec::new());
+    };
+    let extent = (x1 - x0).max(y1 - y0) + 1;
+    let k = extent.div_ceil(SEARCH_EXTENT).max(1);
+    if k == 1 {
+        return search(w, h, rgb, role);
+    }
+    let (cw, ch, crgb, crole) = reduced(w, h, rgb, role, k)?;
+    let coarse = search(cw, ch, &crgb, &crole)?;
+    let ring = (extent as f32 * 0.15).max(6.0);
+    let grown = [
+        x0.saturating_sub(ring as usize),
+        y0.saturating_sub(ring as usize),
+        (x1 + ring as usize).min(w - 1),
+        (y1 + ring as usize).min(h - 1),
+    ];
+    let mut out = Vec::with_capacity(coarse.len());
+    for l in coarse {
+        // Block (i, j)'s centre is at ((i + 0.5) k, (j + 0.5) k) in the photo's pixels.
+        let line = Line {
+            rho: l.rho * k as f32,
+            ..l
+        };
+        out.push(refit(line, w, rgb, role, grown, k)?);
+    }
+    Ok(out)
+}
+
+/// `rgb` and `role` block-averaged by `k`: a block is a hole where any of its pixels is
+/// one, outside where all are, and its colour the mean of its known pixels (the pyramid's
+/// rule in [`super::background`]).
+#[allow(clippy::type_complexity)]
+fn reduced(
+    w: usize,
+    h: usize,
+    rgb: &[[f32; 3]],
+    role: &[Role],
+    k: usize,
+) -> Result<(usize, usize, Vec<[f32; 3]>, Vec<Role>)> {
+    let (cw, ch) = (w.div_ceil(k), h.div_ceil(k));
+    let mut crgb = try_vec(STAGE, cw * ch, [0f32; 3])?;
+    let mut crole = try_vec(STAGE, cw * ch, Role::Outside)?;
+    for cy in 0..ch {
+        for cx in 0..cw {
+            let (mut sum, mut n, mut hole) = ([0f32; 3], 0usize, false);
+            for y in cy * k..((cy + 1) * k).min(h) {
+                for x in cx * k..((cx + 1) * k).min(w) {
+                    let i = y * w + x;
+                    match role[i] {
+                        Role::Outside => {}
+                        Role::Hole => hole = true,
+                        Role::Known => {
+                            for (s, v) in sum.iter_mut().zip(rgb[i]) {
+                                *s += v;
+                            }
+                            n += 1;
+                        }
+                    }
+                }
+            }
+            let j = cy * cw + cx;
+            if hole {
+                crole[j] = Role::Hole;
+            } else if n > 0 {
+                crole[j] = Role::Known;
+                crgb[j] = sum.map(|v| v / n as f32);
+            }
+        }
+    }
+    Ok((cw, ch, crgb, crole))
+}
+
+/// A line found on the copy reduced by `k`, refitted to the photo's own edge pixels in a
+/// band of `2k + 1` pixels each side of it inside `grown` (the hole's box and the ring
+/// round it): the copy places it within about `k / 2` pixels, the photo's gradients
+/// within a fraction of one.
+fn refit(
+    line: Line,
+    w: usize,
+    rgb: &[[f32; 3]],
+    role: &[Role],
+    grown: [usize; 4],
+    k: usize,
+) -> Result<Line> {
+    let band = (2 * k + 1) as f32;
+    let h = role.len() / w;
+    // The band's pixels in the box: at most its width times the box's diagonal.
+    let (bw, bh) = (grown[2] - grown[0] + 1, grown[3] - grown[1] + 1);
+    let diag = ((bw * bw + bh * bh) as f64).sqrt().ceil() as usize + 1;
+    let mut grads = try_with_capacity(STAGE, ((2.0 * band) as usize + 2).saturating_mul(diag))?;
+    for y in grown[1].max(1)..=grown[3].min(h - 2) {
+        for x in grown[0].max(1)..=grown[2].min(w - 2) {
+            if line.signed(x, y).abs() > band {
+                continue;
+            }
+            if let Some((gx, gy)) = sobel(w, rgb, role, x, y) {
+                grads.push((x, y, gx, gy));
+            }
+        }
+    }
+    if grads.len() < 16 {
+        return Ok(line);
+    }
+    let mut mags = try_with_capacity(STAGE, grads.len())?;
+    mags.extend(grads.iter().map(|g| g.2.hypot(g.3)));
+    let q = mags.len() * 9 / 10;
+    mags.select_nth_unstable_by(q, |a, b| a.total_cmp(b));
+    // The band is mostly the edge's own pixels: half its strong gradients' level.
+    let strong = mags[q].max(1e-6);
+    let line = refine(line, &grads, strong, band);
+    Ok((0..2).fold(line, |l, _| refine(l, &grads, strong, 3.0)))
+}
+
+/// The Sobel gradient at (x, y) of the channel that changes most (a wall and a wooden floor
+/// may differ in colour far more than in brightness), where all 8 neighbours are known.
+// The channel loop indexes each of the 8 neighbours' colour by the channel.
+#[allow(clippy::needless_range_loop)]
+fn sobel(w: usize, rgb: &[[f32; 3]], role: &[Role], x: usize, y: usize) -> Option<(f32, f32)> {
+    if (y - 1..=y + 1).any(|yy| (x - 1..=x + 1).any(|xx| role[yy * w + xx] != Role::Known)) {
+        return None;
+    }
+    let (mut gx, mut gy) = (0f32, 0f32);
+    for c in 0..3 {
+        let l = |dx: i64, dy: i64| rgb[(y as i64 + dy) as usize * w + (x as i64 + dx) as usize][c];
+        let cx = (l(1, -1) + 2.0 * l(1, 0) + l(1, 1)) - (l(-1, -1) + 2.0 * l(-1, 0) + l(-1, 1));
+        let cy = (l(-1, 1) + 2.0 * l(0, 1) + l(1, 1)) - (l(-1, -1) + 2.0 * l(0, -1) + l(1, -1));
+        if cx.hypot(cy) > gx.hypot(gy) {
+            (gx, gy) = (cx, cy);
+        }
+    }
+    Some((gx, gy))
+}
+
+/// [`through_hole`] on the grid it is given.
+fn search(w: usize, h: usize, rgb: &[[f32; 3]], role: &[Role]) -> Result<Vec<Line>> {
     let Some([x0, y0, x1, y1]) = super::background::hole_box(w, h, role) else {
         return Ok(Vec::new());
     };
@@ -83,25 +226,9 @@ pub fn through_hole(w: usize, h: usize, rgb: &[[f32; 3]], role: &[Role]) -> Resu
             if !known(x, y) || near[i] > ring {
                 continue;
             }
-            if (y - 1..=y + 1).any(|yy| (x - 1..=x + 1).any(|xx| !known(xx, yy))) {
-                continue;
+            if let Some((gx, gy)) = sobel(w, rgb, role, x, y) {
+                grads.push((x, y, gx, gy));
             }
-            // The channel that changes most: a wall and a wooden floor may differ in colour
-            // far more than in brightness.
-            let (mut gx, mut gy) = (0f32, 0f32);
-            for c in 0..3 {
-                let l = |dx: i64, dy: i64| {
-                    rgb[(y as i64 + dy) as usize * w + (x as i64 + dx) as usize][c]
-                };
-                let cx =
-                    (l(1, -1) + 2.0 * l(1, 0) + l(1, 1)) - (l(-1, -1) + 2.0 * l(-1, 0) + l(-1, 1));
-                let cy =
-                    (l(-1, 1) + 2.0 * l(0, 1) + l(1, 1)) - (l(-1, -1) + 2.0 * l(0, -1) + l(1, -1));
-                if cx.hypot(cy) > gx.hypot(gy) {
-                    (gx, gy) = (cx, cy);
-                }
-            }
-            grads.push((x, y, gx, gy));
         }
     }
     if grads.len() < 16 {
@@ -174,7 +301,7 @@ pub fn through_hole(w: usize, h: usize, rgb: &[[f32; 3]], role: &[Role]) -> Resu
         if dup || crosses(&line, w, h, role, &grads, strong, ring, &near, 3.0).is_none() {
             continue;
         }
-        let line = (0..3).fold(line, |l, _| refine(l, &grads, strong));
+        let line = (0..3).fold(line, |l, _| refine(l, &grads, strong, 3.0));
         let Some(middle) = crosses(&line, w, h, role, &grads, strong, ring, &near, 1.5) else {
             continue;
         };
@@ -190,14 +317,14 @@ pub fn through_hole(w: usize, h: usize, rgb: &[[f32; 3]], role: &[Role]) -> Resu
 }
 
 /// The line fitted (total least squares, weighted by the gradient) to the edge pixels
-/// within 3 px of a Hough peak whose gradient lies along its normal: the peak's 1° and its
-/// summed distance bins place it only roughly.
-fn refine(line: Line, grads: &[(usize, usize, f32, f32)], strong: f32) -> Line {
+/// within `band` pixels of a Hough peak whose gradient lies along its normal: the peak's
+/// 1° and its summed distance bins place it only roughly.
+fn refine(line: Line, grads: &[(usize, usize, f32, f32)], strong: f32, band: f32) -> Line {
     let (mut sw, mut sx, mut sy) = (0f64, 0f64, 0f64);
     let mut pts = Vec::new();
     for &(x, y, gx, gy) in grads {
         let m = gx.hypot(gy);
-        if m < 0.5 * strong || line.signed(x, y).abs() > 3.0 {
+        if m < 0.5 * strong || line.signed(x, y).abs() > band {
             continue;
         }
         if (gx * line.nx + gy * line.ny).abs() < 0.95 * m {
@@ -416,23 +543,65 @@ mod tests {
 
     /// A wall over a floor, the edge at row `edge`, tilted by `slope`, a tall hole over it.
     fn scene(slope: f32) -> (usize, usize, Vec<[f32; 3]>, Vec<Role>) {
-        let (w, h) = (120, 100);
+        scaled(slope, 1)
+    }
+
+    /// [`scene`] `s` times larger.
+    fn scaled(slope: f32, s: usize) -> (usize, usize, Vec<[f32; 3]>, Vec<Role>) {
+        let (w, h) = (120 * s, 100 * s);
         let mut rgb = vec![[0f32; 3]; w * h];
         let mut role = vec![Role::Known; w * h];
         for y in 0..h {
             for x in 0..w {
-                let e = 40.0 + slope * (x as f32 - 60.0);
+                let e = (40.0 + slope * (x as f32 / s as f32 - 60.0)) * s as f32;
                 rgb[y * w + x] = if (y as f32) < e {
                     [0.8, 0.8, 0.8]
                 } else {
                     [0.6, 0.4, 0.2]
                 };
-                if (45..75).contains(&x) && (10..90).contains(&y) {
+                if (45 * s..75 * s).contains(&x) && (10 * s..90 * s).contains(&y) {
                     role[y * w + x] = Role::Hole;
                 }
             }
         }
         (w, h, rgb, role)
+    }
+
+    #[test]
+    fn a_hole_larger_than_the_search_extent_is_searched_reduced_and_refitted_exactly() {
+        // A hole 1280 px tall: searched on a copy reduced by 3, placed to a pixel at full
+        // resolution all the same.
+        let s = 16;
+        for slope in [0.0f32, 0.2] {
+            let (w, h, rgb, role) = scaled(slope, s);
+            let lines = through_hole(w, h, &rgb, &role).unwrap();
+            assert!(!lines.is_empty(), "slope {slope}");
+            let l = lines[0];
+            for x in [20 * s, 100 * s] {
+                let y = ((40.0 + slope * (x as f32 / s as f32 - 60.0)) * s as f32).ceil();
+                let d = l.nx * (x as f32 + 0.5) + l.ny * y - l.rho;
+                assert!(d.abs() < 1.5, "slope {slope}: {l:?} at x {x}: {d}");
+            }
+        }
+    }
+    #[test]
+    fn the_refit_moves_a_line_placed_a_few_pixels_off_onto_the_edge() {
+        // As the reduced copy might place it: 4 px low and 0.5° off.
+        let (w, h, rgb, role) = scaled(0.0, 4);
+        let t = 0.5f32.to_radians();
+        let off = Line {
+            nx: -t.sin(),
+            ny: t.cos(),
+            rho: 160.0 + 4.0,
+        };
+        let grown = [0, 0, w - 1, h - 1];
+        let l = refit(off, w, &rgb, &role, grown, 4).unwrap();
+        // The edge lies between rows 159 and 160, at y = 160.
+        let at = |l: &Line, x: f32| l.nx * x + l.ny * 160.0 - l.rho;
+        for x in [40.0, 440.0] {
+            assert!(at(&l, x).abs() < 0.3, "{l:?} at x {x}: {}", at(&l, x));
+        }
+        assert!(at(&off, 440.0).abs() > 3.0);
     }
 
     #[test]

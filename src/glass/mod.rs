@@ -30,6 +30,7 @@ use crate::error::try_vec;
 use crate::raster::{luminance, Image, Plane, Rect};
 use crate::{Error, Result};
 use background::Role;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 const STAGE: &str = "glass";
@@ -304,22 +305,24 @@ pub fn make_glass_with(
             ),
         });
     }
-    let seen = tint::frost(
-        &bg.filled,
-        bg.width,
-        bg.height,
-        p.frost * 0.05 * object_size,
-    )?;
+    // Clear glass sees the background itself: no copy of the region.
+    let sigma = p.frost * 0.05 * object_size;
+    let frosted = if sigma < 0.5 {
+        None
+    } else {
+        Some(tint::frost(&bg.filled, bg.width, bg.height, sigma)?)
+    };
+    let seen: &[[f32; 3]] = frosted.as_deref().unwrap_or(&bg.filled);
     let (body, width) = body_depth(bg, depth, p.silhouette)?;
     let smooth = tint::blur_plane(&body, p.smoothing * width)?;
     let normals = refract::normals(&smooth, p.thickness * width)?;
-    let through = refract::refracted(&seen, bg, &smooth, &normals, width, ior, p)?;
+    let through = refract::refracted(seen, bg, &smooth, &normals, width, ior, p)?;
     let highlights = specular::highlights(bg, fw, fh, object_size)?;
     let tmax = tint.iter().cloned().fold(0f32, f32::max).max(1e-6);
     let tint = tint.map(|c| c / tmax);
     let mut rgb = try_vec(STAGE, fw * fh, [0f32; 3])?;
-    for y in 0..fh {
-        for x in 0..fw {
+    rgb.par_chunks_mut(fw).enumerate().for_each(|(y, row)| {
+        for (x, out) in row.iter_mut().enumerate() {
             let i = y * fw + x;
             let d = smooth.data[i];
             let n = normals[i];
@@ -341,7 +344,7 @@ pub fn make_glass_with(
             if let Some(vs) = views {
                 let vw = vs[i];
                 let b =
-                    refract::bilinear(&seen, bg.width, bg.height, vw.at[0] - 0.5, vw.at[1] - 0.5);
+                    refract::bilinear(seen, bg.width, bg.height, vw.at[0] - 0.5, vw.at[1] - 0.5);
                 let k = TRACED_SHARE;
                 for c in 0..3 {
                     let traced = b[c] * absorb[c] * vw.transmitted
@@ -355,9 +358,9 @@ pub fn make_glass_with(
                     *c += hl;
                 }
             }
-            rgb[i] = v;
+            *out = v;
         }
-    }
+    });
     Ok(GlassFrame {
         width: fw,
         height: fh,

@@ -7,7 +7,7 @@
 //! mask (a normalised Gaussian of σ = 4 % of the object, weighted by coverage), and the
 //! highlight is what rises more than [`HIGHLIGHT_RATIO`] above it.
 
-use super::tint::frost;
+use super::tint::{blur, box_radius};
 use super::Background;
 use crate::error::try_vec;
 use crate::raster::luminance;
@@ -43,21 +43,36 @@ pub fn fresnel(cos_i: f64, ior: f64) -> f64 {
 /// mask, weighted by coverage.
 pub fn highlights(bg: &Background, fw: usize, fh: usize, object_size: f64) -> Result<Vec<f32>> {
     let (w, h, m) = (bg.width, bg.height, bg.margin);
+    let sigma = 0.04 * object_size;
+    // Only the frame and the blur's reach round it (clipped to the region) are blurred: a
+    // frame pixel sees no farther, so the result is the region's blur, at a fraction of it.
+    let reach = 3 * box_radius(sigma) + 1;
+    let (x0, y0) = (m.saturating_sub(reach), m.saturating_sub(reach));
+    let (x1, y1) = ((m + fw + reach).min(w), (m + fh + reach).min(h));
+    let (cw, ch) = (x1 - x0, y1 - y0);
     // Luminance × coverage and coverage, blurred together: a normalised convolution.
-    let mut lc = try_vec(STAGE, w * h, [0f32; 3])?;
-    for ((out, &c), &px) in lc.iter_mut().zip(&bg.coverage).zip(&bg.photo) {
-        *out = [luminance(px) * c, c, 0.0];
+    let mut lc = try_vec(STAGE, cw * ch, [0f32; 2])?;
+    for (y, row) in lc.chunks_mut(cw).enumerate() {
+        let i0 = (y + y0) * w + x0;
+        for ((out, &c), &px) in row
+            .iter_mut()
+            .zip(&bg.coverage[i0..i0 + cw])
+            .zip(&bg.photo[i0..i0 + cw])
+        {
+            *out = [luminance(px) * c, c];
+        }
     }
-    let b = frost(&lc, w, h, 0.04 * object_size)?;
+    let b = blur(&lc, cw, ch, sigma)?;
     let mut out = try_vec(STAGE, fw * fh, 0f32)?;
     for y in 0..fh {
         for x in 0..fw {
             let i = (y + m) * w + x + m;
             let c = bg.coverage[i];
-            if c <= 0.0 || b[i][1] <= 1e-6 {
+            let bi = (y + m - y0) * cw + x + m - x0;
+            if c <= 0.0 || b[bi][1] <= 1e-6 {
                 continue;
             }
-            let shading = b[i][0] / b[i][1];
+            let shading = b[bi][0] / b[bi][1];
             let l = luminance(bg.photo[i]);
             out[y * fw + x] = c * (l - HIGHLIGHT_RATIO * shading).max(0.0);
         }

@@ -19,16 +19,46 @@ pub fn beer_lambert(tint: [f32; 3], d: f32) -> [f32; 3] {
 /// clamped; σ < 0.5 returns a copy. Rows run in parallel; the vertical passes slide a
 /// row-wide window down the image, so every pass reads memory in order.
 pub fn frost(v: &[[f32; 3]], w: usize, h: usize, sigma: f64) -> Result<Vec<[f32; 3]>> {
-    let mut a = try_vec(STAGE, w * h, [0f32; 3])?;
+    blur(v, w, h, sigma)
+}
+
+/// [`frost`] of a plane (one channel, so a third of the colour blur's work).
+pub fn blur_plane(p: &Plane, sigma: f64) -> Result<Plane> {
+    let mut v = try_vec(STAGE, p.data.len(), [0f32; 1])?;
+    for (a, b) in v.iter_mut().zip(&p.data) {
+        a[0] = *b;
+    }
+    let b = blur(&v, p.width, p.height, sigma)?;
+    let mut data = try_vec(STAGE, p.data.len(), 0f32)?;
+    for (a, b) in data.iter_mut().zip(&b) {
+        *a = b[0];
+    }
+    Ok(Plane { data, ..*p })
+}
+
+/// The radius `r` of the three boxes that make a blur of σ: a pixel of the result depends
+/// only on the input within `3r` of it.
+pub fn box_radius(sigma: f64) -> usize {
+    // Three boxes of width 2r + 1 have variance 3 · ((2r + 1)² − 1) / 12 = r (r + 1).
+    ((-1.0 + (1.0 + 4.0 * sigma * sigma).sqrt()) / 2.0)
+        .round()
+        .max(1.0) as usize
+}
+
+/// [`frost`] of pixels of `C` channels.
+pub fn blur<const C: usize>(
+    v: &[[f32; C]],
+    w: usize,
+    h: usize,
+    sigma: f64,
+) -> Result<Vec<[f32; C]>> {
+    let mut a = try_vec(STAGE, w * h, [0f32; C])?;
     a.copy_from_slice(v);
     if sigma < 0.5 || w == 0 || h == 0 {
         return Ok(a);
     }
-    // Three boxes of width 2r + 1 have variance 3 · ((2r + 1)² − 1) / 12 = r (r + 1).
-    let r = ((-1.0 + (1.0 + 4.0 * sigma * sigma).sqrt()) / 2.0)
-        .round()
-        .max(1.0) as usize;
-    let mut b = try_vec(STAGE, w * h, [0f32; 3])?;
+    let r = box_radius(sigma);
+    let mut b = try_vec(STAGE, w * h, [0f32; C])?;
     for _ in 0..3 {
         a.par_chunks_mut(w)
             .zip(b.par_chunks_mut(w))
@@ -39,27 +69,13 @@ pub fn frost(v: &[[f32; 3]], w: usize, h: usize, sigma: f64) -> Result<Vec<[f32;
     Ok(a)
 }
 
-/// [`frost`] of a plane.
-pub fn blur_plane(p: &Plane, sigma: f64) -> Result<Plane> {
-    let mut v = try_vec(STAGE, p.data.len(), [0f32; 3])?;
-    for (a, b) in v.iter_mut().zip(&p.data) {
-        a[0] = *b;
-    }
-    let b = frost(&v, p.width, p.height, sigma)?;
-    let mut data = try_vec(STAGE, p.data.len(), 0f32)?;
-    for (a, b) in data.iter_mut().zip(&b) {
-        *a = b[0];
-    }
-    Ok(Plane { data, ..*p })
-}
-
 /// A running box mean of radius `r` along one row (edges clamped), in place; `tmp` is a
 /// row of scratch.
-fn box_row(row: &mut [[f32; 3]], tmp: &mut [[f32; 3]], r: usize) {
+fn box_row<const C: usize>(row: &mut [[f32; C]], tmp: &mut [[f32; C]], r: usize) {
     let n = row.len();
     tmp.copy_from_slice(row);
     let at = |i: i64| tmp[i.clamp(0, n as i64 - 1) as usize];
-    let mut s = [0f64; 3];
+    let mut s = [0f64; C];
     for i in -(r as i64)..=(r as i64) {
         for (s, v) in s.iter_mut().zip(at(i)) {
             *s += v as f64;
@@ -69,7 +85,7 @@ fn box_row(row: &mut [[f32; 3]], tmp: &mut [[f32; 3]], r: usize) {
     for i in 0..n as i64 {
         row[i as usize] = s.map(|v| (v / k) as f32);
         let (add, sub) = (at(i + r as i64 + 1), at(i - r as i64));
-        for c in 0..3 {
+        for c in 0..C {
             s[c] += add[c] as f64 - sub[c] as f64;
         }
     }
@@ -77,24 +93,30 @@ fn box_row(row: &mut [[f32; 3]], tmp: &mut [[f32; 3]], r: usize) {
 
 /// The box mean of radius `r` down the columns of `src` into `dst` (edges clamped): a
 /// window of rows summed in `f64` and slid one row at a time, bands of columns in parallel.
-fn box_columns(src: &[[f32; 3]], dst: &mut [[f32; 3]], w: usize, h: usize, r: usize) -> Result<()> {
+fn box_columns<const C: usize>(
+    src: &[[f32; C]],
+    dst: &mut [[f32; C]],
+    w: usize,
+    h: usize,
+    r: usize,
+) -> Result<()> {
     const BAND: usize = 256;
     let k = (2 * r + 1) as f64;
     let bands = w.div_ceil(BAND);
     // Each band writes its own columns of every row: split `dst` into per-row slices of the
     // band through raw indices is not possible safely, so each band fills a band-sized
     // buffer that is copied back.
-    let outs: Vec<Result<Vec<[f32; 3]>>> = (0..bands)
+    let outs: Vec<Result<Vec<[f32; C]>>> = (0..bands)
         .into_par_iter()
         .map(|bi| {
             let x0 = bi * BAND;
             let bw = BAND.min(w - x0);
-            let mut out = try_vec(STAGE, bw * h, [0f32; 3])?;
-            let mut acc = try_vec(STAGE, bw, [0f64; 3])?;
+            let mut out = try_vec(STAGE, bw * h, [0f32; C])?;
+            let mut acc = try_vec(STAGE, bw, [0f64; C])?;
             let row = |y: i64| &src[y.clamp(0, h as i64 - 1) as usize * w + x0..][..bw];
             for i in -(r as i64)..=(r as i64) {
                 for (a, v) in acc.iter_mut().zip(row(i)) {
-                    for c in 0..3 {
+                    for c in 0..C {
                         a[c] += v[c] as f64;
                     }
                 }
@@ -106,7 +128,7 @@ fn box_columns(src: &[[f32; 3]], dst: &mut [[f32; 3]], w: usize, h: usize, r: us
                 }
                 let (add, sub) = (row(y + r as i64 + 1), row(y - r as i64));
                 for ((a, p), m) in acc.iter_mut().zip(add).zip(sub) {
-                    for c in 0..3 {
+                    for c in 0..C {
                         a[c] += p[c] as f64 - m[c] as f64;
                     }
                 }
