@@ -208,7 +208,7 @@ fn naive_dft_matches_its_definition_and_inverts() {
     for (a, b) in got.iter().zip(&data) {
         assert!((a / (w * h) as f64 - b).norm() < 1e-12);
     }
-    // And rustfft in f64 agrees with it (the f64 reference of tests/extremes.rs).
+    // And rustfft in f64 agrees with it (the f64 reference of tests/extremes_sizes.rs).
     let mut r = data.clone();
     RustFft64.forward(&mut r, w, h);
     for (a, b) in r.iter().zip(&want) {

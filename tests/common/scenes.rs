@@ -1,6 +1,7 @@
 //! Synthetic inputs for the integration tests (height fields, a photo-like scene, a PRNG)
-//! and comparisons; nothing here computes what a test checks. Shared with `ui/tests/cli.rs`,
-//! so it needs nothing but the engine and std.
+//! and comparisons; nothing here computes what a test checks. Shared with the command line's
+//! tests in `ui/tests/` (`cli_*.rs`, through `#[path]`), so it needs nothing but the engine
+//! and std.
 #![allow(dead_code)]
 
 use std::f64::consts::PI;
