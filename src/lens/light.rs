@@ -8,6 +8,13 @@
 //! elevation then a fine one around the best finds the light the shadow implies. With no
 //! shadow to match (a quad over lit floor) the quad itself is the target, which still
 //! points the light away from the quad's side of the object.
+//!
+//! A lamp in a room is not the sun: a point light a few object heights away throws a shadow
+//! that widens away from the object (each slice's disc is magnified by `h / (h − z)`, `h`
+//! the light's height) and focuses its caustic farther out than parallel light does (a
+//! lens's image of a near source lies beyond its focal point). So after the parallel fit
+//! the light's distance is searched too, over a few distances in object heights, and kept
+//! only when its shadow matches clearly better than the parallel one's.
 
 use super::proxy::Body;
 use super::shadow::ShadowEstimate;
@@ -19,6 +26,12 @@ const SLICES: usize = 32;
 const PRIOR_SPAN_DEG: f64 = 30.0;
 /// The searched elevations, degrees.
 const ELEVATION_RANGE: (f64, f64) = (12.0, 78.0);
+/// The light's searched distances from the body's middle, in body heights.
+const DISTANCES: [f64; 6] = [10.0, 6.0, 4.0, 3.0, 2.3, 1.8];
+/// How much better (intersection over union) a near light's shadow must match than the
+/// parallel light's for the light to be taken as near: the parallel light is the simpler
+/// answer, and a shadow cut off by the quad hardly tells the two apart.
+const NEAR_MARGIN: f64 = 0.02;
 
 /// A fitted light.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -31,9 +44,26 @@ pub struct LightFit {
     /// Intersection over union of the straight shadow and the shadow found, inside the
     /// quad and outside the object (beyond the quad the shadow was not looked for).
     pub iou: f64,
+    /// The light's distance from the body's middle (half its height, on its axis), in body
+    /// heights; infinite for parallel light. Azimuth and elevation are the direction of
+    /// the light seen from that middle.
+    pub distance: f64,
 }
 
 impl LightFit {
+    /// The point light's position (x, depth, z; the body's pixels), or `None` for parallel
+    /// light.
+    pub fn position(&self, body: &Body) -> Option<[f64; 3]> {
+        if !self.distance.is_finite() {
+            return None;
+        }
+        let d = self.distance * body.height;
+        let v = self.ray_direction();
+        let mid = 0.5 * body.height;
+        let m = [body.at(mid).1, 0.0, mid];
+        Some([m[0] - v[0] * d, m[1] - v[1] * d, m[2] - v[2] * d])
+    }
+
     /// The direction the rays travel (x, depth, z).
     pub fn ray_direction(&self) -> [f64; 3] {
         let (ce, se) = (self.elevation.cos(), self.elevation.sin());
@@ -50,19 +80,33 @@ impl LightFit {
     }
 }
 
-/// Rasterises the straight shadow of `body` under (ψ, E) into `out` (cells of `sh.grid`).
-fn footprint(body: &Body, sh: &ShadowEstimate, azimuth: f64, elevation: f64, out: &mut [bool]) {
+/// Rasterises the straight shadow of `body` under `light` (its direction and distance) into
+/// `out` (cells of `sh.grid`).
+pub(crate) fn footprint(body: &Body, sh: &ShadowEstimate, light: &LightFit, out: &mut [bool]) {
     out.iter_mut().for_each(|v| *v = false);
     let g = &sh.grid;
-    let cot = 1.0 / elevation.tan();
-    let (ca, sa) = (azimuth.cos(), azimuth.sin());
+    let cot = 1.0 / light.elevation.tan();
+    let (ca, sa) = (light.azimuth.cos(), light.azimuth.sin());
+    let lamp = light.position(body);
     for s in 0..SLICES {
         let z = body.height * (s as f64 + 0.5) / SLICES as f64;
         let (r, ax) = body.at(z);
         if r <= 0.0 {
             continue;
         }
-        let c = body.floor_to_image(ax + z * cot * ca, z * cot * sa);
+        // The slice's disc on the floor: moved along the light and, under a point light,
+        // magnified by h / (h − z) about the light's foot.
+        let (fx, fd, r) = match lamp {
+            None => (ax + z * cot * ca, z * cot * sa, r),
+            Some(l) => {
+                if l[2] <= z + 1e-6 {
+                    continue;
+                }
+                let k = l[2] / (l[2] - z);
+                (l[0] + (ax - l[0]) * k, l[1] + (0.0 - l[1]) * k, r * k)
+            }
+        };
+        let c = body.floor_to_image(fx, fd);
         let (rx, ry) = (r, r * body.sin_t);
         let i0 = (((c[0] - rx - g.origin[0]) / g.cell).floor().max(0.0)) as usize;
         let i1 = (((c[0] + rx - g.origin[0]) / g.cell).ceil().max(0.0) as usize).min(g.width);
@@ -98,27 +142,19 @@ fn iou(a: &[bool], b: &[bool], object: &[bool], region: &[bool]) -> f64 {
 
 /// The light whose straight shadow of `body` best matches the shadow in `sh`.
 pub fn fit(body: &Body, sh: &ShadowEstimate, _quad: &Quad, _tilt: f64) -> LightFit {
-    let mut buf = vec![false; sh.shadow.len()];
-    let mut score = |az: f64, el: f64| {
-        footprint(body, sh, az, el, &mut buf);
-        iou(&buf, &sh.shadow, &sh.object, &sh.in_quad)
-    };
-    let mut best = LightFit {
-        azimuth: std::f64::consts::FRAC_PI_2,
-        elevation: 45f64.to_radians(),
-        iou: -1.0,
-    };
-    let mut consider = |az: f64, el: f64, best: &mut LightFit| {
-        let s = score(az, el);
-        if s > best.iou {
-            *best = LightFit {
-                azimuth: az.rem_euclid(std::f64::consts::TAU),
-                elevation: el,
-                iou: s,
-            };
-        }
-    };
     let (lo, hi) = ELEVATION_RANGE;
+    let (lo, hi) = (lo.to_radians(), hi.to_radians());
+    let light = |az: f64, el: f64, distance: f64| LightFit {
+        azimuth: az.rem_euclid(std::f64::consts::TAU),
+        elevation: el.clamp(lo, hi),
+        iou: -1.0,
+        distance,
+    };
+    let start = light(
+        std::f64::consts::FRAC_PI_2,
+        45f64.to_radians(),
+        f64::INFINITY,
+    );
     // With the cast shadow's direction in the image, the floor azimuth is searched within
     // ±PRIOR_SPAN of the one the camera's tilt maps it to; else all round.
     let azimuths: Vec<f64> = match sh.direction_deg {
@@ -132,23 +168,149 @@ pub fn fit(body: &Body, sh: &ShadowEstimate, _quad: &Quad, _tilt: f64) -> LightF
         // 15° steps; the refinement below brings it to 1.5°.
         None => (0..24).map(|a| (a as f64 * 15.0).to_radians()).collect(),
     };
-    for az in azimuths {
-        let mut e = lo;
-        while e <= hi + 1e-9 {
-            consider(az, e.to_radians(), &mut best);
+    let mut coarse = Vec::new();
+    for &az in &azimuths {
+        let mut e = ELEVATION_RANGE.0;
+        while e <= ELEVATION_RANGE.1 + 1e-9 {
+            coarse.push(light(az, e.to_radians(), f64::INFINITY));
             e += 6.0;
         }
     }
-    for step in [4.0f64, 1.5] {
-        let (a0, e0) = (best.azimuth, best.elevation);
+    let mut best = best_of(body, sh, &coarse, start);
+    // Around a light: `span` steps of `step` degrees either way in elevation, two in
+    // azimuth, at the light's distance or at `distance`.
+    let around = |l: &LightFit, step: f64, span: i32, distance: f64| -> Vec<LightFit> {
+        let mut v = Vec::new();
         for da in -2..=2 {
-            for de in -2..=2 {
-                let el =
-                    (e0 + (de as f64 * step).to_radians()).clamp(lo.to_radians(), hi.to_radians());
-                consider(a0 + (da as f64 * step).to_radians(), el, &mut best);
+            for de in -span..=span {
+                v.push(light(
+                    l.azimuth + (da as f64 * step).to_radians(),
+                    l.elevation + (de as f64 * step).to_radians(),
+                    distance,
+                ));
             }
         }
+        v
+    };
+    for step in [4.0f64, 1.5] {
+        best = best_of(body, sh, &around(&best, step, 2, f64::INFINITY), best);
+    }
+    // The light's distance: around the parallel fit (a near light seen from the middle
+    // casts its shadow steeper at the foot and shallower at the top, so the elevation
+    // moves), each distance with its direction searched in 3° steps, then the best near
+    // light refined in 1.5° steps.
+    let parallel = best;
+    let mut at_distances = Vec::new();
+    for d in DISTANCES {
+        at_distances.extend(around(&parallel, 3.0, 4, d));
+    }
+    let near = best_of(
+        body,
+        sh,
+        &at_distances,
+        LightFit {
+            iou: -1.0,
+            ..parallel
+        },
+    );
+    let near = best_of(body, sh, &around(&near, 1.5, 2, near.distance), near);
+    if near.iou > parallel.iou + NEAR_MARGIN {
+        best = near;
     }
     best.iou = best.iou.max(0.0);
     best
+}
+
+/// The best of `incumbent` and `candidates` (each scored by its shadow's IoU, in parallel),
+/// the earliest of equals, so the fit does not depend on the threads.
+fn best_of(
+    body: &Body,
+    sh: &ShadowEstimate,
+    candidates: &[LightFit],
+    incumbent: LightFit,
+) -> LightFit {
+    use rayon::prelude::*;
+    let scored: Vec<f64> = candidates
+        .par_iter()
+        .map_init(
+            || vec![false; sh.shadow.len()],
+            |buf, l| {
+                footprint(body, sh, l, buf);
+                iou(buf, &sh.shadow, &sh.object, &sh.in_quad)
+            },
+        )
+        .collect();
+    let mut best = incumbent;
+    for (l, s) in candidates.iter().zip(scored) {
+        if s > best.iou {
+            best = LightFit { iou: s, ..*l };
+        }
+    }
+    best
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::super::shadow::Grid;
+    use super::*;
+    use crate::raster::Plane;
+
+    /// A ball's body (a disc mask 80 px across) and a shadow grid of 2 px cells round it.
+    pub(crate) fn ball() -> (Body, ShadowEstimate) {
+        let mask = Plane::from_fn(480, 320, |x, y| {
+            let (dx, dy) = (x as f64 + 0.5 - 200.0, y as f64 + 0.5 - 120.0);
+            ((dx * dx + dy * dy).sqrt() < 40.0) as u8 as f32
+        });
+        let body = Body::from_mask(&mask, super::super::CAMERA_TILT_DEG.to_radians()).unwrap();
+        let grid = Grid {
+            origin: [0.0, 0.0],
+            cell: 2.0,
+            width: 240,
+            height: 160,
+        };
+        let n = grid.width * grid.height;
+        let object = (0..n)
+            .map(|k| {
+                let c = grid.centre(k % grid.width, k / grid.width);
+                mask.get(c[0] as usize, c[1] as usize) > 0.0
+            })
+            .collect();
+        let sh = ShadowEstimate {
+            grid,
+            shadow: vec![false; n],
+            object,
+            in_quad: vec![true; n],
+            direction_deg: None,
+            lit: 0.6,
+            withheld: 0.4,
+            warning: None,
+        };
+        (body, sh)
+    }
+
+    #[test]
+    fn a_near_lights_shadow_is_fitted_near_and_a_parallel_ones_parallel() {
+        let (body, mut sh) = ball();
+        let quad = [[0.0; 2]; 4];
+        for distance in [f64::INFINITY, 2.5] {
+            let truth = LightFit {
+                azimuth: 20f64.to_radians(),
+                elevation: 35f64.to_radians(),
+                iou: 1.0,
+                distance,
+            };
+            let mut shadow = vec![false; sh.shadow.len()];
+            footprint(&body, &sh, &truth, &mut shadow);
+            sh.shadow = shadow;
+            let fit = fit(&body, &sh, &quad, 0.0);
+            assert!(fit.iou > 0.9, "{distance}: {fit:?}");
+            let de = (fit.elevation - truth.elevation).to_degrees().abs();
+            assert!(de < 4.0, "{distance}: {fit:?}");
+            if distance.is_finite() {
+                assert!((2.0..=3.2).contains(&fit.distance), "{fit:?}");
+            } else {
+                assert!(fit.distance >= 6.0, "{fit:?}");
+            }
+        }
+    }
 }

@@ -239,13 +239,22 @@ pub fn trace(
     let (x0, y0) = (origin[0], origin[1]);
     let v = light.ray_direction();
     let sin_e = light.elevation.sin().max(1e-3);
+    // A point light: the rays leave it through the same grid on the plane across the
+    // body's middle, each carrying the light its tube would have put on the floor.
+    let lamp = light.position(body);
     // Ray spacing: about 1.5 rays per cell of the straight shadow (the focused light gets
     // many more; the blur of at least a cell smooths the rest).
     let mut delta = cell * (sin_e / (RAYS_PER_CELL * body.sin_t.max(1e-3))).sqrt();
     let e1 = normalize(cross(v, [0.0, 0.0, 1.0]));
     let e2 = cross(e1, v);
-    let half_a = body.max_radius + 1.0;
-    let half_b = 0.5 * body.height * e2[2].abs() + body.max_radius + 1.0;
+    // A near light's rays spread: the body's far side shows larger on the plane.
+    let spread = lamp.map_or(1.0, |_| {
+        let d = light.distance * body.height;
+        let reach = 0.5 * body.height + body.max_radius;
+        (d / (d - reach).max(0.25 * d)).min(4.0)
+    });
+    let half_a = (body.max_radius + 1.0) * spread;
+    let half_b = (0.5 * body.height * e2[2].abs() + body.max_radius + 1.0) * spread;
     let count = |d: f64| {
         (
             (2.0 * half_a / d).ceil() as usize,
@@ -271,24 +280,44 @@ pub fn trace(
         .into_par_iter()
         .map(|c| {
             let mut g = try_vec("lens (gathering grid)", gw * gh, 0.0f32)?;
+            // The light splatted, and the straight shadow's area (image pixels).
             let (mut total, mut hit) = (0.0f64, 0.0f64);
             for jb in c * rows_per..((c + 1) * rows_per).min(nb) {
                 let b = -half_b + (jb as f64 + 0.5) * delta;
                 for ia in 0..na {
                     let a = -half_a + (ia as f64 + 0.5) * delta;
-                    let s = add(add(add(centre, e1, a), e2, b), v, -back);
+                    let on_plane = add(add(centre, e1, a), e2, b);
+                    let (s, dir, share, area) = match lamp {
+                        None => (add(on_plane, v, -back), v, energy, area_per_ray),
+                        Some(l) => {
+                            let to = [on_plane[0] - l[0], on_plane[1] - l[1], on_plane[2] - l[2]];
+                            let dist = dot(to, to).sqrt();
+                            let dir = [to[0] / dist, to[1] / dist, to[2] / dist];
+                            if dir[2] >= -1e-6 {
+                                continue;
+                            }
+                            // The tube through the plane's δ² (cross-section δ² cos θ)
+                            // widens to the floor as (t_floor / dist)²; the floor sees it
+                            // at the ray's own elevation.
+                            let t_floor = -l[2] / dir[2];
+                            let widen = (t_floor / dist).powi(2);
+                            let area = delta * delta * dot(dir, v) * widen * body.sin_t / (-dir[2]);
+                            let start = add(l, dir, (dist - back).max(0.0));
+                            (start, dir, withheld * area, area)
+                        }
+                    };
                     // Rays that never come near the body: the straight path misses it.
-                    let (land, w) = match path(body, s, v, ior, eps, limit) {
+                    let (land, w) = match path(body, s, dir, ior, eps, limit) {
                         Path::Miss => continue,
                         Path::Lost => {
-                            hit += 1.0;
+                            hit += area;
                             continue;
                         }
                         Path::Landed(land, w) => (land, w),
                     };
-                    hit += 1.0;
+                    hit += area;
                     let q = body.floor_to_image(land[0], land[1]);
-                    let e = (energy * w) as f32 / (cell * cell) as f32;
+                    let e = (share * w) as f32 / (cell * cell) as f32;
                     let fx = (q[0] - x0) / cell - 0.5;
                     let fy = (q[1] - y0) / cell - 0.5;
                     if !(fx >= 0.0 && fy >= 0.0) {
@@ -304,7 +333,7 @@ pub fn trace(
                     g[k + 1] += e * tx * (1.0 - ty);
                     g[k + gw] += e * (1.0 - tx) * ty;
                     g[k + gw + 1] += e * tx * ty;
-                    total += energy * w;
+                    total += share * w;
                 }
             }
             Ok((g, total, hit))
@@ -329,7 +358,7 @@ pub fn trace(
         origin,
         cell,
         total,
-        footprint_area: hits * area_per_ray,
+        footprint_area: hits,
         rays: na * nb,
     })
 }
@@ -461,6 +490,52 @@ pub fn sharpen_cores(p: &mut Plane, gamma: f32) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_near_lights_rays_carry_the_light_of_its_widening_shadow() {
+        // At index 1 every ray goes straight through: the rays' tubes must then tile the
+        // straight shadow, which `light::footprint` rasterises slice by slice, and carry
+        // the withheld light over exactly that area.
+        let (body, sh) = super::super::light::tests::ball();
+        for distance in [f64::INFINITY, 2.5] {
+            let light = LightFit {
+                azimuth: 20f64.to_radians(),
+                elevation: 35f64.to_radians(),
+                iou: 1.0,
+                distance,
+            };
+            let mut shadow = vec![false; sh.shadow.len()];
+            super::super::light::footprint(&body, &sh, &light, &mut shadow);
+            // The straight shadow's area, the object's own cells included (the rays that
+            // meet the body land there too).
+            let raster = shadow.iter().filter(|v| **v).count() as f64 * sh.grid.cell.powi(2);
+            let quad = [[0.0, 0.0], [480.0, 0.0], [480.0, 320.0], [0.0, 320.0]];
+            let t = trace(&body, &light, &quad, 1.0, 0.4, 2.0, 0.0).unwrap();
+            let ratio = t.footprint_area / raster;
+            assert!((ratio - 1.0).abs() < 0.06, "{distance}: {ratio}");
+            assert!(
+                (t.total / (0.4 * t.footprint_area) - 1.0).abs() < 0.02,
+                "{distance}"
+            );
+        }
+        // The near light's shadow is the larger.
+        let near = LightFit {
+            azimuth: 20f64.to_radians(),
+            elevation: 35f64.to_radians(),
+            iou: 1.0,
+            distance: 2.5,
+        };
+        let far = LightFit {
+            distance: f64::INFINITY,
+            ..near
+        };
+        let quad = [[0.0, 0.0], [480.0, 0.0], [480.0, 320.0], [0.0, 320.0]];
+        let (a, b) = (
+            trace(&body, &near, &quad, 1.0, 0.4, 2.0, 0.0).unwrap(),
+            trace(&body, &far, &quad, 1.0, 0.4, 2.0, 0.0).unwrap(),
+        );
+        assert!(a.footprint_area > 1.15 * b.footprint_area);
+    }
 
     #[test]
     fn sharpening_keeps_the_energy_and_the_peak_and_ignores_the_scale() {

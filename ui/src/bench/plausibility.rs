@@ -52,6 +52,29 @@ pub fn is_revolution(shape: &str) -> bool {
     )
 }
 
+/// The objects' heights in `render_reference.py`'s units (its meshes and shapes).
+fn shape_height(shape: &str) -> Option<f64> {
+    Some(match shape {
+        "sphere" => 1.8,
+        "egg" => 2.1,
+        "tumbler" => 1.6,
+        "bowl" => 1.0,
+        "bottle" => 2.6,
+        "torus" => 0.64,
+        "cube" => 1.4,
+        _ => return None,
+    })
+}
+
+/// The elevation, degrees, of the reference scene's point light (5 units from the foot at
+/// `foot_deg` above the floor) seen from the middle of `shape`'s height: the direction of
+/// the light that reaches the object's middle.
+pub fn mid_height_elevation(shape: &str, foot_deg: f64) -> Option<f64> {
+    let half = shape_height(shape)? / 2.0;
+    let e = foot_deg.to_radians();
+    Some((5.0 * e.sin() - half).atan2(5.0 * e.cos()).to_degrees())
+}
+
 pub fn parse_quad(text: &str) -> Option<Quad> {
     let mut q = [[0.0; 2]; 4];
     let parts: Vec<&str> = text.split_whitespace().collect();
@@ -333,6 +356,12 @@ pub fn silhouette_share(
 
 /// Measures the edit `params` (its quad replaced by the scene's) on `r`; the output image
 /// with the measures.
+///
+/// The scenes' light is a point 5 units from the object's foot (`render_reference.py`), so
+/// the scene's elevation is the one seen from the foot; the rays that cast the shadow and
+/// the caustic leave the light lower, and the parallel light the engine fits is to be
+/// compared with the elevation seen from the object's mid-height
+/// ([`mid_height_elevation`]).
 pub fn measure(r: &Reference, params: &EditParams) -> Result<(Measures, Image, Plane, String)> {
     let mut p = params.clone();
     p.projection.quad = Some(r.quad);
@@ -354,8 +383,21 @@ pub fn measure(r: &Reference, params: &EditParams) -> Result<(Measures, Image, P
             let truth = (a.cos()).atan2(-a.sin()).to_degrees().rem_euclid(360.0);
             let fit = l.light.azimuth.to_degrees();
             let err = ((fit - truth + 540.0).rem_euclid(360.0) - 180.0).abs();
+            let mid = match mid_height_elevation(&r.shape, e) {
+                Some(m) => format!(", {m:.0}° at mid-height"),
+                None => String::new(),
+            };
+            let dist = if l.light.distance.is_finite() {
+                format!(", {:.1} heights away", l.light.distance)
+            } else {
+                ", parallel".to_string()
+            };
+            let truth_dist = shape_height(&r.shape)
+                .map(|h| format!(" (true {:.1})", 5.0 / h))
+                .unwrap_or_default();
             format!(
-                "ψ {fit:.0}° (true {truth:.0}°, error {err:.0}°), E {:.0}° (true {e:.0}°), IoU {:.2}",
+                "ψ {fit:.0}° (true {truth:.0}°, error {err:.0}°), E {:.0}° (true {e:.0}° at the \
+                 foot{mid}){dist}{truth_dist}, IoU {:.2}",
                 l.light.elevation.to_degrees(),
                 l.light.iou
             )
@@ -556,6 +598,16 @@ pub fn run(dir: &Path, images: Option<&Path>) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_light_seen_from_mid_height_is_lower_than_from_the_foot() {
+        // Sphere (1.8 tall) under a light at 45° from the foot: 5 sin 45° − 0.9 over 5 cos 45°.
+        let e = mid_height_elevation("sphere", 45.0).unwrap();
+        assert!((e - 36.7).abs() < 0.1, "{e}");
+        // The flatter the object, the nearer the foot's elevation.
+        assert!(mid_height_elevation("torus", 45.0).unwrap() > 41.0);
+        assert!(mid_height_elevation("knot", 45.0).is_none());
+    }
 
     fn shadow(w: usize, h: usize) -> Plane {
         Plane::filled(w, h, 1.0)

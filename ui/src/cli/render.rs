@@ -409,8 +409,13 @@ pub fn run(c: &RenderCmd) -> Result<()> {
                 println!("glass: ior {}", layer.params.lens.ior);
             }
             if let Some(light) = &l.maps.light {
+                let distance = if light.light.distance.is_finite() {
+                    format!("{:.1} object heights away", light.light.distance)
+                } else {
+                    "far (parallel)".to_string()
+                };
                 println!(
-                    "light: shadow towards {:.0}° elevation {:.0}° (fit IoU {:.2})",
+                    "light: shadow towards {:.0}° elevation {:.0}°, {distance} (fit IoU {:.2})",
                     light
                         .light
                         .image_direction_deg(caustics::lens::CAMERA_TILT_DEG.to_radians().sin()),

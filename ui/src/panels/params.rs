@@ -64,8 +64,9 @@ pub fn show(ui: &mut egui::Ui, params: &EditParams, preview: &Preview) -> Option
         if let Some(l) = preview.maps.as_ref().and_then(|m| m.light.as_ref()) {
             ui.label(
                 RichText::new(format!(
-                    "light from the shadow: elevation {:.0}°, fit {:.0} %",
+                    "light from the shadow: elevation {:.0}°, {}, fit {:.0} %",
                     l.light.elevation.to_degrees(),
+                    light_distance(l.light.distance),
                     100.0 * l.light.iou
                 ))
                 .small(),
@@ -224,4 +225,13 @@ pub fn show(ui: &mut egui::Ui, params: &EditParams, preview: &Preview) -> Option
             merge: key,
         })
     })
+}
+
+/// The fitted light's distance as the panel says it.
+fn light_distance(distance: f64) -> String {
+    if distance.is_finite() {
+        format!("{distance:.1} object heights away")
+    } else {
+        "far (parallel)".to_string()
+    }
 }
