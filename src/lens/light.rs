@@ -64,6 +64,15 @@ impl LightFit {
         Some([m[0] - v[0] * d, m[1] - v[1] * d, m[2] - v[2] * d])
     }
 
+    /// The light's distance as the editor and the command line say it.
+    pub fn distance_label(&self) -> String {
+        if self.distance.is_finite() {
+            format!("{:.1} object heights away", self.distance)
+        } else {
+            "far (parallel)".to_string()
+        }
+    }
+
     /// The direction the rays travel (x, depth, z).
     pub fn ray_direction(&self) -> [f64; 3] {
         let (ce, se) = (self.elevation.cos(), self.elevation.sin());

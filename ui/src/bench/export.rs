@@ -59,7 +59,7 @@ pub(super) fn stage_table(scene: &Scene) -> Result<(RenderOutput, f64)> {
 }
 
 /// PSNR (dB) of `a` against `b` over `rect`, on display values (sRGB-encoded, clipped).
-fn psnr(a: &Image, b: &Image, rect: Rect) -> f64 {
+pub(super) fn psnr(a: &Image, b: &Image, rect: Rect) -> f64 {
     let mut se = 0.0f64;
     let mut n = 0usize;
     for y in rect.y as usize..rect.y as usize + rect.height {
@@ -102,6 +102,17 @@ fn projected_error(
     (max, if n > 0 { sum / n as f64 } else { 0.0 })
 }
 
+/// The box the export's first projected map covers: where previews are compared with it.
+pub(super) fn quad_box(exact: &RenderOutput) -> Rect {
+    exact
+        .projected
+        .iter()
+        .flatten()
+        .map(|p| p.rect)
+        .next()
+        .unwrap_or(Rect::new(0, 0, 1, 1))
+}
+
 pub(super) struct PreviewRow {
     pub factor: usize,
     pub ms: f64,
@@ -114,13 +125,7 @@ pub(super) struct PreviewRow {
 pub(super) fn preview_table(scene: &Scene, exact: &RenderOutput) -> Result<Vec<PreviewRow>> {
     let mut params = scene.params.clone();
     params.theta = Some(exact.maps.theta);
-    let quad_rect = exact
-        .projected
-        .iter()
-        .flatten()
-        .map(|p| p.rect)
-        .next()
-        .unwrap_or(Rect::new(0, 0, 1, 1));
+    let quad_rect = quad_box(exact);
     let mut rows = Vec::new();
     println!(
         "\n### {}: preview scale vs exact export (θ* fixed at {}°)\n",

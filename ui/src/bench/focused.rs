@@ -1,11 +1,12 @@
 //! The focused look's cost: a full-resolution export, and the preview after each of its
-//! controls on a warm pipeline, against the paper mode in the same run.
+//! controls on a warm pipeline, against the paper mode in the same run; and the preview's
+//! accuracy against that export (the light is fitted and traced on each scale's own pipe).
 
 use super::ms;
 use super::scenes::Scene;
 use caustics::control::Control;
 use caustics::lens::Mode;
-use caustics::pipeline::Pipeline;
+use caustics::pipeline::{self, MapsOutput, Pipeline, RenderOutput};
 use caustics::Result;
 use std::time::Instant;
 
@@ -15,7 +16,7 @@ pub(super) fn focused_table(scene: &Scene, preview_factor: usize) -> Result<()> 
     println!(
         "| edit | paper (ms) | focused (ms) | stages computed (focused, ms) |\n|---|---:|---:|---|"
     );
-    let time_export = |mode: Mode| -> Result<(f64, Vec<String>)> {
+    let time_export = |mode: Mode| -> Result<(f64, Vec<String>, RenderOutput)> {
         let mut p = scene.params.clone();
         p.mode = mode;
         let t = Instant::now();
@@ -28,10 +29,11 @@ pub(super) fn focused_table(scene: &Scene, preview_factor: usize) -> Result<()> 
                 .iter()
                 .map(|(n, d)| format!("{n} {:.0}", ms(*d)))
                 .collect(),
+            r,
         ))
     };
-    let (paper, _) = time_export(Mode::Paper)?;
-    let (focused, stages) = time_export(Mode::Focused)?;
+    let (paper, _, _) = time_export(Mode::Paper)?;
+    let (focused, stages, exact) = time_export(Mode::Focused)?;
     println!(
         "| export, full resolution (cold) | {paper:.0} | {focused:.0} | {} |",
         stages.join(", ")
@@ -91,6 +93,48 @@ pub(super) fn focused_table(scene: &Scene, preview_factor: usize) -> Result<()> 
         println!(
             "| preview 1/{preview_factor} after a {name} change (warm) | {:.1} | {:.1} | {stages} |",
             row[0], row[1]
+        );
+    }
+    accuracy_table(scene, &exact)
+}
+
+/// The focused preview at each scale against the focused export: the composite's PSNR over
+/// the quad's box, and the light each scale fitted.
+fn accuracy_table(scene: &Scene, exact: &RenderOutput) -> Result<()> {
+    let mut params = scene.params.clone();
+    params.mode = Mode::Focused;
+    params.theta = Some(exact.maps.theta);
+    let rect = super::export::quad_box(exact);
+    let light = |m: &MapsOutput| match &m.light {
+        Some(l) => format!(
+            "elevation {:.1}°, {}, IoU {:.2}",
+            l.light.elevation.to_degrees(),
+            l.light.distance_label(),
+            l.light.iou
+        ),
+        None => "none".to_string(),
+    };
+    println!(
+        "\n### {}: the focused preview against its export (θ* fixed at {}°)\n",
+        scene.name, exact.maps.theta
+    );
+    println!(
+        "| preview | maps time (ms) | composite PSNR (dB) | light fitted |\n|---|---:|---:|---|"
+    );
+    println!("| 1/1 (the export) | | ∞ | {} |", light(&exact.maps));
+    for factor in [2usize, 4, 8] {
+        let mut pipe = Pipeline::new();
+        let t = Instant::now();
+        let maps = pipe.maps(&scene.inputs, &params, factor, &Control::default())?;
+        let tm = ms(t.elapsed());
+        let mut stats = Default::default();
+        let projected = pipe.project(&scene.inputs, &params, &maps, &mut stats)?;
+        let image = pipeline::composite_projected(&scene.inputs.image, &projected, &params);
+        let p = super::export::psnr(&image, &exact.image, rect);
+        println!(
+            "| 1/{} | {tm:.1} | {p:.1} | {} |",
+            maps.geometry.factor,
+            light(&maps)
         );
     }
     Ok(())

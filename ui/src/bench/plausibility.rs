@@ -387,11 +387,7 @@ pub fn measure(r: &Reference, params: &EditParams) -> Result<(Measures, Image, P
                 Some(m) => format!(", {m:.0}° at mid-height"),
                 None => String::new(),
             };
-            let dist = if l.light.distance.is_finite() {
-                format!(", {:.1} heights away", l.light.distance)
-            } else {
-                ", parallel".to_string()
-            };
+            let dist = format!(", {}", l.light.distance_label());
             let truth_dist = shape_height(&r.shape)
                 .map(|h| format!(" (true {:.1})", 5.0 / h))
                 .unwrap_or_default();

@@ -409,11 +409,7 @@ pub fn run(c: &RenderCmd) -> Result<()> {
                 println!("glass: ior {}", layer.params.lens.ior);
             }
             if let Some(light) = &l.maps.light {
-                let distance = if light.light.distance.is_finite() {
-                    format!("{:.1} object heights away", light.light.distance)
-                } else {
-                    "far (parallel)".to_string()
-                };
+                let distance = light.light.distance_label();
                 println!(
                     "light: shadow towards {:.0}° elevation {:.0}°, {distance} (fit IoU {:.2})",
                     light

@@ -66,7 +66,7 @@ pub fn show(ui: &mut egui::Ui, params: &EditParams, preview: &Preview) -> Option
                 RichText::new(format!(
                     "light from the shadow: elevation {:.0}°, {}, fit {:.0} %",
                     l.light.elevation.to_degrees(),
-                    light_distance(l.light.distance),
+                    l.light.distance_label(),
                     100.0 * l.light.iou
                 ))
                 .small(),
@@ -225,13 +225,4 @@ pub fn show(ui: &mut egui::Ui, params: &EditParams, preview: &Preview) -> Option
             merge: key,
         })
     })
-}
-
-/// The fitted light's distance as the panel says it.
-fn light_distance(distance: f64) -> String {
-    if distance.is_finite() {
-        format!("{distance:.1} object heights away")
-    } else {
-        "far (parallel)".to_string()
-    }
 }
