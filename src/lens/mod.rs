@@ -11,16 +11,19 @@
 //! 2. [`shadow`]: the visible shadow (the cast shadow [`crate::shadow`] finds, else the dark
 //!    part of the quad) and the light it withholds (lit floor against shadowed floor, so the
 //!    strength reads as transmittance at any exposure);
-//! 3. [`light`]: the light's azimuth and elevation, chosen so the body's straight shadow
-//!    covers that shadow (intersection over union on a coarse raster);
-//! 4. [`trace`]: parallel rays refracted in and out of the body (Snell, Fresnel, total
+//! 3. [`light`]: the light's azimuth, elevation and distance (parallel, or a lamp a few
+//!    object heights away), chosen so the body's straight shadow covers that shadow
+//!    (intersection over union on a coarse raster);
+//! 4. [`trace`]: rays from the light (parallel, or from a lamp's point when the shadow
+//!    says the light is near) refracted in and out of the body (Snell, Fresnel, total
 //!    internal reflection), landing on the floor, splatted into an image-space grid with the
 //!    energy each carried, blurred by the focus control.
 //!
 //! The phase-symmetry maps of eq. 1 stay the texture of that light: each map becomes
 //! `light × ((1 − τ) + τ S / mean S)` in the map's own frame, so the projection, the GPU
 //! preview and the composite downstream work unchanged. The camera is modelled as
-//! orthographic with a fixed downward tilt ([`CAMERA_TILT_DEG`]), the light as distant.
+//! orthographic with a fixed downward tilt ([`CAMERA_TILT_DEG`]); the light as distant unless
+//! its shadow widens like a near lamp's ([`light`]).
 
 pub mod light;
 pub mod proxy;

@@ -6,6 +6,11 @@
 //! withheld luminance. So splatting each ray's share of that light where it lands gives the
 //! focused light in the image's own units, and the straight rays alone would give back the
 //! shadow's deficit exactly: what the glass adds never exceeds what the object took.
+//!
+//! Under a near light the rays leave the lamp's point through the same grid across the
+//! body's middle; a ray's tube then has the cross-section `δ² cos θ` there (θ from the
+//! central direction) and widens as `(t_floor / dist)²` down to the floor, which it meets at
+//! its own elevation, so each carries the withheld light of that larger patch.
 
 use super::light::LightFit;
 use super::proxy::Body;
