@@ -154,40 +154,9 @@ impl Level {
     }
 
     /// The next coarser level: 2 × 2 blocks, a hole where any pixel of the block is one (so
-    /// no coarse source mixes in the object), outside where every pixel is.
+    /// no coarse source mixes in the object), outside where every pixel is ([`reduced`]).
     fn coarser(&self) -> Result<Level> {
-        let (w2, h2) = (self.w.div_ceil(2), self.h.div_ceil(2));
-        let mut rgb = try_vec(STAGE, w2 * h2, [0f32; 3])?;
-        let mut role = try_vec(STAGE, w2 * h2, Role::Outside)?;
-        for y in 0..h2 {
-            for x in 0..w2 {
-                let (mut sum, mut n, mut hole) = ([0f32; 3], 0, false);
-                for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
-                    let (fx, fy) = (2 * x + dx, 2 * y + dy);
-                    if fx >= self.w || fy >= self.h {
-                        continue;
-                    }
-                    let i = fy * self.w + fx;
-                    match self.role[i] {
-                        Role::Outside => {}
-                        Role::Hole => hole = true,
-                        Role::Known => {
-                            for (s, v) in sum.iter_mut().zip(self.rgb[i]) {
-                                *s += v;
-                            }
-                            n += 1;
-                        }
-                    }
-                }
-                let k = y * w2 + x;
-                if hole {
-                    role[k] = Role::Hole;
-                } else if n > 0 {
-                    role[k] = Role::Known;
-                    rgb[k] = sum.map(|v| v / n as f32);
-                }
-            }
-        }
+        let (w2, h2, rgb, role) = reduced(self.w, self.h, &self.rgb, &self.role, 2)?;
         let lines = self.lines.iter().map(|l| l.coarser(2.0)).collect();
         Level::new(w2, h2, rgb, role, lines)
     }
@@ -577,6 +546,50 @@ fn onion_rings(lv: &mut Level, filled: &mut [bool], sided: bool) {
             filled[i] = true;
         }
     }
+}
+
+/// `rgb` and `role` (`w × h`) in blocks of `k × k`: a block is a hole where any of its
+/// pixels is one, outside where all are, otherwise known with the mean of its known pixels.
+/// The pyramid's rule, and the edges' search's reduced copy ([`super::lines`]).
+#[allow(clippy::type_complexity)]
+pub fn reduced(
+    w: usize,
+    h: usize,
+    rgb: &[[f32; 3]],
+    role: &[Role],
+    k: usize,
+) -> Result<(usize, usize, Vec<[f32; 3]>, Vec<Role>)> {
+    let (cw, ch) = (w.div_ceil(k), h.div_ceil(k));
+    let mut crgb = try_vec(STAGE, cw * ch, [0f32; 3])?;
+    let mut crole = try_vec(STAGE, cw * ch, Role::Outside)?;
+    for cy in 0..ch {
+        for cx in 0..cw {
+            let (mut sum, mut n, mut hole) = ([0f32; 3], 0usize, false);
+            for y in cy * k..((cy + 1) * k).min(h) {
+                for x in cx * k..((cx + 1) * k).min(w) {
+                    let i = y * w + x;
+                    match role[i] {
+                        Role::Outside => {}
+                        Role::Hole => hole = true,
+                        Role::Known => {
+                            for (s, v) in sum.iter_mut().zip(rgb[i]) {
+                                *s += v;
+                            }
+                            n += 1;
+                        }
+                    }
+                }
+            }
+            let j = cy * cw + cx;
+            if hole {
+                crole[j] = Role::Hole;
+            } else if n > 0 {
+                crole[j] = Role::Known;
+                crgb[j] = sum.map(|v| v / n as f32);
+            }
+        }
+    }
+    Ok((cw, ch, crgb, crole))
 }
 
 /// Rebuilds the `Hole` pixels of `rgb` (`w × h`, roles in `role`) from the `Known` ones.

@@ -73,11 +73,12 @@ pub fn through_hole(w: usize, h: usize, rgb: &[[f32; 3]], role: &[Role]) -> Resu
     let extent = (x1 - x0).max(y1 - y0) + 1;
     let k = extent.div_ceil(SEARCH_EXTENT).max(1);
     if k == 1 {
-        return search(w, h, rgb, role);
+        return search(w, h, rgb, role, [x0, y0, x1, y1]);
     }
-    let (cw, ch, crgb, crole) = reduced(w, h, rgb, role, k)?;
-    let coarse = search(cw, ch, &crgb, &crole)?;
-    let ring = (extent as f32 * 0.15).max(6.0);
+    let (cw, ch, crgb, crole) = super::background::reduced(w, h, rgb, role, k)?;
+    // The copy's hole is the photo's, block by block.
+    let coarse = search(cw, ch, &crgb, &crole, [x0 / k, y0 / k, x1 / k, y1 / k])?;
+    let ring = ring_width(extent);
     let grown = [
         x0.saturating_sub(ring as usize),
         y0.saturating_sub(ring as usize),
@@ -94,50 +95,6 @@ pub fn through_hole(w: usize, h: usize, rgb: &[[f32; 3]], role: &[Role]) -> Resu
         out.push(refit(line, w, rgb, role, grown, k)?);
     }
     Ok(out)
-}
-
-/// `rgb` and `role` block-averaged by `k`: a block is a hole where any of its pixels is
-/// one, outside where all are, and its colour the mean of its known pixels (the pyramid's
-/// rule in [`super::background`]).
-#[allow(clippy::type_complexity)]
-fn reduced(
-    w: usize,
-    h: usize,
-    rgb: &[[f32; 3]],
-    role: &[Role],
-    k: usize,
-) -> Result<(usize, usize, Vec<[f32; 3]>, Vec<Role>)> {
-    let (cw, ch) = (w.div_ceil(k), h.div_ceil(k));
-    let mut crgb = try_vec(STAGE, cw * ch, [0f32; 3])?;
-    let mut crole = try_vec(STAGE, cw * ch, Role::Outside)?;
-    for cy in 0..ch {
-        for cx in 0..cw {
-            let (mut sum, mut n, mut hole) = ([0f32; 3], 0usize, false);
-            for y in cy * k..((cy + 1) * k).min(h) {
-                for x in cx * k..((cx + 1) * k).min(w) {
-                    let i = y * w + x;
-                    match role[i] {
-                        Role::Outside => {}
-                        Role::Hole => hole = true,
-                        Role::Known => {
-                            for (s, v) in sum.iter_mut().zip(rgb[i]) {
-                                *s += v;
-                            }
-                            n += 1;
-                        }
-                    }
-                }
-            }
-            let j = cy * cw + cx;
-            if hole {
-                crole[j] = Role::Hole;
-            } else if n > 0 {
-                crole[j] = Role::Known;
-                crgb[j] = sum.map(|v| v / n as f32);
-            }
-        }
-    }
-    Ok((cw, ch, crgb, crole))
 }
 
 /// A line found on the copy reduced by `k`, refitted to the photo's own edge pixels in a
@@ -201,13 +158,22 @@ fn sobel(w: usize, rgb: &[[f32; 3]], role: &[Role], x: usize, y: usize) -> Optio
     Some((gx, gy))
 }
 
-/// [`through_hole`] on the grid it is given.
-fn search(w: usize, h: usize, rgb: &[[f32; 3]], role: &[Role]) -> Result<Vec<Line>> {
-    let Some([x0, y0, x1, y1]) = super::background::hole_box(w, h, role) else {
-        return Ok(Vec::new());
-    };
+/// The width of the ring of known pixels round a hole of larger side `extent` in which edges
+/// are looked for.
+fn ring_width(extent: usize) -> f32 {
+    (extent as f32 * 0.15).max(6.0)
+}
+
+/// [`through_hole`] on the grid it is given, whose hole has the box `[x0, y0, x1, y1]`.
+fn search(
+    w: usize,
+    h: usize,
+    rgb: &[[f32; 3]],
+    role: &[Role],
+    [x0, y0, x1, y1]: [usize; 4],
+) -> Result<Vec<Line>> {
     let extent = (x1 - x0).max(y1 - y0) + 1;
-    let ring = (extent as f32 * 0.15).max(6.0);
+    let ring = ring_width(extent);
     let near = distance_to_hole(w, h, role, ring, [x0, y0, x1, y1])?;
     let known = |x: usize, y: usize| role[y * w + x] == Role::Known;
     // Gradients of the ring's known pixels (Sobel, where all 8 neighbours are known).
