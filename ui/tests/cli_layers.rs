@@ -2,48 +2,13 @@
 //! layer (`--caustic-out`), checked by adding it back to the original in linear light, and
 //! every layer in one OpenEXR file (`--exr-layers`), read back by name.
 
-#[path = "../../tests/common/scenes.rs"]
-mod scenes;
+mod cli_support;
 
-use caustics::io::{self, ExportOptions, FileFormat};
+use caustics::io::{self, FileFormat};
 use caustics::Image;
-use scenes::*;
-use std::path::{Path, PathBuf};
+use cli_support::*;
+use std::path::Path;
 use std::process::Command;
-
-struct Outcome {
-    code: i32,
-    stdout: String,
-    stderr: String,
-}
-
-fn run(args: &[&str]) -> Outcome {
-    let out = Command::new(env!("CARGO_BIN_EXE_caustics"))
-        .args(args)
-        .output()
-        .unwrap();
-    Outcome {
-        code: out.status.code().unwrap_or(-1),
-        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
-        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
-    }
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
-
-const QUAD: &str = "70,60 150,64 156,112 66,108";
-
-/// A 160×120 ball on a floor as an 8-bit sRGB PNG, and its mask.
-fn write_scene(dir: &Path) -> (PathBuf, PathBuf) {
-    let (img, mask) = ball_scene(160, 120, 55.0, 45.0, 24.0);
-    let ip = dir.join("photo.png");
-    let mp = dir.join("photo.mask.png");
-    io::save_image(&ip, &img, &ExportOptions::default()).unwrap();
-    io::save_mask_png(&mp, &mask).unwrap();
-    (ip, mp)
-}
 
 /// `caustics render` of the scene in the paper's mode with a strong α (so some of the
 /// composite goes past 1), plus `extra`.

@@ -1,29 +1,17 @@
 //! `caustics render IMAGE --layer A.caustics --layer B.caustics`: several single-object
 //! projects composited over one photo into one edit, as a script builds a multi-layer edit.
 
-#[path = "../../tests/common/scenes.rs"]
-mod scenes;
+mod cli_support;
 
 use caustics::io::{self, ExportOptions};
 use caustics::project::Project;
-use scenes::ball_scene;
+use cli_support::{ball_scene, s};
 use std::path::Path;
-use std::process::Command;
 
+/// `caustics ARGS`: its status, what it printed and what it said on stderr.
 fn run(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_caustics"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
+    let o = cli_support::run(args);
+    (o.code, o.stdout, o.stderr)
 }
 
 /// A 240×140 floor with two balls, each with its own mask, written into `dir`.

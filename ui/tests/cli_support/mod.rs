@@ -1,4 +1,5 @@
-//! Helpers of the command line's tests (`cli_subcommands`, `cli_render`, `cli_errors`): the
+//! Helpers of the command line's tests (`cli_subcommands`, `cli_render`, `cli_errors`,
+//! `cli_layers`, `cli_merge`): the
 //! `caustics` binary run as a process and in this one, a small scene written to a folder, what
 //! a command prints and leaves in its folder, and the check that a failing command fails
 //! cleanly. The synthetic scenes are the engine's tests' own ([`scenes`]).
@@ -20,17 +21,23 @@ pub struct Outcome {
     pub stderr: String,
 }
 
+impl From<std::process::Output> for Outcome {
+    fn from(out: std::process::Output) -> Outcome {
+        Outcome {
+            code: out.status.code().unwrap_or(-1),
+            stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
+            stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+        }
+    }
+}
+
 /// Runs the binary, `caustics ARGS`.
 pub fn run(args: &[&str]) -> Outcome {
-    let out = Command::new(env!("CARGO_BIN_EXE_caustics"))
+    Command::new(env!("CARGO_BIN_EXE_caustics"))
         .args(args)
         .output()
-        .unwrap();
-    Outcome {
-        code: out.status.code().unwrap_or(-1),
-        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
-        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
-    }
+        .unwrap()
+        .into()
 }
 
 /// Runs `caustics ARGS` in this process; returns the exit status.
