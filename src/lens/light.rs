@@ -297,17 +297,22 @@ pub(crate) mod tests {
         (body, sh)
     }
 
+    /// The tests' light: 20° round, 35° high, at `distance` (body heights).
+    pub(crate) fn light_at(distance: f64) -> LightFit {
+        LightFit {
+            azimuth: 20f64.to_radians(),
+            elevation: 35f64.to_radians(),
+            iou: 1.0,
+            distance,
+        }
+    }
+
     #[test]
     fn a_near_lights_shadow_is_fitted_near_and_a_parallel_ones_parallel() {
         let (body, mut sh) = ball();
         let quad = [[0.0; 2]; 4];
         for distance in [f64::INFINITY, 2.5] {
-            let truth = LightFit {
-                azimuth: 20f64.to_radians(),
-                elevation: 35f64.to_radians(),
-                iou: 1.0,
-                distance,
-            };
+            let truth = light_at(distance);
             let mut shadow = vec![false; sh.shadow.len()];
             footprint(&body, &sh, &truth, &mut shadow);
             sh.shadow = shadow;

@@ -502,19 +502,15 @@ mod tests {
         // straight shadow, which `light::footprint` rasterises slice by slice, and carry
         // the withheld light over exactly that area.
         let (body, sh) = super::super::light::tests::ball();
+        let quad = [[0.0, 0.0], [480.0, 0.0], [480.0, 320.0], [0.0, 320.0]];
+        let mut areas = Vec::new();
         for distance in [f64::INFINITY, 2.5] {
-            let light = LightFit {
-                azimuth: 20f64.to_radians(),
-                elevation: 35f64.to_radians(),
-                iou: 1.0,
-                distance,
-            };
+            let light = super::super::light::tests::light_at(distance);
             let mut shadow = vec![false; sh.shadow.len()];
             super::super::light::footprint(&body, &sh, &light, &mut shadow);
             // The straight shadow's area, the object's own cells included (the rays that
             // meet the body land there too).
             let raster = shadow.iter().filter(|v| **v).count() as f64 * sh.grid.cell.powi(2);
-            let quad = [[0.0, 0.0], [480.0, 0.0], [480.0, 320.0], [0.0, 320.0]];
             let t = trace(&body, &light, &quad, 1.0, 0.4, 2.0, 0.0).unwrap();
             let ratio = t.footprint_area / raster;
             assert!((ratio - 1.0).abs() < 0.06, "{distance}: {ratio}");
@@ -522,24 +518,11 @@ mod tests {
                 (t.total / (0.4 * t.footprint_area) - 1.0).abs() < 0.02,
                 "{distance}"
             );
+            areas.push(t.footprint_area);
         }
         // The near light's shadow is the larger.
-        let near = LightFit {
-            azimuth: 20f64.to_radians(),
-            elevation: 35f64.to_radians(),
-            iou: 1.0,
-            distance: 2.5,
-        };
-        let far = LightFit {
-            distance: f64::INFINITY,
-            ..near
-        };
-        let quad = [[0.0, 0.0], [480.0, 0.0], [480.0, 320.0], [0.0, 320.0]];
-        let (a, b) = (
-            trace(&body, &near, &quad, 1.0, 0.4, 2.0, 0.0).unwrap(),
-            trace(&body, &far, &quad, 1.0, 0.4, 2.0, 0.0).unwrap(),
-        );
-        assert!(a.footprint_area > 1.15 * b.footprint_area);
+        let (far, near) = (areas[0], areas[1]);
+        assert!(near > 1.15 * far);
     }
 
     #[test]
