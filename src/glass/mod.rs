@@ -8,7 +8,8 @@
 //!    pixel's lookup displaced along the refracted view ray through the thickness the
 //!    recovered depth gives (index 1 bends nothing; thin parts bend less than thick ones),
 //!    half from the view ray traced through the focused light's glass body of revolution
-//!    ([`TRACED_SHARE`]);
+//!    ([`TRACED_SHARE`]), standing, or lying when the photo shows a hole through the
+//!    object ([`opening`]);
 //! 3. [`specular`]: the opaque object's highlights kept (what rises above its smooth
 //!    diffuse shading) and a Fresnel rim that reflects more at grazing angles;
 //! 4. [`tint`]: Beer–Lambert absorption with the thickness, and the frosting blur of what
@@ -20,6 +21,7 @@
 
 pub mod background;
 pub mod lines;
+pub mod opening;
 pub mod refract;
 pub mod specular;
 pub mod tint;
@@ -124,8 +126,8 @@ impl GlassParams {
 /// refraction, [`refract`]). The traced view gets a thick lens right (a bottle's floor
 /// inverted and squeezed, a sphere's upside down, the dark bands of total internal
 /// reflection) where the body is turned; the relief's view is smooth and follows the
-/// photo's own shading, and hedges where the body is not a solid of revolution (a torus's
-/// hole). On the tune half of the reference scenes (`caustics bench --glass`), the relief's
+/// photo's own shading, and hedges where the body is not a solid of revolution (a cube) or
+/// is one only roughly (a torus, whose hole the body lacks). On the tune half of the reference scenes (`caustics bench --glass`), the relief's
 /// view alone gave mean SSIM 0.523 and MAE 0.107, the traced one alone 0.440 and 0.088
 /// (sharp, and where its details are misplaced SSIM punishes them); shares 0.3, 0.5 and 0.7
 /// gave SSIM 0.535, 0.535, 0.528 and MAE 0.094, 0.087, 0.083: 0.5 is taken.
@@ -244,9 +246,10 @@ pub struct GlassFrame {
 }
 
 /// The view traced through the body for every pixel of `bg`'s frame (`fw × fh`), for the
-/// index `ior` ([`view::trace_view`]): what [`make_glass_with`] blends in. It depends on
-/// the mask and the index only, so the pipe caches it apart from tint, frosting and the
-/// rest.
+/// index `ior` ([`view::trace_view`]): what [`make_glass_with`] blends in. The body stands
+/// unless the photo shows a hole through it ([`opening::is_ring`]): then it lies. It
+/// depends on the photo, the mask and the index only, so the pipe caches it apart from
+/// tint, frosting and the rest.
 pub fn trace_views(
     bg: &Background,
     fw: usize,
@@ -260,14 +263,11 @@ pub fn trace_views(
         height: bg.height,
         data,
     };
-    view::trace_view(
-        &cov,
-        bg.margin,
-        fw,
-        fh,
-        ior,
-        crate::lens::CAMERA_TILT_DEG.to_radians(),
-    )
+    let pose = view::Pose {
+        tilt: crate::lens::CAMERA_TILT_DEG.to_radians(),
+        lying: opening::is_ring(bg)?,
+    };
+    view::trace_view(&cov, bg.margin, fw, fh, ior, pose)
 }
 
 /// The glass stage: the object of `bg` made glass, over the frame (`depth`'s grid).

@@ -41,10 +41,31 @@ pub fn trace_view(
     fw: usize,
     fh: usize,
     ior: f64,
-    tilt: f64,
+    pose: Pose,
 ) -> Result<Option<Vec<View>>> {
     let covered = coverage.data.iter().filter(|c| **c > 0.0).count();
-    trace_view_every(coverage, margin, fw, fh, ior, tilt, view_step(covered))
+    trace_view_every(coverage, margin, fw, fh, ior, pose, view_step(covered))
+}
+
+/// How the body stands before the camera.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Pose {
+    /// The camera's downward tilt, radians.
+    pub tilt: f64,
+    /// The body lies on the floor (a ring, [`super::opening`]): the lowest body the
+    /// silhouette allows ([`Body::fitted`]), not one slice per row ([`Body::from_mask`]).
+    pub lying: bool,
+}
+
+impl Pose {
+    /// The body of `coverage` in this pose.
+    pub fn body(&self, coverage: &Plane) -> Option<Body> {
+        if self.lying {
+            Body::fitted(coverage, self.tilt)
+        } else {
+            Body::from_mask(coverage, self.tilt)
+        }
+    }
 }
 
 /// [`trace_view`] with the rays traced every `step` pixels and interpolated between.
@@ -54,11 +75,11 @@ pub fn trace_view_every(
     fw: usize,
     fh: usize,
     ior: f64,
-    tilt: f64,
+    pose: Pose,
     step: usize,
 ) -> Result<Option<Vec<View>>> {
     let step = step.max(1);
-    let Some(mut body) = Body::from_mask(coverage, tilt) else {
+    let Some(mut body) = pose.body(coverage) else {
         return Ok(None);
     };
     // The silhouette's rows give whole-pixel widths: a staircase whose steps would show as
@@ -214,6 +235,11 @@ mod tests {
     use super::*;
 
     /// A tall solid cylinder's silhouette on a 120 × 160 grid.
+    const STANDING: Pose = Pose {
+        tilt: 0.5,
+        lying: false,
+    };
+
     fn cylinder() -> Plane {
         Plane::from_fn(120, 160, |x, y| {
             ((40..80).contains(&x) && (20..140).contains(&y)) as u8 as f32
@@ -223,12 +249,12 @@ mod tests {
     #[test]
     fn index_one_looks_straight_and_glass_inverts_a_cylinder_from_side_to_side() {
         let c = cylinder();
-        let straight = trace_view(&c, 0, 120, 160, 1.0, 0.5).unwrap().unwrap();
+        let straight = trace_view(&c, 0, 120, 160, 1.0, STANDING).unwrap().unwrap();
         assert!(straight
             .iter()
             .enumerate()
             .all(|(i, v)| v.at == [(i % 120) as f32 + 0.5, (i / 120) as f32 + 0.5]));
-        let glass = trace_view(&c, 0, 120, 160, 1.5, 0.5).unwrap().unwrap();
+        let glass = trace_view(&c, 0, 120, 160, 1.5, STANDING).unwrap().unwrap();
         // Halfway up, left of the axis, the floor behind shows from right of it, and from
         // further out than the pixel itself (squeezed): a thick lens past its focus.
         let v = glass[60 * 120 + 50];
@@ -238,7 +264,7 @@ mod tests {
         assert_eq!(glass[60 * 120 + 10].at, [10.5, 60.5]);
         // Traced every 3 pixels and interpolated: close to every pixel's own ray away from
         // the silhouette's and the caps' edges.
-        let coarse = trace_view_every(&c, 0, 120, 160, 1.5, 0.5, 3)
+        let coarse = trace_view_every(&c, 0, 120, 160, 1.5, STANDING, 3)
             .unwrap()
             .unwrap();
         let mut worst = 0f32;

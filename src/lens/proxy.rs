@@ -13,6 +13,12 @@ use crate::raster::Plane;
 /// The number of radius samples along the height.
 const PROFILE_SAMPLES: usize = 128;
 
+/// The feet and the heights [`Body::fitted`] tries, each.
+const FIT_STEPS: usize = 24;
+
+/// The share of the best coverage of the mask a fitted body must reach.
+const FIT_COVER: f64 = 0.98;
+
 /// The body, in full-resolution image pixels: x right, depth away from the camera, z up.
 #[derive(Clone, Debug)]
 pub struct Body {
@@ -108,6 +114,159 @@ impl Body {
             cos_t,
             sin_t,
         })
+    }
+
+    /// The body of `mask` whose silhouette, seen by the tilted camera, is the mask's: every
+    /// horizontal slice shows as an ellipse (its height its width times sin(tilt)), and the
+    /// silhouette is their union. [`Body::from_mask`] takes each row for one slice, which
+    /// makes a wide, low body (a torus, a puck) as tall as its image: the top slice's
+    /// ellipse reaches above its centre by r·sin(tilt). Here each slice is the largest
+    /// ellipse centred on its row that fits in the mask (the body's visual hull), and of the
+    /// bodies whose slices' union covers the mask (to [`FIT_COVER`] of the best), the lowest
+    /// is kept: a silhouette does not tell a tall body from a low one, and the lowest is the
+    /// one whose every slice shows at the outline. A disc's mask gives a round body, an
+    /// ellipse as flat as sin(tilt) a coin.
+    pub fn fitted(mask: &Plane, tilt: f64) -> Option<Body> {
+        let mut body = Body::from_mask(mask, tilt)?;
+        let (w, h) = (mask.width, mask.height);
+        let (mut half, mut centre) = (vec![0.0f64; h], vec![f64::NAN; h]);
+        let (mut top, mut bottom) = (h, 0);
+        for y in 0..h {
+            let row = &mask.data[y * w..(y + 1) * w];
+            if let (Some(a), Some(b)) = (
+                row.iter().position(|&v| v > 0.0),
+                row.iter().rposition(|&v| v > 0.0),
+            ) {
+                half[y] = (b + 1 - a) as f64 / 2.0;
+                centre[y] = (a + b + 1) as f64 / 2.0;
+                top = top.min(y);
+                bottom = bottom.max(y);
+            }
+        }
+        let (ct, st) = (body.cos_t, body.sin_t.max(1e-3));
+        let obs = |y: i64| {
+            if y < 0 || y >= h as i64 {
+                0.0
+            } else {
+                half[y as usize]
+            }
+        };
+        // The ellipse of radius r centred at row yc fits where each row's width holds it.
+        let fits = |yc: f64, r: f64| {
+            let b = r * st;
+            let (lo, hi) = ((yc - b).floor() as i64, (yc + b).ceil() as i64);
+            (lo..=hi).all(|y| {
+                let u = (y as f64 + 0.5 - yc) / b;
+                u.abs() >= 1.0 || r * (1.0 - u * u).sqrt() <= obs(y) + 0.5
+            })
+        };
+        // The hull's radius for a slice centred at each row.
+        let widest = half.iter().cloned().fold(0.0, f64::max);
+        let hull: Vec<f64> = (0..h)
+            .map(|y| {
+                let yc = y as f64 + 0.5;
+                if half[y] <= 0.0 {
+                    return 0.0;
+                }
+                let (mut lo, mut hi) = (0.0, widest + 1.0);
+                for _ in 0..24 {
+                    let mid = 0.5 * (lo + hi);
+                    if fits(yc, mid) {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                lo
+            })
+            .collect();
+        let hull_at = |yc: f64| {
+            let y = yc - 0.5;
+            if y < 0.0 || y > (h - 1) as f64 {
+                return 0.0;
+            }
+            let i = (y.floor() as usize).min(h.saturating_sub(2));
+            let f = (y - i as f64).clamp(0.0, 1.0);
+            hull[i] * (1.0 - f) + hull[(i + 1).min(h - 1)] * f
+        };
+        let n = body.radius.len();
+        let total: f64 = half.iter().sum();
+        let covered = |foot: f64, height: f64, pred: &mut [f64]| -> f64 {
+            pred.iter_mut().for_each(|p| *p = 0.0);
+            for i in 0..n {
+                let yc = foot - height * i as f64 / (n - 1) as f64 * ct;
+                let r = hull_at(yc);
+                if r <= 0.0 {
+                    continue;
+                }
+                let b = r * st;
+                let (lo, hi) = (
+                    (yc - b).floor().max(0.0) as usize,
+                    ((yc + b).ceil().max(0.0) as usize).min(h),
+                );
+                for (y, p) in pred.iter_mut().enumerate().take(hi).skip(lo) {
+                    let u = (y as f64 + 0.5 - yc) / b;
+                    if u.abs() < 1.0 {
+                        *p = p.max(r * (1.0 - u * u).sqrt());
+                    }
+                }
+            }
+            pred.iter().zip(&half).map(|(p, o)| p.min(*o)).sum::<f64>() / total.max(1e-9)
+        };
+        let span = (bottom + 1 - top) as f64;
+        // Feet from the lowest row up a half of the span; heights up to the row body's.
+        let mut found: Vec<(f64, f64, f64)> = Vec::new();
+        let mut pred = vec![0.0f64; h];
+        for j in 0..FIT_STEPS {
+            let foot = (bottom + 1) as f64 - 0.5 * span * j as f64 / (FIT_STEPS - 1) as f64;
+            for k in 1..=FIT_STEPS {
+                let height = span / ct * k as f64 / FIT_STEPS as f64;
+                found.push((covered(foot, height, &mut pred), foot, height));
+            }
+        }
+        let best = found.iter().map(|f| f.0).fold(0.0, f64::max);
+        let &(_, foot, height) = found
+            .iter()
+            .filter(|f| f.0 >= FIT_COVER * best)
+            .min_by(|a, b| a.2.total_cmp(&b.2).then(b.0.total_cmp(&a.0)))?;
+        let radius: Vec<f64> = (0..n)
+            .map(|i| hull_at(foot - height * i as f64 / (n - 1) as f64 * ct))
+            .collect();
+        let axis_x: Vec<f64> = (0..n)
+            .map(|i| {
+                let y = (foot - height * i as f64 / (n - 1) as f64 * ct - 0.5).round();
+                let c = if y < 0.0 || y >= h as f64 {
+                    f64::NAN
+                } else {
+                    centre[y as usize]
+                };
+                if c.is_nan() {
+                    body.foot[0]
+                } else {
+                    c
+                }
+            })
+            .collect();
+        body.max_radius = radius.iter().cloned().fold(0.0, f64::max);
+        if body.max_radius <= 0.0 {
+            return None;
+        }
+        let x_lo = (0..n)
+            .map(|i| axis_x[i] - radius[i])
+            .fold(f64::INFINITY, f64::min);
+        let x_hi = (0..n)
+            .map(|i| axis_x[i] + radius[i])
+            .fold(f64::NEG_INFINITY, f64::max);
+        let m = 1.0;
+        body.bounds = [
+            [x_lo - m, -body.max_radius - m, -m],
+            [x_hi + m, body.max_radius + m, height + m],
+        ];
+        body.foot = [axis_x[0], foot];
+        body.radius = radius;
+        body.axis_x = axis_x;
+        body.height = height;
+        Some(body)
     }
 
     /// Where the ray `p + t d` is inside [`Body::bounds`]: `(t_enter, t_exit)`, or `None`
@@ -213,6 +372,33 @@ mod tests {
         assert!(b.sdf([160.0, 0.0, 50.0]) > 9.0);
         let n = b.normal([150.0, 0.0, 50.0]);
         assert!(n[0] > 0.99, "{n:?}");
+    }
+
+    #[test]
+    fn a_flat_ellipse_fits_a_coin_and_a_disc_a_round_body() {
+        // A coin of radius 60 and thickness 6 seen from 30° above: an ellipse 60 × 30 over a
+        // band 6 · cos 30° tall.
+        let t = 30f64.to_radians();
+        let coin = Plane::from_fn(200, 120, |x, y| {
+            let (dx, dy) = (x as f64 + 0.5 - 100.0, y as f64 + 0.5 - 60.0);
+            let band = 6.0 * t.cos();
+            let e = |c: f64| (dx / 60.0).powi(2) + ((dy - c) / (60.0 * t.sin())).powi(2) < 1.0;
+            (e(0.0) || e(band) || (dx.abs() < 60.0 && dy > 0.0 && dy < band)) as u8 as f32
+        });
+        let rows = Body::from_mask(&coin, t).unwrap();
+        let fit = Body::fitted(&coin, t).unwrap();
+        assert!(
+            fit.height < 20.0 && rows.height > 60.0,
+            "{} {}",
+            fit.height,
+            rows.height
+        );
+        assert!((fit.max_radius - 60.0).abs() < 2.0, "{}", fit.max_radius);
+        // A disc: a body about as tall as wide, whose slices fill it.
+        let fit = Body::fitted(&disc(200, 200, 100.0, 100.0, 50.0), t).unwrap();
+        assert!((60.0..=120.0).contains(&fit.height), "{}", fit.height);
+        assert!((fit.max_radius - 50.0).abs() < 2.0, "{}", fit.max_radius);
+        assert!(fit.radius[fit.radius.len() / 2] > 45.0);
     }
 
     #[test]
