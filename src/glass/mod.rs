@@ -265,7 +265,7 @@ pub fn trace_views(
     };
     let pose = view::Pose {
         tilt: crate::lens::CAMERA_TILT_DEG.to_radians(),
-        lying: opening::is_ring(bg)?,
+        lying: opening::is_ring_background(bg)?,
     };
     view::trace_view(&cov, bg.margin, fw, fh, ior, pose)
 }

@@ -30,17 +30,52 @@ pub const SMOOTHING: f64 = 0.03;
 pub const DEPTH: f64 = 0.1;
 
 /// An opening must cover this share of the mask (at weight ≥ ½) to make the object a ring:
-/// smaller basins are a dent's shading, not a hole. On the reference scenes the tori's
-/// openings cover 4–10 % of their masks and every other shape's none.
+/// smaller basins are a dent's shading, not a hole. On the reference scenes the two tori's
+/// openings cover 7 % and 9 % of their masks, every other shape's none. A hole lit from
+/// the front, its inner wall as bright as the rim, shows no basin: that ring stands.
 pub const MIN_SHARE: f64 = 0.02;
 
-/// Whether the object of `bg` has an opening ([`openings`]) large enough to be a hole.
-pub fn is_ring(bg: &Background) -> Result<bool> {
-    let covered = bg.coverage.iter().filter(|c| **c >= 0.5).count();
+/// The larger side of the copy the openings are looked for on: they are a coarse cue, and a
+/// 12 MP photo's object would cost a flood over a million pixels.
+pub const RING_SIDE: usize = 256;
+
+/// Whether the object of `bg` (its photo and coverage) is a ring ([`is_ring`]).
+pub fn is_ring_background(bg: &Background) -> Result<bool> {
+    is_ring(&bg.photo, &bg.coverage, bg.width, bg.height)
+}
+
+/// Whether the object covering `coverage` in `photo` (`w × h`) has an opening
+/// ([`openings`]) large enough to be a hole: it lies on the floor, a ring. Looked for on a
+/// copy reduced to [`RING_SIDE`].
+pub fn is_ring(photo: &[[f32; 3]], coverage: &[f32], w: usize, h: usize) -> Result<bool> {
+    let k = w.max(h).div_ceil(RING_SIDE).max(1);
+    if k > 1 {
+        let (cw, ch) = (w.div_ceil(k), h.div_ceil(k));
+        let mut p = try_vec(STAGE, cw * ch, [0f32; 3])?;
+        let mut c = try_vec(STAGE, cw * ch, 0f32)?;
+        for cy in 0..ch {
+            for cx in 0..cw {
+                let (mut s, mut m, mut n) = ([0f32; 3], 0f32, 0f32);
+                for y in cy * k..((cy + 1) * k).min(h) {
+                    for x in cx * k..((cx + 1) * k).min(w) {
+                        for (a, b) in s.iter_mut().zip(photo[y * w + x]) {
+                            *a += b;
+                        }
+                        m += coverage[y * w + x];
+                        n += 1.0;
+                    }
+                }
+                p[cy * cw + cx] = s.map(|v| v / n);
+                c[cy * cw + cx] = m / n;
+            }
+        }
+        return is_ring(&p, &c, cw, ch);
+    }
+    let covered = coverage.iter().filter(|c| **c >= 0.5).count();
     if covered == 0 {
         return Ok(false);
     }
-    let open = openings(&bg.photo, &bg.coverage, bg.width, bg.height)?;
+    let open = openings(photo, coverage, w, h)?;
     let opened = open.iter().filter(|o| **o >= 0.5).count();
     Ok(opened as f64 >= MIN_SHARE * covered as f64)
 }
@@ -196,6 +231,29 @@ mod tests {
             .unwrap()
             .iter()
             .all(|o| *o < 1e-3));
+    }
+
+    #[test]
+    fn a_large_ring_is_told_from_a_ball_on_its_reduced_copy() {
+        let ring = |dx: f64, dy: f64| if dx * dx + dy * dy < 0.11 { 0.3 } else { 0.9 };
+        let ball = |dx: f64, _: f64| (0.9 - 0.8 * (dx + 1.0) / 2.0) as f32;
+        for n in [120, 700] {
+            let (photo, cov) = object(n, ring);
+            assert!(is_ring(&photo, &cov, n, n).unwrap(), "{n}");
+            let (photo, cov) = object(n, ball);
+            assert!(!is_ring(&photo, &cov, n, n).unwrap(), "{n}");
+        }
+        // A shallow basin is a dent's shading, and so is a small one.
+        let (photo, cov) = object(
+            120,
+            |dx, dy| if dx * dx + dy * dy < 0.11 { 0.86 } else { 0.9 },
+        );
+        assert!(!is_ring(&photo, &cov, 120, 120).unwrap());
+        let (photo, cov) = object(
+            120,
+            |dx, dy| if dx * dx + dy * dy < 0.001 { 0.3 } else { 0.9 },
+        );
+        assert!(!is_ring(&photo, &cov, 120, 120).unwrap());
     }
 
     #[test]
