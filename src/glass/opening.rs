@@ -26,12 +26,14 @@ const STAGE: &str = "glass";
 pub const SMOOTHING: f64 = 0.03;
 
 /// A basin this deep, as a fraction of the object's bright luminance (its 95th percentile),
-/// is an opening in full; shallower ones in proportion.
-pub const DEPTH: f64 = 0.1;
+/// is an opening in full; shallower ones in proportion. On the tune half of the reference
+/// scenes the torus's basin is 0.24 deep and every other shape's at most 0.0015: a weight of
+/// ½ at 0.025 sits halfway between them on a log scale.
+pub const DEPTH: f64 = 0.05;
 
 /// An opening must cover this share of the mask (at weight ≥ ½) to make the object a ring:
 /// smaller basins are a dent's shading, not a hole. On the reference scenes the two tori's
-/// openings cover 7 % and 9 % of their masks, every other shape's none. A hole lit from
+/// openings cover 8 % and 10 % of their masks, every other shape's none. A hole lit from
 /// the front, its inner wall as bright as the rim, shows no basin: that ring stands.
 pub const MIN_SHARE: f64 = 0.02;
 
@@ -246,7 +248,7 @@ mod tests {
         // A shallow basin is a dent's shading, and so is a small one.
         let (photo, cov) = object(
             120,
-            |dx, dy| if dx * dx + dy * dy < 0.11 { 0.86 } else { 0.9 },
+            |dx, dy| if dx * dx + dy * dy < 0.11 { 0.885 } else { 0.9 },
         );
         assert!(!is_ring(&photo, &cov, 120, 120).unwrap());
         let (photo, cov) = object(
