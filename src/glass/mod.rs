@@ -70,6 +70,40 @@ pub struct GlassParams {
     /// the relief of the shading, which leans towards the light; the silhouette gives the
     /// body's bulk. 0 is the recovered depth alone.
     pub silhouette: f64,
+    /// How the body the view is traced through stands: found from the photo, or told.
+    pub body: BodyPose,
+}
+
+/// How the glass body stands on the floor ([`view::Pose`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum BodyPose {
+    /// Lying when the photo shows a hole through the object ([`opening::is_ring`]), else
+    /// standing.
+    #[default]
+    Auto,
+    /// Upright, one slice of the body per row of the mask (a bottle, a vase, a sphere).
+    Standing,
+    /// Lying flat, the lowest body the silhouette allows (a ring, a torus, a dish).
+    Lying,
+}
+
+impl BodyPose {
+    pub const ALL: [BodyPose; 3] = [BodyPose::Auto, BodyPose::Standing, BodyPose::Lying];
+
+    /// The name the command line and the project file use.
+    pub fn name(self) -> &'static str {
+        match self {
+            BodyPose::Auto => "auto",
+            BodyPose::Standing => "standing",
+            BodyPose::Lying => "lying",
+        }
+    }
+
+    /// The pose of that name.
+    pub fn parse(s: &str) -> Option<BodyPose> {
+        BodyPose::ALL.into_iter().find(|p| p.name() == s)
+    }
 }
 
 /// The defaults of refraction, reflection, smoothing and silhouette were chosen on the tune
@@ -88,6 +122,7 @@ impl Default for GlassParams {
             reflection: 0.1,
             smoothing: 0.08,
             silhouette: 0.75,
+            body: BodyPose::Auto,
         }
     }
 }
@@ -247,14 +282,15 @@ pub struct GlassFrame {
 
 /// The view traced through the body for every pixel of `bg`'s frame (`fw × fh`), for the
 /// index `ior` ([`view::trace_view`]): what [`make_glass_with`] blends in. The body stands
-/// unless the photo shows a hole through it ([`opening::is_ring`]): then it lies. It
-/// depends on the photo, the mask and the index only, so the pipe caches it apart from
-/// tint, frosting and the rest.
+/// or lies as `pose` says; [`BodyPose::Auto`] lays it down where the photo shows a hole
+/// through it ([`opening::is_ring`]). It depends on the photo, the mask, the index and the
+/// pose only, so the pipe caches it apart from tint, frosting and the rest.
 pub fn trace_views(
     bg: &Background,
     fw: usize,
     fh: usize,
     ior: f64,
+    pose: BodyPose,
 ) -> Result<Option<Vec<view::View>>> {
     let mut data = try_vec(STAGE, bg.coverage.len(), 0f32)?;
     data.copy_from_slice(&bg.coverage);
@@ -263,9 +299,14 @@ pub fn trace_views(
         height: bg.height,
         data,
     };
+    let lying = match pose {
+        BodyPose::Auto => opening::is_ring_background(bg)?,
+        BodyPose::Standing => false,
+        BodyPose::Lying => true,
+    };
     let pose = view::Pose {
         tilt: crate::lens::CAMERA_TILT_DEG.to_radians(),
-        lying: opening::is_ring_background(bg)?,
+        lying,
     };
     view::trace_view(&cov, bg.margin, fw, fh, ior, pose)
 }
@@ -280,7 +321,7 @@ pub fn make_glass(
     tint: [f32; 3],
     p: &GlassParams,
 ) -> Result<GlassFrame> {
-    let views = trace_views(bg, depth.width, depth.height, ior)?;
+    let views = trace_views(bg, depth.width, depth.height, ior, p.body)?;
     make_glass_with(bg, depth, object_size, ior, tint, p, views.as_deref())
 }
 

@@ -111,14 +111,21 @@ impl Pipeline {
             &Json(&tint_bits),
         ]);
         let (fw, fh) = (maps.depth.width, maps.depth.height);
-        let view_key = key_of(&[&"glass view", &bg_key, &fw, &fh, &params.lens.ior.to_bits()]);
+        let view_key = key_of(&[
+            &"glass view",
+            &bg_key,
+            &fw,
+            &fh,
+            &params.lens.ior.to_bits(),
+            &Json(&params.glass.body),
+        ]);
         // Both caches hold two entries and a new glass touches one view, so whenever the
         // glass is cached its view is too: asking for the view first costs a look-up.
         let views = self
             .cache
             .glass_view
             .run(view_key, "glass view", stats, || {
-                glass::trace_views(&background, fw, fh, params.lens.ior)
+                glass::trace_views(&background, fw, fh, params.lens.ior, params.glass.body)
             })?;
         ctl.check()?;
         let glass = self.cache.glass.run(key, "glass", stats, || {

@@ -33,6 +33,8 @@
 //!   as `"paper"`, not as the new default.
 //! - Version 3 added `layers` and, in each layer's `params`, `glass` (make the object glass,
 //!   [`crate::glass`]); a file without `glass` keeps the photo as it is (`enabled: false`).
+//!   `glass.body` (how the glass body stands: `"auto"`, `"standing"`, `"lying"`) came
+//!   later within version 3; a file without it reads `"auto"`.
 //! - Versions 1 and 2 had one edit: top-level `mask` and `params` in place of `layers`. They
 //!   load as one visible layer named [`FIRST_LAYER_NAME`] (errors name their fields as those
 //!   files have them, `params.maps[0].d`) and save as version 3 (`upgrade`).

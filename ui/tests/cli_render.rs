@@ -1,9 +1,9 @@
 //! `caustics render` on small generated images in a temporary folder: a render saved as a
 //! project and rendered again from it, edit flags applied on top of a project, a project's
 //! save–load–save round trip, non-finite pixels sanitised with a warning, and the glass
-//! (`--glass`, `--ior`, `--glass-tint`, `--frost`) kept in the project. Run as the binary
-//! where a test reads what it prints (status, stdout, stderr), and in-process through
-//! `caustics_editor::cli::main_with_args` to check that both agree.
+//! (`--glass`, `--ior`, `--glass-tint`, `--frost`, `--glass-body`) kept in the project. Run
+//! as the binary where a test reads what it prints (status, stdout, stderr), and in-process
+//! through `caustics_editor::cli::main_with_args` to check that both agree.
 
 // Tests start from the defaults and change what they exercise.
 #![allow(clippy::field_reassign_with_default)]
@@ -200,6 +200,8 @@ fn render_glass_makes_the_object_glass_and_the_project_keeps_it() {
             "0.9,0.95,1",
             "--frost",
             "0.2",
+            "--glass-body",
+            "lying",
             "-o",
             s(&glass),
             "--save-project",
@@ -232,10 +234,34 @@ fn render_glass_makes_the_object_glass_and_the_project_keeps_it() {
     assert!(p.layers[0].params.glass.enabled && p.layers[0].params.glass.frost == 0.2);
     assert_eq!(p.layers[0].params.glass.tint, Some([0.9, 0.95, 1.0]));
     assert_eq!(p.layers[0].params.lens.ior, 1.4);
+    assert_eq!(
+        p.layers[0].params.glass.body,
+        caustics::glass::BodyPose::Lying
+    );
     let o = run(&["render", "--project", s(&proj), "-o", s(&again)]);
     assert_eq!(o.code, 0, "{}", o.stderr);
     let (c, _) = io::load_image(&again).unwrap();
     assert!(same_bits(&b, &c), "the glass project renders differently");
+    // The body standing shows something else through the object.
+    let standing = dir.path().join("standing.exr");
+    let o = run(&[
+        "render",
+        "--project",
+        s(&proj),
+        "--glass-body",
+        "standing",
+        "-o",
+        s(&standing),
+    ]);
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    let (d, _) = io::load_image(&standing).unwrap();
+    let moved = (0..d.pixels.len())
+        .filter(|&i| mask.data[i] > 0.5 && (d.pixels[i][1] - b.pixels[i][1]).abs() > 0.01)
+        .count();
+    assert!(
+        moved > n / 10,
+        "standing and lying look alike: {moved} of {n}"
+    );
     // Bad glass flags are refused by name.
     assert_fails_cleanly(
         dir.path(),
@@ -251,6 +277,20 @@ fn render_glass_makes_the_object_glass_and_the_project_keeps_it() {
         ]
         .concat(),
         &["glass.frost"],
+    );
+    assert_fails_cleanly(
+        dir.path(),
+        &[
+            &base[..],
+            &[
+                "--glass-body",
+                "sideways",
+                "-o",
+                s(&dir.path().join("x.png")),
+            ],
+        ]
+        .concat(),
+        &["--glass-body", "sideways"],
     );
 }
 

@@ -132,3 +132,35 @@ fn the_glass_panel_makes_the_object_glass_in_the_preview_and_the_export() {
     let (cx, cy) = (C.0 as usize, C.1 as usize);
     assert!((exported.get(cx, cy)[1] - doc.image.get(cx, cy)[1]).abs() > 0.1);
 }
+
+#[test]
+fn the_body_pose_is_chosen_in_shape_and_light_as_one_undo_step() {
+    let setup = Setup::new();
+    let mut h = open_scene(&setup);
+    press_button(&mut h, "make it glass");
+    assert!(h.state().doc.as_ref().unwrap().params.glass.enabled);
+    assert_eq!(h.query_all_by_label("lying").count(), 0, "the choice waits");
+    press_button(&mut h, "Shape and light");
+    let undo_before = h.state().doc.as_ref().unwrap().undo_len();
+    // The combo box shows the pose in force; a click opens its choices.
+    assert_eq!(
+        h.state().doc.as_ref().unwrap().params.glass.body,
+        caustics::glass::BodyPose::Auto
+    );
+    let combo = || egui_kittest::kittest::by().value("auto");
+    h.get(combo()).hover();
+    h.step();
+    h.get(combo()).click();
+    h.step();
+    h.step();
+    press_button(&mut h, "lying");
+    let doc = h.state().doc.as_ref().unwrap();
+    assert_eq!(doc.params.glass.body, caustics::glass::BodyPose::Lying);
+    assert_eq!(doc.undo_len(), undo_before + 1);
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.step();
+    assert_eq!(
+        h.state().doc.as_ref().unwrap().params.glass.body,
+        caustics::glass::BodyPose::Auto
+    );
+}

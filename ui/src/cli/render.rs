@@ -129,6 +129,11 @@ pub struct RenderCmd {
     /// The share of the opaque object's highlights the glass keeps, 0 … 1 (default 1).
     #[arg(long = "glass-highlights", value_name = "H")]
     pub glass_highlights: Option<f64>,
+    /// How the glass body stands: `auto` (default: lying where the photo shows a hole
+    /// through the object, a ring; else standing), `standing` (a bottle, a vase) or `lying`
+    /// (a ring, a dish).
+    #[arg(long = "glass-body", value_parser = ["auto", "standing", "lying"])]
+    pub glass_body: Option<String>,
     #[command(flatten)]
     pub filter: FilterArgs,
     #[command(flatten)]
@@ -200,6 +205,9 @@ fn apply_render_flags(c: &RenderCmd, p: &mut EditParams) -> Result<()> {
     }
     if let Some(h) = c.glass_highlights {
         p.glass.highlights = h;
+    }
+    if let Some(b) = &c.glass_body {
+        p.glass.body = caustics::glass::BodyPose::parse(b).expect("clap checks the value");
     }
     p.validate()
 }

@@ -7,6 +7,7 @@ use super::sliders::{sliders, Group, GLASS};
 use crate::document::Edit;
 use crate::intent::Intent;
 use caustics::edit::EditParams;
+use caustics::glass::BodyPose;
 use egui::RichText;
 
 const ENABLED: &str = "Turn the photographed (opaque) object into glass: what it hides is \
@@ -17,6 +18,10 @@ const OWN_TINT: &str = "Give the glass a colour of its own (its transmittance at
     part, linear RGB). Unchecked, the glass takes the caustic's light colour, so the two agree.";
 const TINT: &str = "The glass's colour: thick parts absorb the other colours (Beer–Lambert), \
     thin parts stay nearly clear.";
+const BODY: &str = "How the glass body stands on the floor, which decides what is seen \
+    through it. Auto: lying where the photo shows a hole through the object (a ring, a torus), \
+    standing otherwise. Standing: upright, as tall as it looks (a bottle, a vase, a ball). \
+    Lying: as low as its outline allows (a ring, a dish seen from above).";
 const SHAPE: &str = "How the body is recovered from the photo and how it bends and reflects \
     (chosen on reference renders; rarely needs changing).";
 
@@ -74,6 +79,24 @@ pub fn show(ui: &mut egui::Ui, params: &EditParams) -> Option<Intent> {
             .default_open(false)
             .show(ui, |ui| {
                 ui.label(RichText::new(SHAPE).small().weak());
+                ui.horizontal(|ui| {
+                    ui.label("body").on_hover_text(BODY);
+                    egui::ComboBox::from_id_salt("glass.body")
+                        .selected_text(p.glass.body.name())
+                        .show_ui(ui, |ui| {
+                            for pose in BodyPose::ALL {
+                                if ui
+                                    .selectable_value(&mut p.glass.body, pose, pose.name())
+                                    .on_hover_text(BODY)
+                                    .changed()
+                                {
+                                    note(Some("glass.body"));
+                                }
+                            }
+                        })
+                        .response
+                        .on_hover_text(BODY);
+                });
                 note(sliders(ui, &GLASS, Group::GlassShape, &mut p));
             });
     }
