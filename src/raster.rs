@@ -399,6 +399,19 @@ impl Rect {
     }
 }
 
+/// The 4-connected neighbours of pixel `i` of a `w × h` grid (row-major) that lie on it.
+pub fn neighbours4(i: usize, w: usize, h: usize) -> impl Iterator<Item = usize> {
+    let (x, y) = (i % w, i / w);
+    [
+        (x > 0).then(|| i - 1),
+        (x + 1 < w).then(|| i + 1),
+        (y > 0).then(|| i - w),
+        (y + 1 < h).then(|| i + w),
+    ]
+    .into_iter()
+    .flatten()
+}
+
 /// Bounding box of the pixels where `mask > threshold`; `None` for an empty mask.
 pub fn bounding_box(mask: &Plane, threshold: f32) -> Option<Rect> {
     let (mut x0, mut y0, mut x1, mut y1) = (usize::MAX, usize::MAX, 0usize, 0usize);

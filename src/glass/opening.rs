@@ -14,7 +14,7 @@
 
 use super::Background;
 use crate::error::try_vec;
-use crate::raster::{luminance, Plane};
+use crate::raster::{luminance, neighbours4, Plane};
 use crate::Result;
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
@@ -143,24 +143,11 @@ pub fn openings(photo: &[[f32; 3]], coverage: &[f32], w: usize, h: usize) -> Res
         if cur > level[i] {
             continue;
         }
-        let (x, y) = (i % w, i / w);
-        let mut visit = |n: usize| {
+        for n in neighbours4(i, w, h) {
             if inside(n) && level[n].is_infinite() {
                 level[n] = lum.data[n].max(0.0).max(cur);
                 heap.push(Reverse((level[n].to_bits(), n as u32)));
             }
-        };
-        if x > 0 {
-            visit(i - 1);
-        }
-        if x + 1 < w {
-            visit(i + 1);
-        }
-        if y > 0 {
-            visit(i - w);
-        }
-        if y + 1 < h {
-            visit(i + w);
         }
     }
     let reference = if bright.is_empty() {

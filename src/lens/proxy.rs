@@ -89,21 +89,7 @@ impl Body {
                 axis_x[i] = (a + b) / 2.0;
             }
         }
-        let max_radius = radius.iter().cloned().fold(0.0, f64::max);
-        if max_radius <= 0.0 {
-            return None;
-        }
-        let x_lo = (0..PROFILE_SAMPLES)
-            .map(|i| axis_x[i] - radius[i])
-            .fold(f64::INFINITY, f64::min);
-        let x_hi = (0..PROFILE_SAMPLES)
-            .map(|i| axis_x[i] + radius[i])
-            .fold(f64::NEG_INFINITY, f64::max);
-        let m = 1.0;
-        let bounds = [
-            [x_lo - m, -max_radius - m, -m],
-            [x_hi + m, max_radius + m, height + m],
-        ];
+        let (max_radius, bounds) = extent(&radius, &axis_x, height)?;
         Some(Body {
             radius,
             axis_x,
@@ -247,21 +233,7 @@ impl Body {
                 }
             })
             .collect();
-        body.max_radius = radius.iter().cloned().fold(0.0, f64::max);
-        if body.max_radius <= 0.0 {
-            return None;
-        }
-        let x_lo = (0..n)
-            .map(|i| axis_x[i] - radius[i])
-            .fold(f64::INFINITY, f64::min);
-        let x_hi = (0..n)
-            .map(|i| axis_x[i] + radius[i])
-            .fold(f64::NEG_INFINITY, f64::max);
-        let m = 1.0;
-        body.bounds = [
-            [x_lo - m, -body.max_radius - m, -m],
-            [x_hi + m, body.max_radius + m, height + m],
-        ];
+        (body.max_radius, body.bounds) = extent(&radius, &axis_x, height)?;
         body.foot = [axis_x[0], foot];
         body.radius = radius;
         body.axis_x = axis_x;
@@ -347,6 +319,29 @@ impl Body {
     pub fn image_to_floor(&self, p: [f64; 2]) -> [f64; 2] {
         [p[0], (self.foot[1] - p[1]) / self.sin_t]
     }
+}
+
+/// The largest radius of a profile and the box that holds its body (a pixel's margin all
+/// round); `None` for a profile of no width.
+fn extent(radius: &[f64], axis_x: &[f64], height: f64) -> Option<(f64, [[f64; 3]; 2])> {
+    let max_radius = radius.iter().cloned().fold(0.0, f64::max);
+    if max_radius <= 0.0 {
+        return None;
+    }
+    let x_lo = (0..radius.len())
+        .map(|i| axis_x[i] - radius[i])
+        .fold(f64::INFINITY, f64::min);
+    let x_hi = (0..radius.len())
+        .map(|i| axis_x[i] + radius[i])
+        .fold(f64::NEG_INFINITY, f64::max);
+    let m = 1.0;
+    Some((
+        max_radius,
+        [
+            [x_lo - m, -max_radius - m, -m],
+            [x_hi + m, max_radius + m, height + m],
+        ],
+    ))
 }
 
 #[cfg(test)]

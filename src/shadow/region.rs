@@ -64,24 +64,11 @@ pub fn grow(
                 while let Some(c) = queue.pop_front() {
                     n += 1;
                     dark += (1.0 - floor.ratio[c].clamp(0.0, 1.0)) as f64;
-                    let (cx, cy) = (c % w, c / w);
-                    let mut visit = |j: usize| {
+                    for j in crate::raster::neighbours4(c, w, h) {
                         if label[j] == 0 && can_grow(j) {
                             label[j] = id;
                             queue.push_back(j);
                         }
-                    };
-                    if cx > 0 {
-                        visit(c - 1);
-                    }
-                    if cx + 1 < w {
-                        visit(c + 1);
-                    }
-                    if cy > 0 {
-                        visit(c - w);
-                    }
-                    if cy + 1 < h {
-                        visit(c + w);
                     }
                 }
                 sizes.push((n, dark));
