@@ -278,4 +278,47 @@ mod tests {
         assert_eq!(view_step(1000), 1);
         assert_eq!(view_step(4 * MAX_VIEW_RAYS), 2);
     }
+
+    #[test]
+    fn a_lying_body_traces_any_mask_without_failing_and_bends_less_than_a_standing_one() {
+        let lying = Pose {
+            lying: true,
+            ..STANDING
+        };
+        // One pixel, one row, one column, the whole region.
+        for (w, h, f) in [
+            (
+                9usize,
+                9usize,
+                &(|x: usize, y: usize| x == 4 && y == 4) as &dyn Fn(usize, usize) -> bool,
+            ),
+            (40, 20, &|_, y| y == 10),
+            (20, 40, &|x, _| x == 10),
+            (16, 16, &|_, _| true),
+        ] {
+            let m = Plane::from_fn(w, h, |x, y| f(x, y) as u8 as f32);
+            let v = trace_view(&m, 0, w, h, 1.5, lying).unwrap();
+            assert!(v.is_some_and(|v| v.iter().all(|o| o.at.iter().all(|c| c.is_finite()))));
+        }
+        // A wide, low ellipse (a ring's outline): lying, the floor seen through its middle
+        // moves less than through the tall body one slice per row makes of it.
+        let ring = Plane::from_fn(200, 100, |x, y| {
+            let (dx, dy) = (
+                (x as f64 + 0.5 - 100.0) / 90.0,
+                (y as f64 + 0.5 - 50.0) / 40.0,
+            );
+            (dx * dx + dy * dy < 1.0) as u8 as f32
+        });
+        let shift = |pose: Pose| {
+            let v = trace_view(&ring, 0, 200, 100, 1.5, pose).unwrap().unwrap();
+            let o = v[50 * 200 + 100];
+            ((o.at[0] - 100.5).powi(2) + (o.at[1] - 50.5).powi(2)).sqrt()
+        };
+        assert!(
+            shift(lying) < shift(STANDING),
+            "{} {}",
+            shift(lying),
+            shift(STANDING)
+        );
+    }
 }
