@@ -291,7 +291,7 @@ pub fn trace_views(
     fh: usize,
     ior: f64,
     pose: BodyPose,
-) -> Result<Option<Vec<view::View>>> {
+) -> Result<TracedViews> {
     let mut data = try_vec(STAGE, bg.coverage.len(), 0f32)?;
     data.copy_from_slice(&bg.coverage);
     let cov = Plane {
@@ -308,7 +308,18 @@ pub fn trace_views(
         tilt: crate::lens::CAMERA_TILT_DEG.to_radians(),
         lying,
     };
-    view::trace_view(&cov, bg.margin, fw, fh, ior, pose)
+    Ok(TracedViews {
+        views: view::trace_view(&cov, bg.margin, fw, fh, ior, pose)?,
+        lying,
+    })
+}
+
+/// What [`trace_views`] gives: the view of each pixel of the frame (`None` for an empty
+/// mask) and whether the body lay.
+#[derive(Clone, Debug)]
+pub struct TracedViews {
+    pub views: Option<Vec<view::View>>,
+    pub lying: bool,
 }
 
 /// The glass stage: the object of `bg` made glass, over the frame (`depth`'s grid).
@@ -321,8 +332,16 @@ pub fn make_glass(
     tint: [f32; 3],
     p: &GlassParams,
 ) -> Result<GlassFrame> {
-    let views = trace_views(bg, depth.width, depth.height, ior, p.body)?;
-    make_glass_with(bg, depth, object_size, ior, tint, p, views.as_deref())
+    let traced = trace_views(bg, depth.width, depth.height, ior, p.body)?;
+    make_glass_with(
+        bg,
+        depth,
+        object_size,
+        ior,
+        tint,
+        p,
+        traced.views.as_deref(),
+    )
 }
 
 /// [`make_glass`] with the view through the body already traced ([`trace_views`]).
@@ -531,6 +550,30 @@ mod tests {
             }
         });
         (image, mask, frame, depth)
+    }
+
+    #[test]
+    fn auto_lays_a_ring_down_and_stands_a_ball_and_the_pose_is_obeyed() {
+        let (image, mask, frame, depth) = scene(96, 80);
+        // The same disc with a dark hole in its middle: a ring.
+        let ring = Image::from_fn(96, 80, |x, y| {
+            let r = ((x as f32 - 48.0).powi(2) + (y as f32 - 40.0).powi(2)).sqrt();
+            if r < 6.0 {
+                [0.3, 0.3, 0.3, 1.0]
+            } else {
+                image.get(x, y)
+            }
+        });
+        let ball = reconstruct(&image, &mask, frame, 8, 1, &Control::default()).unwrap();
+        let ring = reconstruct(&ring, &mask, frame, 8, 1, &Control::default()).unwrap();
+        let (w, h) = (depth.width, depth.height);
+        let lies = |bg: &Background, pose| trace_views(bg, w, h, 1.5, pose).unwrap().lying;
+        assert!(!lies(&ball, BodyPose::Auto) && lies(&ring, BodyPose::Auto));
+        assert!(lies(&ball, BodyPose::Lying) && !lies(&ring, BodyPose::Standing));
+        for p in BodyPose::ALL {
+            assert_eq!(BodyPose::parse(p.name()), Some(p));
+        }
+        assert_eq!(BodyPose::parse("sideways"), None);
     }
 
     #[test]

@@ -4,7 +4,7 @@
 
 use super::inputs::Prepared;
 use super::RunStats;
-use crate::glass::view::View;
+use crate::glass::TracedViews;
 use crate::glass::{Background, GlassFrame};
 use crate::lens::{FocusedLight, LensScene};
 use crate::projection::PlacedPlane;
@@ -91,7 +91,7 @@ pub(super) struct Cache {
     pub background: StageCache<Background>,
     pub glass: StageCache<GlassFrame>,
     /// The view traced through the glass body: the mask's and the index's only.
-    pub glass_view: StageCache<Option<Vec<View>>>,
+    pub glass_view: StageCache<TracedViews>,
     /// The object's bounding box for the last mask: scanning a 24 MP mask costs more than
     /// a whole α edit.
     bbox: Option<(u64, Option<Rect>)>,

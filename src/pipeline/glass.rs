@@ -30,6 +30,9 @@ pub struct GlassOutput {
     pub factor: usize,
     pub background: Arc<Background>,
     pub glass: Arc<GlassFrame>,
+    /// The body the view was traced through lay ([`glass::BodyPose`]): what the editor
+    /// says "auto" chose.
+    pub lying: bool,
 }
 
 impl GlassOutput {
@@ -136,7 +139,7 @@ impl Pipeline {
                 params.lens.ior,
                 tint,
                 &params.glass,
-                views.as_deref(),
+                views.views.as_deref(),
             )
         })?;
         Ok(Some(GlassOutput {
@@ -144,6 +147,7 @@ impl Pipeline {
             factor: geom.factor,
             background,
             glass,
+            lying: views.lying,
         }))
     }
 }

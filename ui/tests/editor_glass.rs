@@ -137,10 +137,23 @@ fn the_glass_panel_makes_the_object_glass_in_the_preview_and_the_export() {
 fn the_body_pose_is_chosen_in_shape_and_light_as_one_undo_step() {
     let setup = Setup::new();
     let mut h = open_scene(&setup);
+    h.state_mut().ui_state.brush.radius = 60.0;
+    h.state_mut().ui_state.brush.hardness = 1.0;
+    h.key_press(Key::B);
+    h.step();
+    for y in [100.0, 170.0, 240.0] {
+        stroke(&mut h, [80.0, y], [260.0, y]);
+    }
     press_button(&mut h, "make it glass");
     assert!(h.state().doc.as_ref().unwrap().params.glass.enabled);
     assert_eq!(h.query_all_by_label("lying").count(), 0, "the choice waits");
     press_button(&mut h, "Shape and light");
+    // Once the preview's glass is made, "auto" says what it chose: the round object of the
+    // scene stands.
+    settle(&mut h, LONG);
+    assert_eq!(h.state().preview.glass.len(), 1);
+    assert!(!h.state().preview.glass[0].1.lying);
+    assert_eq!(h.query_all_by_label("standing").count(), 1);
     let undo_before = h.state().doc.as_ref().unwrap().undo_len();
     // The combo box shows the pose in force; a click opens its choices.
     assert_eq!(

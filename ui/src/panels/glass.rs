@@ -25,8 +25,9 @@ const BODY: &str = "How the glass body stands on the floor, which decides what i
 const SHAPE: &str = "How the body is recovered from the photo and how it bends and reflects \
     (chosen on reference renders; rarely needs changing).";
 
-/// The section over the selected layer's parameters `params`.
-pub fn show(ui: &mut egui::Ui, params: &EditParams) -> Option<Intent> {
+/// The section over the selected layer's parameters `params`; `lying` is how the preview's
+/// glass body lay, once there is one (what "auto" chose).
+pub fn show(ui: &mut egui::Ui, params: &EditParams, lying: Option<bool>) -> Option<Intent> {
     let mut p = params.clone();
     // The control that changed names the undo step (a drag of it merges into one).
     let mut key: Option<&'static str> = None;
@@ -96,6 +97,15 @@ pub fn show(ui: &mut egui::Ui, params: &EditParams) -> Option<Intent> {
                         })
                         .response
                         .on_hover_text(BODY);
+                    if let (BodyPose::Auto, Some(l)) = (p.glass.body, lying) {
+                        let found = if l {
+                            "lying: a hole shows through it"
+                        } else {
+                            "standing"
+                        };
+                        ui.label(RichText::new(found).small().weak())
+                            .on_hover_text(BODY);
+                    }
                 });
                 note(sliders(ui, &GLASS, Group::GlassShape, &mut p));
             });

@@ -36,7 +36,13 @@ pub fn show(
                 if let Some(doc) = doc {
                     intents.extend(layers::show(ui, doc, presets));
                     ui.separator();
-                    intents.extend(glass::show(ui, &doc.params));
+                    let id = doc.layer_id(doc.selected_layer());
+                    let lying = preview
+                        .glass
+                        .iter()
+                        .find(|(l, _)| *l == id)
+                        .map(|(_, g)| g.lying);
+                    intents.extend(glass::show(ui, &doc.params, lying));
                     ui.separator();
                     intents.extend(params::show(ui, &doc.params, preview));
                     ui.separator();
