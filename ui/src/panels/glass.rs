@@ -99,7 +99,7 @@ pub fn show(ui: &mut egui::Ui, params: &EditParams, lying: Option<bool>) -> Opti
                         .on_hover_text(BODY);
                     if let (BodyPose::Auto, Some(l)) = (p.glass.body, lying) {
                         let found = if l {
-                            "lying: a hole shows through it"
+                            "lying (a hole seen)"
                         } else {
                             "standing"
                         };
