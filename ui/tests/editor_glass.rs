@@ -5,7 +5,7 @@
 
 mod common;
 
-use caustics_editor::state::{Tool, ViewMode};
+use caustics_editor::state::ViewMode;
 use common::*;
 use egui::{Key, Modifiers};
 use egui_kittest::kittest::Queryable;
@@ -17,14 +17,7 @@ const LONG: Duration = Duration::from_secs(120);
 fn the_glass_panel_makes_the_object_glass_in_the_preview_and_the_export() {
     let setup = Setup::new();
     let mut h = open_scene(&setup);
-    h.state_mut().ui_state.brush.radius = 60.0;
-    h.state_mut().ui_state.brush.hardness = 1.0;
-    h.key_press(Key::B);
-    h.step();
-    assert_eq!(h.state().ui_state.tool, Tool::Brush);
-    for y in [100.0, 170.0, 240.0] {
-        stroke(&mut h, [80.0, y], [260.0, y]);
-    }
+    paint_sphere(&mut h, 60.0);
     h.key_press(Key::Q);
     h.step();
     for c in QUAD {
@@ -137,13 +130,7 @@ fn the_glass_panel_makes_the_object_glass_in_the_preview_and_the_export() {
 fn the_body_pose_is_chosen_in_shape_and_light_as_one_undo_step() {
     let setup = Setup::new();
     let mut h = open_scene(&setup);
-    h.state_mut().ui_state.brush.radius = 60.0;
-    h.state_mut().ui_state.brush.hardness = 1.0;
-    h.key_press(Key::B);
-    h.step();
-    for y in [100.0, 170.0, 240.0] {
-        stroke(&mut h, [80.0, y], [260.0, y]);
-    }
+    paint_sphere(&mut h, 60.0);
     press_button(&mut h, "make it glass");
     assert!(h.state().doc.as_ref().unwrap().params.glass.enabled);
     assert_eq!(h.query_all_by_label("lying").count(), 0, "the choice waits");

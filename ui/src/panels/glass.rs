@@ -98,11 +98,7 @@ pub fn show(ui: &mut egui::Ui, params: &EditParams, lying: Option<bool>) -> Opti
                         .response
                         .on_hover_text(BODY);
                     if let (BodyPose::Auto, Some(l)) = (p.glass.body, lying) {
-                        let found = if l {
-                            "lying (a hole seen)"
-                        } else {
-                            "standing"
-                        };
+                        let found = if l { "lying (a hole seen)" } else { "standing" };
                         ui.label(RichText::new(found).small().weak())
                             .on_hover_text(BODY);
                     }

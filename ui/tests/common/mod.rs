@@ -215,6 +215,19 @@ pub fn open_scene(setup: &Setup) -> Harness<'static, EditorApp> {
 }
 
 /// A stroke of the brush from `a` to `b` (image pixels), by mouse.
+/// The brush chosen (key B) with a hard tip of `radius`, and the object painted by three
+/// horizontal strokes over the scene's sphere.
+pub fn paint_sphere(h: &mut Harness<'_, EditorApp>, radius: f32) {
+    h.state_mut().ui_state.brush.radius = radius;
+    h.state_mut().ui_state.brush.hardness = 1.0;
+    h.key_press(egui::Key::B);
+    h.step();
+    assert_eq!(h.state().ui_state.tool, caustics_editor::state::Tool::Brush);
+    for y in [100.0, 170.0, 240.0] {
+        stroke(h, [80.0, y], [260.0, y]);
+    }
+}
+
 pub fn stroke(h: &mut Harness<'_, EditorApp>, a: [f32; 2], b: [f32; 2]) {
     let (a, b) = (screen(h, a), screen(h, b));
     move_to(h, a);
