@@ -162,10 +162,11 @@ impl GlassParams {
 /// inverted and squeezed, a sphere's upside down, the dark bands of total internal
 /// reflection) where the body is turned; the relief's view is smooth and follows the
 /// photo's own shading, and hedges where the body is not a solid of revolution (a cube) or
-/// is one only roughly (a torus, whose hole the body lacks). On the tune half of the reference scenes (`caustics bench --glass`), the relief's
-/// view alone gave mean SSIM 0.523 and MAE 0.107, the traced one alone 0.440 and 0.088
-/// (sharp, and where its details are misplaced SSIM punishes them); shares 0.3, 0.5 and 0.7
-/// gave SSIM 0.535, 0.535, 0.528 and MAE 0.094, 0.087, 0.083: 0.5 is taken.
+/// is one only roughly (a torus, whose hole the body lacks). On the tune half of the
+/// reference scenes (`caustics bench --glass`), before a ring lay down, the relief's view
+/// alone gave mean SSIM 0.523 and MAE 0.107, the traced one alone 0.440 and 0.088 (sharp,
+/// and where its details are misplaced SSIM punishes them); shares 0.3, 0.5 and 0.7 gave
+/// SSIM 0.535, 0.535, 0.528 and MAE 0.094, 0.087, 0.083: 0.5 is taken.
 pub const TRACED_SHARE: f32 = 0.5;
 
 /// The photo around the object and what it hides, on the pipe's grid: the region is the

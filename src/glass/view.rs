@@ -234,12 +234,12 @@ fn smooth_profile(p: &[f64], sigma: f64) -> Vec<f64> {
 mod tests {
     use super::*;
 
-    /// A tall solid cylinder's silhouette on a 120 × 160 grid.
     const STANDING: Pose = Pose {
         tilt: 0.5,
         lying: false,
     };
 
+    /// A tall solid cylinder's silhouette on a 120 × 160 grid.
     fn cylinder() -> Plane {
         Plane::from_fn(120, 160, |x, y| {
             ((40..80).contains(&x) && (20..140).contains(&y)) as u8 as f32
