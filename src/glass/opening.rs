@@ -105,7 +105,11 @@ pub fn openings(photo: &[[f32; 3]], coverage: &[f32], w: usize, h: usize) -> Res
     let blurred = super::tint::blur(&lum, w, h, SMOOTHING * size)?;
     let mut data = try_vec(STAGE, w * h, 0f32)?;
     for (d, b) in data.iter_mut().zip(&blurred) {
-        *d = if b[1] > 1e-6 { b[0] / b[1] } else { 0.0 };
+        *d = if b[1] > 1e-6 {
+            (b[0] / b[1]).max(0.0)
+        } else {
+            0.0
+        };
     }
     let lum = Plane {
         width: w,
@@ -115,37 +119,23 @@ pub fn openings(photo: &[[f32; 3]], coverage: &[f32], w: usize, h: usize) -> Res
     let mut level = try_vec(STAGE, w * h, f32::INFINITY)?;
     let mut heap: BinaryHeap<Reverse<(u32, u32)>> = BinaryHeap::new();
     let mut bright = Vec::new();
-    for y in 0..h {
-        for x in 0..w {
-            let i = y * w + x;
-            if !inside(i) {
-                continue;
-            }
-            let l = lum.data[i].max(0.0);
-            bright.push(l);
-            let edge = x == 0
-                || y == 0
-                || x + 1 == w
-                || y + 1 == h
-                || !inside(i - 1)
-                || !inside(i + 1)
-                || !inside(i - w)
-                || !inside(i + w);
-            if edge {
-                level[i] = l;
-                heap.push(Reverse((l.to_bits(), i as u32)));
-            }
+    for i in (0..w * h).filter(|&i| inside(i)) {
+        let l = lum.data[i];
+        bright.push(l);
+        // On the outline: a neighbour outside the mask, or off the grid.
+        let edge = neighbours4(i, w, h).count() < 4 || neighbours4(i, w, h).any(|n| !inside(n));
+        if edge {
+            level[i] = l;
+            heap.push(Reverse((l.to_bits(), i as u32)));
         }
     }
-    // Non-negative floats order as their bits do.
+    // Non-negative floats order as their bits do. A pixel enters the heap once, when its
+    // level is set, so every entry popped is current.
     while let Some(Reverse((bits, i))) = heap.pop() {
         let (i, cur) = (i as usize, f32::from_bits(bits));
-        if cur > level[i] {
-            continue;
-        }
         for n in neighbours4(i, w, h) {
             if inside(n) && level[n].is_infinite() {
-                level[n] = lum.data[n].max(0.0).max(cur);
+                level[n] = lum.data[n].max(cur);
                 heap.push(Reverse((level[n].to_bits(), n as u32)));
             }
         }
@@ -160,7 +150,7 @@ pub fn openings(photo: &[[f32; 3]], coverage: &[f32], w: usize, h: usize) -> Res
     let mut open = try_vec(STAGE, w * h, 0f32)?;
     for i in 0..w * h {
         if inside(i) && level[i].is_finite() {
-            open[i] = ((level[i] - lum.data[i].max(0.0)) / scale).clamp(0.0, 1.0);
+            open[i] = ((level[i] - lum.data[i]) / scale).clamp(0.0, 1.0);
         }
     }
     Ok(open)

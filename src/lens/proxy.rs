@@ -41,16 +41,7 @@ impl Body {
     /// The body of `mask` (pixels > 0, as the pipeline's frame counts them), or `None` for
     /// an empty mask.
     pub fn from_mask(mask: &Plane, tilt: f64) -> Option<Body> {
-        let (w, h) = (mask.width, mask.height);
-        let mut rows: Vec<(usize, f64, f64)> = Vec::new();
-        for y in 0..h {
-            let row = &mask.data[y * w..(y + 1) * w];
-            let first = row.iter().position(|&v| v > 0.0);
-            let last = row.iter().rposition(|&v| v > 0.0);
-            if let (Some(a), Some(b)) = (first, last) {
-                rows.push((y, a as f64, b as f64 + 1.0));
-            }
-        }
+        let rows = silhouette_rows(mask);
         let (&(top, ..), &(bottom, ..)) = (rows.first()?, rows.last()?);
         let (cos_t, sin_t) = (tilt.cos(), tilt.sin());
         let rows_span = (bottom - top + 1) as f64;
@@ -114,20 +105,13 @@ impl Body {
     /// ellipse as flat as sin(tilt) a coin.
     pub fn fitted(mask: &Plane, tilt: f64) -> Option<Body> {
         let mut body = Body::from_mask(mask, tilt)?;
-        let (w, h) = (mask.width, mask.height);
+        let h = mask.height;
+        let rows = silhouette_rows(mask);
+        let (&(top, ..), &(bottom, ..)) = (rows.first()?, rows.last()?);
         let (mut half, mut centre) = (vec![0.0f64; h], vec![f64::NAN; h]);
-        let (mut top, mut bottom) = (h, 0);
-        for y in 0..h {
-            let row = &mask.data[y * w..(y + 1) * w];
-            if let (Some(a), Some(b)) = (
-                row.iter().position(|&v| v > 0.0),
-                row.iter().rposition(|&v| v > 0.0),
-            ) {
-                half[y] = (b + 1 - a) as f64 / 2.0;
-                centre[y] = (a + b + 1) as f64 / 2.0;
-                top = top.min(y);
-                bottom = bottom.max(y);
-            }
+        for &(y, a, b) in &rows {
+            half[y] = (b - a) / 2.0;
+            centre[y] = (a + b) / 2.0;
         }
         let (ct, st) = (body.cos_t, body.sin_t.max(1e-3));
         let obs = |y: i64| {
@@ -176,11 +160,14 @@ impl Body {
             hull[i] * (1.0 - f) + hull[(i + 1).min(h - 1)] * f
         };
         let n = body.radius.len();
+        // The image row of slice i's centre, for a body of `height` whose foot is at `foot`.
+        let slice_row =
+            |foot: f64, height: f64, i: usize| foot - height * i as f64 / (n - 1) as f64 * ct;
         let total: f64 = half.iter().sum();
         let covered = |foot: f64, height: f64, pred: &mut [f64]| -> f64 {
             pred.iter_mut().for_each(|p| *p = 0.0);
             for i in 0..n {
-                let yc = foot - height * i as f64 / (n - 1) as f64 * ct;
+                let yc = slice_row(foot, height, i);
                 let r = hull_at(yc);
                 if r <= 0.0 {
                     continue;
@@ -200,7 +187,8 @@ impl Body {
             pred.iter().zip(&half).map(|(p, o)| p.min(*o)).sum::<f64>() / total.max(1e-9)
         };
         let span = (bottom + 1 - top) as f64;
-        // Feet from the lowest row up a half of the span; heights up to the row body's.
+        // Feet from below the lowest row up a half of the span; heights up to the span over
+        // cos(tilt) (the row-per-slice body's height, near enough).
         let mut found: Vec<(f64, f64, f64)> = Vec::new();
         let mut pred = vec![0.0f64; h];
         for j in 0..FIT_STEPS {
@@ -216,11 +204,11 @@ impl Body {
             .filter(|f| f.0 >= FIT_COVER * best)
             .min_by(|a, b| a.2.total_cmp(&b.2).then(b.0.total_cmp(&a.0)))?;
         let radius: Vec<f64> = (0..n)
-            .map(|i| hull_at(foot - height * i as f64 / (n - 1) as f64 * ct))
+            .map(|i| hull_at(slice_row(foot, height, i)))
             .collect();
         let axis_x: Vec<f64> = (0..n)
             .map(|i| {
-                let y = (foot - height * i as f64 / (n - 1) as f64 * ct - 0.5).round();
+                let y = (slice_row(foot, height, i) - 0.5).round();
                 let c = if y < 0.0 || y >= h as f64 {
                     f64::NAN
                 } else {
@@ -319,6 +307,22 @@ impl Body {
     pub fn image_to_floor(&self, p: [f64; 2]) -> [f64; 2] {
         [p[0], (self.foot[1] - p[1]) / self.sin_t]
     }
+}
+
+/// Each row of `mask` that holds any of it (pixels > 0): the row, and the left and right
+/// edges of its first and last such pixels.
+fn silhouette_rows(mask: &Plane) -> Vec<(usize, f64, f64)> {
+    let w = mask.width;
+    let mut rows = Vec::new();
+    for y in 0..mask.height {
+        let row = &mask.data[y * w..(y + 1) * w];
+        let first = row.iter().position(|&v| v > 0.0);
+        let last = row.iter().rposition(|&v| v > 0.0);
+        if let (Some(a), Some(b)) = (first, last) {
+            rows.push((y, a as f64, b as f64 + 1.0));
+        }
+    }
+    rows
 }
 
 /// The largest radius of a profile and the box that holds its body (a pixel's margin all
