@@ -10,7 +10,7 @@
 //!    half from the view ray traced through the focused light's glass body of revolution
 //!    ([`TRACED_SHARE`]), standing, or lying when the photo shows a hole through the
 //!    object ([`opening`]);
-//! 3. [`specular`]: the opaque object's highlights kept (what rises above its smooth
+//! 3. [`specular`]: the opaque object's highlights kept (what rises above its
 //!    diffuse shading) and a Fresnel rim that reflects more at grazing angles;
 //! 4. [`tint`]: Beer–Lambert absorption with the thickness, and the frosting blur of what
 //!    is seen through.
