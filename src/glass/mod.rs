@@ -181,11 +181,26 @@ pub struct Background {
     pub photo: Vec<[f32; 3]>,
     /// The photo with the hole rebuilt.
     pub filled: Vec<[f32; 3]>,
+    /// The fringe's pixels ([`FRINGE`]) rebuilt: (index, colour). `filled`
+    /// keeps the photo's there; [`Background::seen`] puts these in.
+    pub fringe: Vec<(u32, [f32; 3])>,
     /// The mask's coverage, block-averaged.
     pub coverage: Vec<f32>,
     pub role: Vec<Role>,
     /// The mean colour of the photo around the object (what the rim reflects).
     pub surround: [f32; 3],
+}
+
+impl Background {
+    /// What the glass shows through itself: `filled` with the fringe rebuilt too.
+    pub fn seen(&self) -> Result<Vec<[f32; 3]>> {
+        let mut v = try_vec(STAGE, self.filled.len(), [0f32; 3])?;
+        v.copy_from_slice(&self.filled);
+        for &(i, c) in &self.fringe {
+            v[i as usize] = c;
+        }
+        Ok(v)
+    }
 }
 
 /// The context around the frame that sources are taken from: half the object's size, in
@@ -261,16 +276,118 @@ pub fn reconstruct(
         }
     }
     let filled = background::inpaint(w, h, &photo, &role, ctl)?;
+    let fringe = rebuild_fringe(&photo, &role, w, h, FRINGE.div_ceil(f).max(1))?;
     Ok(Background {
         width: w,
         height: h,
         margin: context / f,
         photo,
         filled,
+        fringe,
         coverage,
         role,
         surround: ssum.map(|v| (v / sn.max(1) as f64) as f32),
     })
+}
+
+/// The known pixels this close to the object (full-resolution pixels; at least one pipe
+/// pixel) are its fringe: a mask drawn by hand, or one that leaves out the object's
+/// anti-aliased edge, misses its outline by a pixel or two, and the object's colour there
+/// would be seen through the glass as a bright or dark line (the refraction magnifies and
+/// bends it). The glass sees the fringe rebuilt ([`rebuild_fringe`]); the photo, the
+/// Background view and the paste keep it as it is, and the hole's reconstruction never
+/// takes its sources there ([`background`]'s guard). The reference scenes' masks (where the
+/// particle tracer sees no floor) leave out 3 px of the object: on the tune ones the first
+/// two rings outside the mask are as bright as the object's edge, the third half way to the
+/// floor. Rebuilding the fringe raised the tune half's mean SSIM from 0.544 to 0.554 (every
+/// scene rose); 2 and 5 px gave 0.554 too.
+pub const FRINGE: usize = 3;
+
+/// The fringe of `role`'s hole (the known pixels within `r` of it) rebuilt: each pixel the
+/// mean of the known pixels beyond the fringe around it (a normalised Gaussian of σ = 2r),
+/// so the floor just outside the object runs on to the outline with its colour and without
+/// the object's. (index, colour) per fringe pixel.
+fn rebuild_fringe(
+    photo: &[[f32; 3]],
+    role: &[Role],
+    w: usize,
+    h: usize,
+    r: usize,
+) -> Result<Vec<(u32, [f32; 3])>> {
+    let grown = grow_hole(role, w, h, r)?;
+    let fringe = |i: usize| role[i] == Role::Known && grown[i] == Role::Hole;
+    let n = (0..w * h).filter(|&i| fringe(i)).count();
+    let mut out = crate::error::try_with_capacity("background", n)?;
+    if n == 0 {
+        return Ok(out);
+    }
+    let mut weighted = try_vec("background", w * h, [0f32; 4])?;
+    for (i, v) in weighted.iter_mut().enumerate() {
+        if grown[i] == Role::Known {
+            let p = photo[i];
+            *v = [p[0], p[1], p[2], 1.0];
+        }
+    }
+    let b = tint::blur(&weighted, w, h, 2.0 * r as f64)?;
+    for i in (0..w * h).filter(|&i| fringe(i)) {
+        let v = b[i];
+        let c = if v[3] > 1e-6 {
+            [v[0] / v[3], v[1] / v[3], v[2] / v[3]]
+        } else {
+            photo[i]
+        };
+        out.push((i as u32, c));
+    }
+    Ok(out)
+}
+
+/// `role` with every known pixel within `r` pixels (Chebyshev) of a hole made a hole.
+fn grow_hole(role: &[Role], w: usize, h: usize, r: usize) -> Result<Vec<Role>> {
+    let mut out = try_vec("background", w * h, Role::Known)?;
+    out.copy_from_slice(role);
+    // Rows, then columns: a square's dilation is the product of two segments'.
+    let mut rows = try_vec("background", w * h, false)?;
+    for y in 0..h {
+        let row = &role[y * w..(y + 1) * w];
+        let mut last: Option<usize> = None;
+        // Distance to the nearest hole on the left, then on the right.
+        for x in 0..w {
+            if row[x] == Role::Hole {
+                last = Some(x);
+            }
+            rows[y * w + x] = last.is_some_and(|l| x - l <= r);
+        }
+        last = None;
+        for x in (0..w).rev() {
+            if row[x] == Role::Hole {
+                last = Some(x);
+            }
+            rows[y * w + x] |= last.is_some_and(|l| l - x <= r);
+        }
+    }
+    for x in 0..w {
+        let mut last: Option<usize> = None;
+        let mut near = try_vec("background", h, false)?;
+        for y in 0..h {
+            if rows[y * w + x] {
+                last = Some(y);
+            }
+            near[y] = last.is_some_and(|l| y - l <= r);
+        }
+        last = None;
+        for y in (0..h).rev() {
+            if rows[y * w + x] {
+                last = Some(y);
+            }
+            if near[y] || last.is_some_and(|l| l - y <= r) {
+                let i = y * w + x;
+                if out[i] == Role::Known {
+                    out[i] = Role::Hole;
+                }
+            }
+        }
+    }
+    Ok(out)
 }
 
 /// The glass over the frame (pipe pixels, row-major): what the pipe pastes inside the mask.
@@ -366,14 +483,14 @@ pub fn make_glass_with(
             ),
         });
     }
-    // Clear glass sees the background itself: no copy of the region.
     let sigma = p.frost * 0.05 * object_size;
-    let frosted = if sigma < 0.5 {
-        None
+    let clear = bg.seen()?;
+    let seen = if sigma < 0.5 {
+        clear
     } else {
-        Some(tint::frost(&bg.filled, bg.width, bg.height, sigma)?)
+        tint::frost(&clear, bg.width, bg.height, sigma)?
     };
-    let seen: &[[f32; 3]] = frosted.as_deref().unwrap_or(&bg.filled);
+    let seen: &[[f32; 3]] = &seen;
     let (body, width) = body_depth(bg, depth, p.silhouette)?;
     let smooth = tint::blur_plane(&body, p.smoothing * width)?;
     let normals = refract::normals(&smooth, p.thickness * width)?;
@@ -578,6 +695,47 @@ mod tests {
     }
 
     #[test]
+    fn the_fringe_the_mask_missed_is_rebuilt_for_the_glass_and_kept_in_the_photo() {
+        // A grey floor, a white disc of radius 14, a mask of radius 11: a 3 px fringe of
+        // the object's white left outside the mask.
+        let (w, h) = (64, 64);
+        let r = |x: usize, y: usize| ((x as f32 - 32.0).powi(2) + (y as f32 - 32.0).powi(2)).sqrt();
+        let image = Image::from_fn(w, h, |x, y| {
+            if r(x, y) < 14.0 {
+                [1.0; 4]
+            } else {
+                [0.3, 0.3, 0.3, 1.0]
+            }
+        });
+        let mask = Plane::from_fn(w, h, |x, y| (r(x, y) < 11.0) as u8 as f32);
+        let frame = Rect::new(16, 16, 32, 32);
+        let bg = reconstruct(&image, &mask, frame, 8, 1, &Control::default()).unwrap();
+        let seen = bg.seen().unwrap();
+        let origin = frame.x - bg.margin as i64;
+        let (mut fringe, mut far) = (0, 0);
+        for y in 0..bg.height {
+            for x in 0..bg.width {
+                let i = y * bg.width + x;
+                let (ix, iy) = ((x as i64 + origin) as usize, (y as i64 + origin) as usize);
+                let d = r(ix, iy);
+                if bg.role[i] == Role::Known {
+                    // The reconstruction keeps the photo outside the mask, bit for bit.
+                    assert_eq!(bg.filled[i], bg.photo[i]);
+                }
+                if (11.5..13.5).contains(&d) {
+                    // The white fringe: floor grey for the glass.
+                    assert!((seen[i][0] - 0.3).abs() < 0.05, "{:?} at {d}", seen[i]);
+                    fringe += 1;
+                } else if d > 18.0 {
+                    assert_eq!(seen[i], bg.photo[i]);
+                    far += 1;
+                }
+            }
+        }
+        assert!(fringe > 50 && far > 100, "{fringe} {far}");
+    }
+
+    #[test]
     fn index_one_clear_and_no_highlights_gives_the_reconstruction_itself() {
         let (image, mask, frame, depth) = scene(96, 80);
         let bg = reconstruct(&image, &mask, frame, 8, 1, &Control::default()).unwrap();
@@ -587,10 +745,16 @@ mod tests {
             ..GlassParams::default()
         };
         let g = make_glass(&bg, &depth, 32.0, 1.0, [1.0; 3], &p).unwrap();
+        // What the glass sees is the reconstruction with its fringe rebuilt: the
+        // reconstruction itself under the mask, where the glass is pasted.
+        let seen = bg.seen().unwrap();
         for y in 0..48 {
             for x in 0..48 {
-                let b = bg.filled[(y + bg.margin) * bg.width + x + bg.margin];
-                assert_eq!(g.rgb[y * 48 + x], b, "({x}, {y})");
+                let i = (y + bg.margin) * bg.width + x + bg.margin;
+                assert_eq!(g.rgb[y * 48 + x], seen[i], "({x}, {y})");
+                if bg.coverage[i] > 0.0 {
+                    assert_eq!(seen[i], bg.filled[i], "({x}, {y})");
+                }
             }
         }
         // Outside the mask the pasted glass is the photo, bit for bit.

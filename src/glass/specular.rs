@@ -217,6 +217,7 @@ mod tests {
             height: n,
             margin: 0,
             filled: photo.clone(),
+            fringe: vec![],
             photo,
             coverage,
             role: vec![],
