@@ -303,10 +303,12 @@ pub fn reconstruct(
 /// scene rose); 2 and 5 px gave 0.554 too.
 pub const FRINGE: usize = 3;
 
-/// The fringe of `role`'s hole (the known pixels within `r` of it) rebuilt: each pixel the
-/// mean of the known pixels beyond the fringe around it (a normalised Gaussian of σ = 2r),
-/// so the floor just outside the object runs on to the outline with its colour and without
-/// the object's. (index, colour) per fringe pixel.
+/// The fringe of `role`'s hole (the known pixels within `r` of it, Chebyshev) rebuilt: each
+/// pixel the mean of the known pixels beyond the fringe within `2r` of it, so the floor just
+/// outside the object runs on to the outline with its colour and without the object's (the
+/// photo's own colour where none is that near). (index, colour) per fringe pixel. The work
+/// follows the outline, not the region: a window round each of the hole's edge pixels, then
+/// one round each fringe pixel.
 fn rebuild_fringe(
     photo: &[[f32; 3]],
     role: &[Role],
@@ -314,78 +316,45 @@ fn rebuild_fringe(
     h: usize,
     r: usize,
 ) -> Result<Vec<(u32, [f32; 3])>> {
-    let grown = grow_hole(role, w, h, r)?;
-    let fringe = |i: usize| role[i] == Role::Known && grown[i] == Role::Hole;
-    let n = (0..w * h).filter(|&i| fringe(i)).count();
+    let window = |i: usize, k: usize| {
+        let (x, y) = (i % w, i / w);
+        let (x0, x1) = (x.saturating_sub(k), (x + k + 1).min(w));
+        (y.saturating_sub(k)..(y + k + 1).min(h))
+            .flat_map(move |yy| (x0..x1).map(move |xx| yy * w + xx))
+    };
+    let mut in_fringe = try_vec("background", w * h, false)?;
+    for i in 0..w * h {
+        if role[i] != Role::Hole {
+            continue;
+        }
+        // Only the hole's edge reaches known pixels within r.
+        if crate::raster::neighbours4(i, w, h).all(|n| role[n] == Role::Hole) {
+            continue;
+        }
+        for j in window(i, r) {
+            if role[j] == Role::Known {
+                in_fringe[j] = true;
+            }
+        }
+    }
+    let n = in_fringe.iter().filter(|f| **f).count();
     let mut out = crate::error::try_with_capacity("background", n)?;
-    if n == 0 {
-        return Ok(out);
-    }
-    let mut weighted = try_vec("background", w * h, [0f32; 4])?;
-    for (i, v) in weighted.iter_mut().enumerate() {
-        if grown[i] == Role::Known {
-            let p = photo[i];
-            *v = [p[0], p[1], p[2], 1.0];
-        }
-    }
-    let b = tint::blur(&weighted, w, h, 2.0 * r as f64)?;
-    for i in (0..w * h).filter(|&i| fringe(i)) {
-        let v = b[i];
-        let c = if v[3] > 1e-6 {
-            [v[0] / v[3], v[1] / v[3], v[2] / v[3]]
-        } else {
-            photo[i]
-        };
-        out.push((i as u32, c));
-    }
-    Ok(out)
-}
-
-/// `role` with every known pixel within `r` pixels (Chebyshev) of a hole made a hole.
-fn grow_hole(role: &[Role], w: usize, h: usize, r: usize) -> Result<Vec<Role>> {
-    let mut out = try_vec("background", w * h, Role::Known)?;
-    out.copy_from_slice(role);
-    // Rows, then columns: a square's dilation is the product of two segments'.
-    let mut rows = try_vec("background", w * h, false)?;
-    for y in 0..h {
-        let row = &role[y * w..(y + 1) * w];
-        let mut last: Option<usize> = None;
-        // Distance to the nearest hole on the left, then on the right.
-        for x in 0..w {
-            if row[x] == Role::Hole {
-                last = Some(x);
-            }
-            rows[y * w + x] = last.is_some_and(|l| x - l <= r);
-        }
-        last = None;
-        for x in (0..w).rev() {
-            if row[x] == Role::Hole {
-                last = Some(x);
-            }
-            rows[y * w + x] |= last.is_some_and(|l| l - x <= r);
-        }
-    }
-    for x in 0..w {
-        let mut last: Option<usize> = None;
-        let mut near = try_vec("background", h, false)?;
-        for y in 0..h {
-            if rows[y * w + x] {
-                last = Some(y);
-            }
-            near[y] = last.is_some_and(|l| y - l <= r);
-        }
-        last = None;
-        for y in (0..h).rev() {
-            if rows[y * w + x] {
-                last = Some(y);
-            }
-            if near[y] || last.is_some_and(|l| l - y <= r) {
-                let i = y * w + x;
-                if out[i] == Role::Known {
-                    out[i] = Role::Hole;
+    for j in (0..w * h).filter(|&j| in_fringe[j]) {
+        let (mut sum, mut n) = ([0f64; 3], 0usize);
+        for k in window(j, 2 * r) {
+            if role[k] == Role::Known && !in_fringe[k] {
+                for (s, v) in sum.iter_mut().zip(photo[k]) {
+                    *s += v as f64;
                 }
+                n += 1;
             }
         }
+        let c = if n > 0 {
+            sum.map(|v| (v / n as f64) as f32)
+        } else {
+            photo[j]
+        };
+        out.push((j as u32, c));
     }
     Ok(out)
 }
