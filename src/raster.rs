@@ -428,9 +428,165 @@ pub fn bounding_box(mask: &Plane, threshold: f32) -> Option<Rect> {
     (x0 != usize::MAX).then(|| Rect::new(x0 as i64, y0 as i64, x1 - x0 + 1, y1 - y0 + 1))
 }
 
+/// The most pixels [`grow_mask`] grows or shrinks a mask by in one call.
+pub const MAX_MASK_GROW: usize = 64;
+
+/// `mask` grown (`by > 0`) or shrunk (`by < 0`) by `|by|` pixels (at most
+/// [`MAX_MASK_GROW`]): each of `|by|` passes takes every pixel's greatest (growing) or least
+/// (shrinking) value over itself and its neighbours, the 4 of them on odd passes and the 8
+/// on even ones, so the reach is an octagon within 6 % of a disc of radius `|by|` and a soft
+/// edge keeps its ramp. Neighbours off the image are not taken into account, so a mask that
+/// touches the border still does after shrinking. What changes lies in the mask's bounding
+/// box grown by `|by|`: that rectangle (clipped to the image) and its new values, row-major;
+/// `None` when nothing would change (an empty mask, `by == 0`). Used by the editor's Grow
+/// and Shrink, for the edge of an object a hand-drawn mask misses by a pixel or two.
+pub fn grow_mask(mask: &Plane, by: i32) -> crate::Result<Option<(Rect, Vec<f32>)>> {
+    use rayon::prelude::*;
+    const STAGE: &str = "mask";
+    let n = by.unsigned_abs() as usize;
+    if n == 0 {
+        return Ok(None);
+    }
+    if n > MAX_MASK_GROW {
+        return Err(crate::Error::Stage {
+            stage: STAGE,
+            reason: format!("a mask grows or shrinks by at most {MAX_MASK_GROW} px, not {n}"),
+        });
+    }
+    let Some(bbox) = bounding_box(mask, 0.0) else {
+        return Ok(None);
+    };
+    let grow = by > 0;
+    let reach = if grow { n } else { 0 };
+    let Some(r) = bbox.expand(reach).clip(mask.width, mask.height) else {
+        return Ok(None);
+    };
+    let (w, h) = (r.width, r.height);
+    let (ox, oy) = (r.x as usize, r.y as usize);
+    let mut cur = crate::error::try_vec(STAGE, w * h, 0f32)?;
+    for (y, row) in cur.chunks_mut(w).enumerate() {
+        let i = (oy + y) * mask.width + ox;
+        row.copy_from_slice(&mask.data[i..i + w]);
+    }
+    let mut next = crate::error::try_vec(STAGE, w * h, 0f32)?;
+    // Pixels of the image beyond the rectangle are 0 (it holds the whole mask), those off
+    // the image are skipped.
+    let (iw, ih) = (mask.width as i64, mask.height as i64);
+    for pass in 0..n {
+        let diagonal = pass % 2 == 1;
+        let src = &cur;
+        next.par_chunks_mut(w).enumerate().for_each(|(y, row)| {
+            for (x, out) in row.iter_mut().enumerate() {
+                let mut v = src[y * w + x];
+                for dy in -1i64..=1 {
+                    for dx in -1i64..=1 {
+                        if (dx == 0 && dy == 0) || (!diagonal && dx != 0 && dy != 0) {
+                            continue;
+                        }
+                        let (gx, gy) = (ox as i64 + x as i64 + dx, oy as i64 + y as i64 + dy);
+                        if gx < 0 || gy < 0 || gx >= iw || gy >= ih {
+                            continue;
+                        }
+                        let (lx, ly) = (x as i64 + dx, y as i64 + dy);
+                        let u = if lx < 0 || ly < 0 || lx >= w as i64 || ly >= h as i64 {
+                            0.0
+                        } else {
+                            src[ly as usize * w + lx as usize]
+                        };
+                        v = if grow { v.max(u) } else { v.min(u) };
+                    }
+                }
+                *out = v;
+            }
+        });
+        std::mem::swap(&mut cur, &mut next);
+    }
+    Ok(Some((r, cur)))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The direct definition: the greatest (least) value within Euclidean distance `n`.
+    fn disc(mask: &Plane, n: usize, grow: bool, x: usize, y: usize) -> f32 {
+        let mut v = mask.get(x, y);
+        let r = n as i64;
+        for dy in -r..=r {
+            for dx in -r..=r {
+                let (gx, gy) = (x as i64 + dx, y as i64 + dy);
+                if dx * dx + dy * dy > r * r
+                    || gx < 0
+                    || gy < 0
+                    || gx >= mask.width as i64
+                    || gy >= mask.height as i64
+                {
+                    continue;
+                }
+                let u = mask.get(gx as usize, gy as usize);
+                v = if grow { v.max(u) } else { v.min(u) };
+            }
+        }
+        v
+    }
+
+    #[test]
+    fn a_grown_mask_reaches_about_a_disc_and_a_shrunk_one_gives_its_edge_back() {
+        // A soft-edged disc of radius 12 on 64 × 48, touching nothing.
+        let m = Plane::from_fn(64, 48, |x, y| {
+            let d = ((x as f32 + 0.5 - 30.0).powi(2) + (y as f32 + 0.5 - 24.0).powi(2)).sqrt();
+            (12.0 - d).clamp(0.0, 1.0)
+        });
+        for n in [1usize, 3, 6] {
+            let (r, v) = grow_mask(&m, n as i32).unwrap().unwrap();
+            let b = bounding_box(&m, 0.0).unwrap().expand(n);
+            assert_eq!(r, b);
+            let mut g = m.clone();
+            for y in 0..r.height {
+                for x in 0..r.width {
+                    g.set(r.x as usize + x, r.y as usize + y, v[y * r.width + x]);
+                }
+            }
+            // Every value lies between the disc of radius n·0.94 and that of n·1.06, and
+            // growing never lowers a value.
+            let (inner, outer) = (
+                (n as f64 * 0.94) as usize,
+                (n as f64 * 1.06).ceil() as usize,
+            );
+            for y in 0..48 {
+                for x in 0..64 {
+                    let got = g.get(x, y);
+                    assert!(got >= m.get(x, y));
+                    assert!(got >= disc(&m, inner, true, x, y) - 1e-6, "{n} {x} {y}");
+                    assert!(got <= disc(&m, outer, true, x, y) + 1e-6, "{n} {x} {y}");
+                }
+            }
+            // Shrinking the grown mask by as much never leaves more than the original's
+            // support grown by a pixel, and keeps its core.
+            let (sr, sv) = grow_mask(&g, -(n as i32)).unwrap().unwrap();
+            for y in 0..sr.height {
+                for x in 0..sr.width {
+                    let (gx, gy) = (sr.x as usize + x, sr.y as usize + y);
+                    let s = sv[y * sr.width + x];
+                    assert!(s <= g.get(gx, gy));
+                    if disc(&m, 1, true, gx, gy) == 0.0 {
+                        assert_eq!(s, 0.0, "{n} {gx} {gy}");
+                    }
+                    if m.get(gx, gy) == 1.0 && disc(&m, n, false, gx, gy) == 1.0 {
+                        assert_eq!(s, 1.0);
+                    }
+                }
+            }
+        }
+        // An empty mask, no step and too large a step.
+        assert!(grow_mask(&Plane::new(8, 8), 3).unwrap().is_none());
+        assert!(grow_mask(&m, 0).unwrap().is_none());
+        assert!(grow_mask(&m, MAX_MASK_GROW as i32 + 1).is_err());
+        // A mask filling the image stays full when shrunk (the border is not a hole).
+        let full = Plane::filled(16, 12, 1.0);
+        let (_, v) = grow_mask(&full, -4).unwrap().unwrap();
+        assert!(v.iter().all(|&v| v == 1.0));
+    }
 
     #[test]
     fn bounding_box_finds_extent_and_rejects_empty() {

@@ -1,9 +1,10 @@
 //! `caustics render` on small generated images in a temporary folder: a render saved as a
 //! project and rendered again from it, edit flags applied on top of a project, a project's
 //! save–load–save round trip, non-finite pixels sanitised with a warning, and the glass
-//! (`--glass`, `--ior`, `--glass-tint`, `--frost`, `--glass-body`) kept in the project. Run
-//! as the binary where a test reads what it prints (status, stdout, stderr), and in-process
-//! through `caustics_editor::cli::main_with_args` to check that both agree.
+//! (`--glass`, `--ior`, `--glass-tint`, `--frost`, `--glass-body`) kept in the project, the
+//! mask grown by `--mask-grow`. Run as the binary where a test reads what it prints
+//! (status, stdout, stderr), and in-process through `caustics_editor::cli::main_with_args`
+//! to check that both agree.
 
 // Tests start from the defaults and change what they exercise.
 #![allow(clippy::field_reassign_with_default)]
@@ -316,5 +317,76 @@ fn render_glass_with_a_mask_over_the_whole_image_fails_cleanly() {
             s(&dir.path().join("out.png")),
         ],
         &["nothing to rebuild"],
+    );
+}
+
+#[test]
+fn mask_grow_takes_in_the_objects_edge_and_is_refused_past_its_bound() {
+    // --mask-grow 2 and -2 change the glass render, and the grown one is the render of the
+    // mask grown by the engine and written to disk; 65 px is refused by name, leaving
+    // nothing behind.
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let (ip, mp) = write_scene(d);
+    let out = |n: &str| d.join(n);
+    let render = |extra: &[&str], o: &str| {
+        let mut args = vec![
+            "render",
+            s(&ip),
+            "--mask",
+            s(&mp),
+            "--quad",
+            QUAD,
+            "--glass",
+        ];
+        args.extend_from_slice(extra);
+        let p = out(o);
+        let code = run_here(&[&args[..], &["-o", s(&p)]].concat());
+        assert_eq!(code, 0, "{extra:?}");
+        io::load_image(&p).unwrap().0
+    };
+    let plain = render(&[], "plain.exr");
+    let grown = render(&["--mask-grow", "2"], "grown.exr");
+    let shrunk = render(&["--mask-grow", "-2"], "shrunk.exr");
+    assert!(!same_bits(&plain, &grown) && !same_bits(&plain, &shrunk));
+    // The grown mask's render equals a render from the engine-grown mask written to disk.
+    let mask = io::load_mask(&mp, Some((160, 120))).unwrap();
+    let (r, v) = caustics::raster::grow_mask(&mask, 2).unwrap().unwrap();
+    let mut g = mask.clone();
+    for (y, row) in v.chunks(r.width).enumerate() {
+        let i = (r.y as usize + y) * g.width + r.x as usize;
+        g.data[i..i + r.width].copy_from_slice(row);
+    }
+    let gp = d.join("grown.mask.png");
+    io::save_mask_png(&gp, &g).unwrap();
+    let p = out("from_disk.exr");
+    let code = run_here(&[
+        "render",
+        s(&ip),
+        "--mask",
+        s(&gp),
+        "--quad",
+        QUAD,
+        "--glass",
+        "-o",
+        s(&p),
+    ]);
+    assert_eq!(code, 0);
+    assert!(same_bits(&io::load_image(&p).unwrap().0, &grown));
+    assert_fails_cleanly(
+        d,
+        &[
+            "render",
+            s(&ip),
+            "--mask",
+            s(&mp),
+            "--quad",
+            QUAD,
+            "--mask-grow",
+            "65",
+            "-o",
+            s(&out("refused.png")),
+        ],
+        &["mask-grow", "64"],
     );
 }

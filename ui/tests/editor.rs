@@ -446,3 +446,52 @@ fn find_shadow_proposes_a_draft_quad_that_follows_the_mask_until_a_corner_moves(
     stroke(&mut h, [260.0, 185.0]);
     assert_eq!(quad(&h), Some(moved));
 }
+
+#[test]
+fn grow_and_shrink_move_the_masks_edge_a_pixel_a_click_each_one_undo_step() {
+    // The sphere's mask, its bounding box known; "Grow 1 px" clicked three times takes in
+    // three more pixels all round (the edge a painted mask misses), "Shrink 1 px" gives one
+    // back, and each click is an undo step that gives the mask back exactly.
+    let setup = Setup::new();
+    let mut h = open_scene(&setup);
+    h.state_mut().doc.as_mut().unwrap().set_mask(sphere_mask());
+    h.step();
+    let m0 = (*h.state().doc.as_ref().unwrap().mask).clone();
+    let b0 = caustics::raster::bounding_box(&m0, 0.0).unwrap();
+    let undo0 = h.state().doc.as_ref().unwrap().undo_len();
+    for _ in 0..3 {
+        press_button(&mut h, "Grow 1 px");
+    }
+    let grown = (*h.state().doc.as_ref().unwrap().mask).clone();
+    assert_eq!(
+        caustics::raster::bounding_box(&grown, 0.0),
+        Some(b0.expand(3))
+    );
+    assert!(grown.sum() > m0.sum());
+    let doc = h.state().doc.as_ref().unwrap();
+    assert_eq!(doc.undo_len(), undo0 + 3);
+    assert!(doc.is_dirty());
+    press_button(&mut h, "Shrink 1 px");
+    let shrunk = (*h.state().doc.as_ref().unwrap().mask).clone();
+    assert_eq!(
+        caustics::raster::bounding_box(&shrunk, 0.0),
+        Some(b0.expand(2))
+    );
+    for _ in 0..4 {
+        h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+        h.step();
+    }
+    assert_eq!(h.state().doc.as_ref().unwrap().mask.data, m0.data);
+    // The Edit menu does the same.
+    let button = egui::accesskit::Role::Button;
+    h.get_by_role_and_label(button, "Edit").hover();
+    h.step();
+    h.get_by_role_and_label(button, "Edit").click();
+    h.step();
+    h.step();
+    press_button(&mut h, "Grow mask 1 px");
+    assert_eq!(
+        caustics::raster::bounding_box(&h.state().doc.as_ref().unwrap().mask, 0.0),
+        Some(b0.expand(1))
+    );
+}

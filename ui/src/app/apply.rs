@@ -16,7 +16,10 @@ impl EditorApp {
     pub fn apply(&mut self, intent: impl Into<Intent>) {
         match intent.into() {
             Intent::Edit(e) => {
-                let mask_edit = matches!(e, Edit::StrokeEnd | Edit::ClearMask | Edit::InvertMask);
+                let mask_edit = matches!(
+                    e,
+                    Edit::StrokeEnd | Edit::ClearMask | Edit::InvertMask | Edit::GrowMask(_)
+                );
                 if let Some(d) = self.doc.as_mut() {
                     // A draft quad follows the mask it was found from.
                     if d.apply(e) && mask_edit && d.quad_is_draft() {

@@ -66,6 +66,15 @@ pub struct RenderCmd {
     /// Quad edge feather, fraction of the map's frame.
     #[arg(long = "quad-feather", value_name = "F")]
     pub quad_feather: Option<f64>,
+    /// Grow every mask by PX pixels before the edit (shrink it when negative; at most 64):
+    /// takes in the object's edge a mask misses, which the glass would show as an outline.
+    #[arg(
+        long = "mask-grow",
+        value_name = "PX",
+        allow_negative_numbers = true,
+        conflicts_with = "save_project"
+    )]
+    pub mask_grow: Option<i32>,
     /// Let the caustic fall on the object's own pixels.
     #[arg(long = "on-object")]
     pub on_object: bool,
@@ -320,7 +329,25 @@ pub fn run(c: &RenderCmd) -> Result<()> {
     let base = Inputs::new(Arc::new(image), depth_source, Arc::new(Plane::new(w, h)))?;
     let mut inputs = Vec::new();
     for l in &mut project.layers {
-        let mask = io::load_mask(&l.mask, Some(base.image.size()))?;
+        let mut mask = io::load_mask(&l.mask, Some(base.image.size()))?;
+        if let Some(by) = c.mask_grow {
+            if by.unsigned_abs() as usize > caustics::raster::MAX_MASK_GROW {
+                return Err(Error::param(
+                    "mask-grow",
+                    by,
+                    format!(
+                        "a mask grows or shrinks by at most {} px",
+                        caustics::raster::MAX_MASK_GROW
+                    ),
+                ));
+            }
+            if let Some((r, v)) = caustics::raster::grow_mask(&mask, by)? {
+                for (y, row) in v.chunks(r.width).enumerate() {
+                    let i = (r.y as usize + y) * w + r.x as usize;
+                    mask.data[i..i + r.width].copy_from_slice(row);
+                }
+            }
+        }
         if c.auto_quad {
             let e = super::suggest::estimate(&base.image, &mask)?;
             println!("{}", super::suggest::report(&e));

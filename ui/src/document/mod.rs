@@ -103,6 +103,9 @@ pub enum Edit {
     StrokeEnd,
     ClearMask,
     InvertMask,
+    /// Grows the mask by this many pixels (shrinks it when negative; at most
+    /// [`caustics::raster::MAX_MASK_GROW`]): the edge of the object a painted mask missed.
+    GrowMask(i32),
     /// Selects layer `n` (not an undo step: the selection is not part of the edit).
     SelectLayer(usize),
     /// A new empty layer above the selected one, selected.
@@ -531,6 +534,24 @@ impl Document {
                 self.invert_mask();
                 self.revision_seal();
                 self.push(Change::InvertMask);
+                true
+            }
+            Edit::GrowMask(by) => {
+                // An out-of-range step or an allocation refused leaves the mask as it is.
+                let Ok(Some((rect, after))) = caustics::raster::grow_mask(&self.mask, by) else {
+                    return false;
+                };
+                let before = self.read_rect(rect);
+                if before == after {
+                    return false;
+                }
+                self.write_rect(rect, &after);
+                self.revision_seal();
+                self.push(Change::Mask(MaskPatch {
+                    rect,
+                    before,
+                    after,
+                }));
                 true
             }
             e @ (Edit::SelectLayer(_)

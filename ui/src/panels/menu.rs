@@ -119,6 +119,16 @@ fn edit(ui: &mut egui::Ui, doc: Option<&Document>, intents: &mut Vec<Intent>) {
     if ui.button("Invert mask").clicked() {
         intents.push(Edit::InvertMask.into());
     }
+    if ui
+        .button("Grow mask 1 px")
+        .on_hover_text(super::side::GROW_TIP)
+        .clicked()
+    {
+        intents.push(Edit::GrowMask(1).into());
+    }
+    if ui.button("Shrink mask 1 px").clicked() {
+        intents.push(Edit::GrowMask(-1).into());
+    }
     if ui.button("Remove quad").clicked() {
         intents.push(
             Edit::SetQuad {

@@ -84,6 +84,11 @@ pub fn session_changes(before: &UiState, after: &UiState) -> Vec<Intent> {
     intents
 }
 
+/// What growing the mask is for.
+pub const GROW_TIP: &str = "Add one pixel all round the mask. A mask that misses the \
+     object's edge by a pixel or two leaves that edge in the photo, where the glass shows it \
+     as a bright or dark outline: grow the mask until the outline is gone.";
+
 fn tools(
     ui: &mut egui::Ui,
     u: &mut UiState,
@@ -108,6 +113,18 @@ fn tools(
         }
         if ui.button("Invert mask").clicked() {
             intents.push(Edit::InvertMask.into());
+        }
+    });
+    ui.horizontal(|ui| {
+        if ui.button("Grow 1 px").on_hover_text(GROW_TIP).clicked() {
+            intents.push(Edit::GrowMask(1).into());
+        }
+        if ui
+            .button("Shrink 1 px")
+            .on_hover_text("Take one pixel off the mask's edge all round.")
+            .clicked()
+        {
+            intents.push(Edit::GrowMask(-1).into());
         }
     });
     if u.tool == Tool::Quad {
