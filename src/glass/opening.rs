@@ -157,12 +157,13 @@ pub fn openings(photo: &[[f32; 3]], coverage: &[f32], w: usize, h: usize) -> Res
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     /// A `n × n` photo of an object covering the disc of radius 0.4 n, its luminance
-    /// `shade(dx, dy)` at the offset from the centre in units of the radius.
-    fn object(n: usize, shade: impl Fn(f64, f64) -> f32) -> (Vec<[f32; 3]>, Vec<f32>) {
+    /// `shade(dx, dy)` at the offset from the centre in units of the radius, on a floor of
+    /// 0.3; and its coverage.
+    pub(crate) fn object(n: usize, shade: impl Fn(f64, f64) -> f32) -> (Vec<[f32; 3]>, Vec<f32>) {
         let (mut photo, mut cov) = (Vec::new(), Vec::new());
         for y in 0..n {
             for x in 0..n {

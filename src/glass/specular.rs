@@ -199,19 +199,7 @@ mod tests {
     /// offset from the centre in units of the radius, on a floor of 0.3; `n` the object's
     /// size in the margin-free region.
     fn object(n: usize, shade: impl Fn(f64, f64) -> f32) -> Background {
-        let (mut photo, mut coverage) = (Vec::new(), Vec::new());
-        for y in 0..n {
-            for x in 0..n {
-                let r = 0.4 * n as f64;
-                let (dx, dy) = (
-                    (x as f64 + 0.5 - n as f64 / 2.0) / r,
-                    (y as f64 + 0.5 - n as f64 / 2.0) / r,
-                );
-                let inside = dx * dx + dy * dy < 1.0;
-                photo.push([if inside { shade(dx, dy) } else { 0.3 }; 3]);
-                coverage.push(inside as u8 as f32);
-            }
-        }
+        let (photo, coverage) = super::super::opening::tests::object(n, shade);
         Background {
             width: n,
             height: n,

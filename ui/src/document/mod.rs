@@ -519,16 +519,7 @@ impl Document {
                 let Some(rect) = caustics::raster::bounding_box(&self.mask, 0.0) else {
                     return false;
                 };
-                let before = self.read_rect(rect);
-                let after = vec![0.0; rect.area()];
-                self.write_rect(rect, &after);
-                self.revision_seal();
-                self.push(Change::Mask(MaskPatch {
-                    rect,
-                    before,
-                    after,
-                }));
-                true
+                self.replace_rect(rect, vec![0.0; rect.area()])
             }
             Edit::InvertMask => {
                 self.invert_mask();
@@ -541,18 +532,7 @@ impl Document {
                 let Ok(Some((rect, after))) = caustics::raster::grow_mask(&self.mask, by) else {
                     return false;
                 };
-                let before = self.read_rect(rect);
-                if before == after {
-                    return false;
-                }
-                self.write_rect(rect, &after);
-                self.revision_seal();
-                self.push(Change::Mask(MaskPatch {
-                    rect,
-                    before,
-                    after,
-                }));
-                true
+                self.replace_rect(rect, after)
             }
             e @ (Edit::SelectLayer(_)
             | Edit::AddLayer
@@ -562,6 +542,23 @@ impl Document {
             | Edit::RenameLayer { .. }
             | Edit::SetLayerVisible { .. }) => self.apply_layer(e),
         }
+    }
+
+    /// The mask's `rect` set to `after` as one undo step; false (nothing recorded) when
+    /// that changes nothing.
+    fn replace_rect(&mut self, rect: Rect, after: Vec<f32>) -> bool {
+        let before = self.read_rect(rect);
+        if before == after {
+            return false;
+        }
+        self.write_rect(rect, &after);
+        self.revision_seal();
+        self.push(Change::Mask(MaskPatch {
+            rect,
+            before,
+            after,
+        }));
+        true
     }
 
     fn invert_mask(&mut self) {
