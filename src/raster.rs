@@ -191,6 +191,16 @@ impl Plane {
         Ok(out)
     }
 
+    /// The pixels of `rect` (which lies inside this raster) set to `values`, row-major:
+    /// what [`Plane::crop`] of `rect` would give back afterwards.
+    pub fn write_rect(&mut self, rect: Rect, values: &[f32]) {
+        let (x0, y0, w) = (rect.x as usize, rect.y as usize, self.width);
+        for (j, row) in values.chunks(rect.width).take(rect.height).enumerate() {
+            let i = (y0 + j) * w + x0;
+            self.data[i..i + rect.width].copy_from_slice(row);
+        }
+    }
+
     pub fn max(&self) -> f32 {
         self.data.iter().copied().fold(0.0f32, f32::max)
     }
@@ -463,11 +473,7 @@ pub fn grow_mask(mask: &Plane, by: i32) -> crate::Result<Option<(Rect, Vec<f32>)
     };
     let (w, h) = (r.width, r.height);
     let (ox, oy) = (r.x as usize, r.y as usize);
-    let mut cur = crate::error::try_vec(STAGE, w * h, 0f32)?;
-    for (y, row) in cur.chunks_mut(w).enumerate() {
-        let i = (oy + y) * mask.width + ox;
-        row.copy_from_slice(&mask.data[i..i + w]);
-    }
+    let mut cur = mask.try_crop(STAGE, r)?.data;
     let mut next = crate::error::try_vec(STAGE, w * h, 0f32)?;
     // Pixels of the image beyond the rectangle are 0 (it holds the whole mask), those off
     // the image are skipped.
@@ -542,11 +548,8 @@ mod tests {
             let b = bounding_box(&m, 0.0).unwrap().expand(n);
             assert_eq!(r, b);
             let mut g = m.clone();
-            for y in 0..r.height {
-                for x in 0..r.width {
-                    g.set(r.x as usize + x, r.y as usize + y, v[y * r.width + x]);
-                }
-            }
+            g.write_rect(r, &v);
+            assert_eq!(g.crop(r).data, v);
             // Every value lies between the disc of radius n·0.94 and that of n·1.06, and
             // growing never lowers a value.
             let (inner, outer) = (

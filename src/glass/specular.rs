@@ -5,11 +5,12 @@
 //! A highlight is a small region much brighter than the surface around it. Diffuse shading
 //! may vary quickly too: a cube's faces meet in a step, a cylinder's lit side ends at a
 //! sharp terminator. So the shading under a highlight is the luminance's morphological
-//! opening inside the mask (the largest values that a square [`HIGHLIGHT_SIDE`] of the
-//! object wide fits under: an erosion, then a dilation), which keeps steps and broad lit
-//! regions and takes away only what is narrower than the square; the highlight is what
-//! rises more than [`HIGHLIGHT_RATIO`] above it (a white top-hat). A smoothed shading
-//! instead takes the bright side of every step for a highlight.
+//! opening inside the mask by segments [`HIGHLIGHT_SIDE`] of the object long (an erosion,
+//! then a dilation, along rows, columns and both diagonals, the greatest of the four:
+//! [`opening`]), which keeps steps, broad lit regions and long lit strips and takes away
+//! only what is shorter than the segment every way; the highlight is what rises more than
+//! [`HIGHLIGHT_RATIO`] above it (a white top-hat). A smoothed shading instead takes the
+//! bright side of every step for a highlight.
 
 use super::Background;
 use crate::error::try_vec;
@@ -25,8 +26,8 @@ const STAGE: &str = "glass";
 /// scenes' diffuse objects reaches about 1.3 at most).
 pub const HIGHLIGHT_RATIO: f32 = 1.5;
 
-/// The side of the opening's square, as a fraction of the object's size: highlights up to
-/// this wide are found (a glossy vase's or ball's, a few per cent of it), broader bright
+/// The length of the opening's segments, as a fraction of the object's size: highlights up
+/// to this wide are found (a glossy vase's or ball's, a few per cent of it), broader bright
 /// regions are shading.
 pub const HIGHLIGHT_SIDE: f64 = 0.08;
 
@@ -55,7 +56,7 @@ pub fn highlights(bg: &Background, fw: usize, fh: usize, object_size: f64) -> Re
     let (w, h, m) = (bg.width, bg.height, bg.margin);
     let r = ((0.5 * HIGHLIGHT_SIDE * object_size).round() as usize).max(1);
     // Only the frame and the opening's reach round it (clipped to the region): a frame
-    // pixel sees no farther than two squares' half-sides.
+    // pixel sees no farther than two segments' half-lengths.
     let reach = 2 * r + 1;
     let (x0, y0) = (m.saturating_sub(reach), m.saturating_sub(reach));
     let (x1, y1) = ((m + fw + reach).min(w), (m + fh + reach).min(h));

@@ -353,10 +353,7 @@ fn mask_grow_takes_in_the_objects_edge_and_is_refused_past_its_bound() {
     let mask = io::load_mask(&mp, Some((160, 120))).unwrap();
     let (r, v) = caustics::raster::grow_mask(&mask, 2).unwrap().unwrap();
     let mut g = mask.clone();
-    for (y, row) in v.chunks(r.width).enumerate() {
-        let i = (r.y as usize + y) * g.width + r.x as usize;
-        g.data[i..i + r.width].copy_from_slice(row);
-    }
+    g.write_rect(r, &v);
     let gp = d.join("grown.mask.png");
     io::save_mask_png(&gp, &g).unwrap();
     let p = out("from_disk.exr");

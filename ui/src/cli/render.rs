@@ -342,10 +342,7 @@ pub fn run(c: &RenderCmd) -> Result<()> {
                 ));
             }
             if let Some((r, v)) = caustics::raster::grow_mask(&mask, by)? {
-                for (y, row) in v.chunks(r.width).enumerate() {
-                    let i = (r.y as usize + y) * w + r.x as usize;
-                    mask.data[i..i + r.width].copy_from_slice(row);
-                }
+                mask.write_rect(r, &v);
             }
         }
         if c.auto_quad {

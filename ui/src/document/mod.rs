@@ -589,12 +589,7 @@ impl Document {
     }
 
     fn write_rect(&mut self, r: Rect, values: &[f32]) {
-        let w = self.image.width;
-        let m = Arc::make_mut(&mut self.mask);
-        for (j, y) in (r.y as usize..r.y as usize + r.height).enumerate() {
-            m.data[y * w + r.x as usize..y * w + r.x as usize + r.width]
-                .copy_from_slice(&values[j * r.width..(j + 1) * r.width]);
-        }
+        Arc::make_mut(&mut self.mask).write_rect(r, values);
         self.touch_mask(r);
     }
 
