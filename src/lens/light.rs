@@ -15,6 +15,14 @@
 //! lens's image of a near source lies beyond its focal point). So after the parallel fit
 //! the light's distance is searched too, over a few distances in object heights, and kept
 //! only when its shadow matches clearly better than the parallel one's.
+//!
+//! A shadow often tells the elevation only within a range: cut off by the quad or the
+//! image's edge, or running towards the camera, its straight shadows for a run of
+//! elevations match it almost equally well, and the single best of them is whichever the
+//! coarse raster happens to favour, at either end of the run as often as not. So the
+//! elevation kept is the middle of the run of elevations whose shadows match within
+//! [`ELEVATION_TOLERANCE`] of the best ([`plateau_centre`]): the estimate the shadow
+//! supports from both sides.
 
 use super::proxy::Body;
 use super::shadow::ShadowEstimate;
@@ -32,6 +40,19 @@ const DISTANCES: [f64; 6] = [10.0, 6.0, 4.0, 3.0, 2.3, 1.8];
 /// parallel light's for the light to be taken as near: the parallel light is the simpler
 /// answer, and a shadow cut off by the quad hardly tells the two apart.
 const NEAR_MARGIN: f64 = 0.02;
+/// How much worse (intersection over union) than the best an elevation's straight shadow may
+/// match and still count as explaining the shadow ([`plateau_centre`]). Chosen on the tune
+/// half of the reference scenes, against the single best elevation (0): at 0.02 the torus
+/// and cube's peak offset fell from 0.086 to 0.046 (the paper mode's: 0.053), their
+/// concentration rose from 0.84 to 0.94 and their silhouette share fell from 0.121 to
+/// 0.055; the solids' r rose from 0.52 to 0.54 and their offset fell from 0.071 to 0.061
+/// (silhouette share 0.119 to 0.125). 0.005 and 0.03 left the torus and cube's offset at
+/// 0.086 and 0.085; 0.01 raised the solids' offset to 0.076. The same middle taken over
+/// the azimuth too brought the torus and cube's offset back to 0.075, so the azimuth stays
+/// the best one.
+const ELEVATION_TOLERANCE: f64 = 0.02;
+/// The step of the elevation scan [`plateau_centre`] makes, degrees.
+const PLATEAU_STEP_DEG: f64 = 1.0;
 
 /// A fitted light.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -226,8 +247,60 @@ pub fn fit(body: &Body, sh: &ShadowEstimate, _quad: &Quad, _tilt: f64) -> LightF
     if near.iou > parallel.iou + NEAR_MARGIN {
         best = near;
     }
+    best = plateau_centre(body, sh, best);
     best.iou = best.iou.max(0.0);
     best
+}
+
+/// `best` with its elevation moved to the middle of the unbroken run of elevations (in
+/// [`PLATEAU_STEP_DEG`] steps over [`ELEVATION_RANGE`], at `best`'s azimuth and distance)
+/// round it whose straight shadows match within [`ELEVATION_TOLERANCE`] of the best match
+/// found; its IoU the one at that middle.
+fn plateau_centre(body: &Body, sh: &ShadowEstimate, best: LightFit) -> LightFit {
+    let (lo, hi) = ELEVATION_RANGE;
+    let n = ((hi - lo) / PLATEAU_STEP_DEG).round() as usize + 1;
+    let elevation = |k: usize| (lo + k as f64 * PLATEAU_STEP_DEG).to_radians();
+    let candidates: Vec<LightFit> = (0..n)
+        .map(|k| LightFit {
+            elevation: elevation(k),
+            ..best
+        })
+        .collect();
+    let scored = scores(body, sh, &candidates);
+    let top = scored.iter().copied().fold(best.iou, f64::max);
+    let kb = ((best.elevation.to_degrees() - lo) / PLATEAU_STEP_DEG)
+        .round()
+        .clamp(0.0, (n - 1) as f64) as usize;
+    let within = |k: usize| scored[k] >= top - ELEVATION_TOLERANCE;
+    let (mut a, mut b) = (kb, kb);
+    while a > 0 && within(a - 1) {
+        a -= 1;
+    }
+    while b + 1 < n && within(b + 1) {
+        b += 1;
+    }
+    // Rounded down, so that an even run's middle is a scanned elevation.
+    let k = (a + b) / 2;
+    LightFit {
+        elevation: elevation(k),
+        iou: scored[k],
+        ..best
+    }
+}
+
+/// Each candidate's IoU against the shadow, in parallel, in the candidates' order.
+fn scores(body: &Body, sh: &ShadowEstimate, candidates: &[LightFit]) -> Vec<f64> {
+    use rayon::prelude::*;
+    candidates
+        .par_iter()
+        .map_init(
+            || vec![false; sh.shadow.len()],
+            |buf, l| {
+                footprint(body, sh, l, buf);
+                iou(buf, &sh.shadow, &sh.object, &sh.in_quad)
+            },
+        )
+        .collect()
 }
 
 /// The best of `incumbent` and `candidates` (each scored by its shadow's IoU, in parallel),
@@ -238,17 +311,7 @@ fn best_of(
     candidates: &[LightFit],
     incumbent: LightFit,
 ) -> LightFit {
-    use rayon::prelude::*;
-    let scored: Vec<f64> = candidates
-        .par_iter()
-        .map_init(
-            || vec![false; sh.shadow.len()],
-            |buf, l| {
-                footprint(body, sh, l, buf);
-                iou(buf, &sh.shadow, &sh.object, &sh.in_quad)
-            },
-        )
-        .collect();
+    let scored = scores(body, sh, candidates);
     let mut best = incumbent;
     for (l, s) in candidates.iter().zip(scored) {
         if s > best.iou {
@@ -304,6 +367,65 @@ pub(crate) mod tests {
             elevation: 35f64.to_radians(),
             iou: 1.0,
             distance,
+        }
+    }
+
+    #[test]
+    fn a_cut_off_shadows_elevation_is_the_middle_of_those_that_explain_it() {
+        let (body, mut sh) = ball();
+        let truth = light_at(f64::INFINITY);
+        let mut shadow = vec![false; sh.shadow.len()];
+        footprint(&body, &sh, &truth, &mut shadow);
+        sh.shadow = shadow;
+        // The quad ends 50 px from the ball's centre: the shadow's far end is cut off, and
+        // every lower light's longer shadow matches as well as the true one.
+        for k in 0..sh.in_quad.len() {
+            let c = sh.grid.centre(k % sh.grid.width, k / sh.grid.width);
+            sh.in_quad[k] = (c[0] - 200.0).hypot(c[1] - 120.0) < 50.0;
+        }
+        let quad = [[0.0; 2]; 4];
+        let fit = fit(&body, &sh, &quad, 0.0);
+        let (lo, hi) = ELEVATION_RANGE;
+        let n = ((hi - lo) / PLATEAU_STEP_DEG).round() as usize + 1;
+        let candidates: Vec<LightFit> = (0..n)
+            .map(|k| LightFit {
+                elevation: (lo + k as f64 * PLATEAU_STEP_DEG).to_radians(),
+                ..fit
+            })
+            .collect();
+        let scored = scores(&body, &sh, &candidates);
+        let top = scored.iter().copied().fold(0.0, f64::max);
+        let run: Vec<f64> = candidates
+            .iter()
+            .zip(&scored)
+            .filter(|(_, &s)| s >= top - ELEVATION_TOLERANCE)
+            .map(|(l, _)| l.elevation.to_degrees())
+            .collect();
+        let (a, b) = (run[0], run[run.len() - 1]);
+        assert!(b - a >= 8.0, "no plateau to test: {a}..{b}");
+        let steps = ((b - a) / PLATEAU_STEP_DEG).round() as usize;
+        assert_eq!(run.len(), steps + 1, "not one unbroken run: {run:?}");
+        let e = fit.elevation.to_degrees();
+        assert!(
+            (e - 0.5 * (a + b)).abs() <= PLATEAU_STEP_DEG,
+            "{e} in {a}..{b}"
+        );
+        // From either end of the run, the middle.
+        for end in [a, b] {
+            let k = ((end - lo) / PLATEAU_STEP_DEG).round() as usize;
+            let moved = plateau_centre(
+                &body,
+                &sh,
+                LightFit {
+                    iou: scored[k],
+                    ..candidates[k]
+                },
+            );
+            let e = moved.elevation.to_degrees();
+            assert!(
+                (e - 0.5 * (a + b)).abs() <= PLATEAU_STEP_DEG,
+                "{end}: {e} in {a}..{b}"
+            );
         }
     }
 
