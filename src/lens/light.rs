@@ -53,6 +53,9 @@ const NEAR_MARGIN: f64 = 0.02;
 const ELEVATION_TOLERANCE: f64 = 0.02;
 /// The step of the elevation scan [`plateau_centre`] makes, degrees.
 const PLATEAU_STEP_DEG: f64 = 1.0;
+/// The elevations [`plateau_centre`] scores on each side of its run at a time (a round of
+/// twice as many shadows in parallel).
+const PLATEAU_BATCH: usize = 4;
 
 /// A fitted light.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -253,31 +256,54 @@ pub fn fit(body: &Body, sh: &ShadowEstimate, _quad: &Quad, _tilt: f64) -> LightF
 }
 
 /// `best` with its elevation moved to the middle of the unbroken run of elevations (in
-/// [`PLATEAU_STEP_DEG`] steps over [`ELEVATION_RANGE`], at `best`'s azimuth and distance)
+/// [`PLATEAU_STEP_DEG`] steps within [`ELEVATION_RANGE`], at `best`'s azimuth and distance)
 /// round it whose straight shadows match within [`ELEVATION_TOLERANCE`] of the best match
-/// found; its IoU the one at that middle.
+/// seen; its IoU the one at that middle. The run is scored outwards from `best`,
+/// [`PLATEAU_BATCH`] elevations a side at a time, so the long shadows of the lowest lights
+/// are rasterised only when the run reaches them.
 fn plateau_centre(body: &Body, sh: &ShadowEstimate, best: LightFit) -> LightFit {
     let (lo, hi) = ELEVATION_RANGE;
     let n = ((hi - lo) / PLATEAU_STEP_DEG).round() as usize + 1;
     let elevation = |k: usize| (lo + k as f64 * PLATEAU_STEP_DEG).to_radians();
-    let candidates: Vec<LightFit> = (0..n)
-        .map(|k| LightFit {
-            elevation: elevation(k),
-            ..best
-        })
-        .collect();
-    let scored = scores(body, sh, &candidates);
-    let top = scored.iter().copied().fold(best.iou, f64::max);
     let kb = ((best.elevation.to_degrees() - lo) / PLATEAU_STEP_DEG)
         .round()
         .clamp(0.0, (n - 1) as f64) as usize;
-    let within = |k: usize| scored[k] >= top - ELEVATION_TOLERANCE;
+    // NaN: not scored yet.
+    let mut scored = vec![f64::NAN; n];
+    let mut todo: Vec<usize> =
+        (kb.saturating_sub(PLATEAU_BATCH)..(kb + PLATEAU_BATCH + 1).min(n)).collect();
     let (mut a, mut b) = (kb, kb);
-    while a > 0 && within(a - 1) {
-        a -= 1;
-    }
-    while b + 1 < n && within(b + 1) {
-        b += 1;
+    while !todo.is_empty() {
+        let candidates: Vec<LightFit> = todo
+            .iter()
+            .map(|&k| LightFit {
+                elevation: elevation(k),
+                ..best
+            })
+            .collect();
+        for (&k, v) in todo.iter().zip(scores(body, sh, &candidates)) {
+            scored[k] = v;
+        }
+        let top = scored
+            .iter()
+            .filter(|v| !v.is_nan())
+            .fold(best.iou, |m, &v| m.max(v));
+        // NaN compares false: the run stops at the first elevation not scored yet.
+        let within = |k: usize| scored[k] >= top - ELEVATION_TOLERANCE;
+        (a, b) = (kb, kb);
+        while a > 0 && within(a - 1) {
+            a -= 1;
+        }
+        while b + 1 < n && within(b + 1) {
+            b += 1;
+        }
+        todo.clear();
+        if a > 0 && scored[a - 1].is_nan() {
+            todo.extend(a.saturating_sub(PLATEAU_BATCH)..a);
+        }
+        if b + 1 < n && scored[b + 1].is_nan() {
+            todo.extend(b + 1..(b + 1 + PLATEAU_BATCH).min(n));
+        }
     }
     // Rounded down, so that an even run's middle is a scanned elevation.
     let k = (a + b) / 2;
