@@ -114,7 +114,11 @@ impl LightFit {
 }
 
 /// Rasterises the straight shadow of `body` under `light` (its direction and distance) into
-/// `out` (cells of `sh.grid`).
+/// `out` (cells of `sh.grid`): the cells whose centres lie in one of the slices' ellipses.
+/// Each ellipse is filled row by row, its span in a row found from its half-width and its
+/// ends settled by the same test a cell-by-cell scan makes (`tests::footprint_direct`), so
+/// the cells are exactly that scan's; the fit rasterises some 600 shadows, and this is
+/// most of its time.
 pub(crate) fn footprint(body: &Body, sh: &ShadowEstimate, light: &LightFit, out: &mut [bool]) {
     out.iter_mut().for_each(|v| *v = false);
     let g = &sh.grid;
@@ -141,30 +145,77 @@ pub(crate) fn footprint(body: &Body, sh: &ShadowEstimate, light: &LightFit, out:
         };
         let c = body.floor_to_image(fx, fd);
         let (rx, ry) = (r, r * body.sin_t);
-        let i0 = (((c[0] - rx - g.origin[0]) / g.cell).floor().max(0.0)) as usize;
-        let i1 = (((c[0] + rx - g.origin[0]) / g.cell).ceil().max(0.0) as usize).min(g.width);
-        let j0 = (((c[1] - ry - g.origin[1]) / g.cell).floor().max(0.0)) as usize;
-        let j1 = (((c[1] + ry - g.origin[1]) / g.cell).ceil().max(0.0) as usize).min(g.height);
+        let (i0, i1, j0, j1) = disc_box(g, c, rx, ry);
+        if i0 >= i1 {
+            continue;
+        }
+        let (i0, i1) = (i0 as isize, i1 as isize);
         for j in j0..j1 {
-            for i in i0..i1 {
-                let p = g.centre(i, j);
-                let (dx, dy) = ((p[0] - c[0]) / rx, (p[1] - c[1]) / ry.max(1e-9));
-                if dx * dx + dy * dy <= 1.0 {
-                    out[j * g.width + i] = true;
-                }
+            let dy = (g.centre(0, j)[1] - c[1]) / ry.max(1e-9);
+            let dy2 = dy * dy;
+            if dy2 > 1.0 {
+                continue;
+            }
+            let inside = |i: isize| {
+                let dx = (g.centre(i as usize, j)[0] - c[0]) / rx;
+                dx * dx + dy2 <= 1.0
+            };
+            // The span from the half-width, then its ends moved to where the test says.
+            let hw = rx * (1.0 - dy2).max(0.0).sqrt();
+            let cell_of = |x: f64| (x - g.origin[0]) / g.cell - 0.5;
+            let clamp = |v: f64| v.clamp(i0 as f64, (i1 - 1) as f64) as isize;
+            let (mut lo, mut hi) = (
+                clamp(cell_of(c[0] - hw).ceil()),
+                clamp(cell_of(c[0] + hw).floor()),
+            );
+            if lo > hi {
+                // A span under one cell wide: the cell nearest the centre, if any.
+                lo = clamp(cell_of(c[0]).round());
+                hi = lo;
+            }
+            while lo > i0 && inside(lo - 1) {
+                lo -= 1;
+            }
+            while hi + 1 < i1 && inside(hi + 1) {
+                hi += 1;
+            }
+            while lo <= hi && !inside(lo) {
+                lo += 1;
+            }
+            while hi >= lo && !inside(hi) {
+                hi -= 1;
+            }
+            if lo <= hi {
+                let row = j * g.width;
+                out[row + lo as usize..=row + hi as usize].fill(true);
             }
         }
     }
 }
 
+/// The cells (columns `i0..i1`, rows `j0..j1`) of `g` that an ellipse of centre `c` and
+/// half-axes `rx`, `ry` can touch.
+fn disc_box(
+    g: &super::shadow::Grid,
+    c: [f64; 2],
+    rx: f64,
+    ry: f64,
+) -> (usize, usize, usize, usize) {
+    let i0 = (((c[0] - rx - g.origin[0]) / g.cell).floor().max(0.0)) as usize;
+    let i1 = (((c[0] + rx - g.origin[0]) / g.cell).ceil().max(0.0) as usize).min(g.width);
+    let j0 = (((c[1] - ry - g.origin[1]) / g.cell).floor().max(0.0)) as usize;
+    let j1 = (((c[1] + ry - g.origin[1]) / g.cell).ceil().max(0.0) as usize).min(g.height);
+    (i0, i1, j0, j1)
+}
+
+/// Intersection over union of `a` and `b` over the cells in `region` and not in `object`.
 fn iou(a: &[bool], b: &[bool], object: &[bool], region: &[bool]) -> f64 {
     let (mut inter, mut union) = (0usize, 0usize);
-    for k in 0..a.len() {
-        if object[k] || !region[k] {
-            continue;
-        }
-        inter += (a[k] && b[k]) as usize;
-        union += (a[k] || b[k]) as usize;
+    // Branch-free, so that the loop vectorises: the fit scores some 600 shadows.
+    for (((&a, &b), &o), &r) in a.iter().zip(b).zip(object).zip(region) {
+        let counted = !o & r;
+        inter += (a & b & counted) as usize;
+        union += ((a | b) & counted) as usize;
     }
     if union == 0 {
         0.0
@@ -394,6 +445,71 @@ pub(crate) mod tests {
             iou: 1.0,
             distance,
         }
+    }
+
+    /// The straight shadow cell by cell: every cell of each slice's box whose centre lies in
+    /// its ellipse (what [`footprint`] fills row by row).
+    fn footprint_direct(body: &Body, sh: &ShadowEstimate, light: &LightFit) -> Vec<bool> {
+        let g = &sh.grid;
+        let mut out = vec![false; g.width * g.height];
+        let cot = 1.0 / light.elevation.tan();
+        let (ca, sa) = (light.azimuth.cos(), light.azimuth.sin());
+        let lamp = light.position(body);
+        for s in 0..SLICES {
+            let z = body.height * (s as f64 + 0.5) / SLICES as f64;
+            let (r, ax) = body.at(z);
+            if r <= 0.0 {
+                continue;
+            }
+            let (fx, fd, r) = match lamp {
+                None => (ax + z * cot * ca, z * cot * sa, r),
+                Some(l) => {
+                    if l[2] <= z + 1e-6 {
+                        continue;
+                    }
+                    let k = l[2] / (l[2] - z);
+                    (l[0] + (ax - l[0]) * k, l[1] + (0.0 - l[1]) * k, r * k)
+                }
+            };
+            let c = body.floor_to_image(fx, fd);
+            let (rx, ry) = (r, r * body.sin_t);
+            let (i0, i1, j0, j1) = disc_box(g, c, rx, ry);
+            for j in j0..j1 {
+                for i in i0..i1 {
+                    let p = g.centre(i, j);
+                    let (dx, dy) = ((p[0] - c[0]) / rx, (p[1] - c[1]) / ry.max(1e-9));
+                    if dx * dx + dy * dy <= 1.0 {
+                        out[j * g.width + i] = true;
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn the_footprint_fills_exactly_the_cells_a_cell_by_cell_scan_finds() {
+        let (body, sh) = ball();
+        let mut filled = vec![false; sh.shadow.len()];
+        let mut cells = 0;
+        for az in (0..360).step_by(7) {
+            for el in (12..=78).step_by(3) {
+                for distance in [f64::INFINITY, 6.0, 2.3, 1.8] {
+                    let l = LightFit {
+                        azimuth: (az as f64 + 0.37).to_radians(),
+                        elevation: (el as f64 + 0.13).to_radians(),
+                        iou: 0.0,
+                        distance,
+                    };
+                    footprint(&body, &sh, &l, &mut filled);
+                    let direct = footprint_direct(&body, &sh, &l);
+                    assert!(filled == direct, "{l:?}");
+                    cells += direct.iter().filter(|&&v| v).count();
+                }
+            }
+        }
+        // The lights' shadows cover cells, some reaching past the grid's edge.
+        assert!(cells > 1_000_000, "{cells}");
     }
 
     #[test]
