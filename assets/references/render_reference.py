@@ -12,9 +12,13 @@ rendered four ways with Mitsuba 3 (PyPI package `mitsuba`), plus the masks and a
   TAG_quad.txt     "x,y x,y x,y x,y" (TL TR BR BL): the bounding box of the visible shadow
                    near the object's base, as an artist would click it
 
-This copy (assets/references/render_reference.py) differs from the project's original only in
+This copy (assets/references/render_reference.py) differs from the project's original in
 what it keeps: the three EXRs are rewritten as half float and TAG_direct.exr is deleted once the
-shadow mask is made, so the committed set stays small. `render_all.sh` renders every scene of
+shadow mask is made, so the committed set stays small; and in the shadow it takes: the largest
+dark floor region that reaches the object's base, not the largest anywhere (the far floor,
+dimmed by the light's distance, won for lights on the camera's side, and the quad lay along
+the horizon); with none, it stops with a message. The sixteen committed scenes' shadows all
+reach their bases, so the rule picks the same region for them. `render_all.sh` renders every scene of
 `scenes.txt`.
 
 Usage: python render_reference.py SHAPE AZIMUTH ELEVATION [--size 512x384] [--spp 64]
@@ -167,14 +171,19 @@ def main():
                                "floor": {"type": "rectangle", "to_world": mi.ScalarTransform4f().rotate([1, 0, 0], -90).scale(10)}})
     floor = np.array(mi.render(floor_only, spp=4))[..., -1] > 0
     sh = (direct < 0.02 * direct.max()) & floor & ~ndi.binary_dilation(objm, iterations=2)
-    sh = largest(ndi.binary_opening(sh, iterations=2))
+    sh = ndi.binary_opening(sh, iterations=2)
     yy, xx = np.mgrid[0:H, 0:W]
     near = np.hypot(xx - xs.mean(), (yy - ys.max()) * 1.5) < (ys.max() - ys.min())
+    # The cast shadow: the largest dark region of floor that reaches the object's base. The
+    # far floor, dimmed by the light's 1/r^2, can be a larger dark region, and a light from
+    # the camera's side hides the shadow behind the object; either way no quad is made.
+    lab, n = ndi.label(sh)
+    ids = np.unique(lab[sh & near])
+    ids = ids[ids > 0]
+    if ids.size == 0:
+        raise SystemExit(f"{tag}: no shadow visible next to the object's base; try another azimuth or elevation")
+    sh = lab == ids[int(np.argmax(ndi.sum(sh, lab, ids)))]
     qy, qx = np.nonzero(sh & near)
-    if qy.size == 0:  # a shadow that starts far from the base: take all of it
-        qy, qx = np.nonzero(sh)
-    if qy.size == 0:
-        raise SystemExit(f"{tag}: no shadow visible from the camera; try another azimuth or elevation")
     Image.fromarray((objm * 255).astype(np.uint8)).save(f"{tag}_mask.png")
     Image.fromarray((sh * 255).astype(np.uint8)).save(f"{tag}_shadow.png")
     with open(f"{tag}_quad.txt", "w") as f:

@@ -10,6 +10,10 @@
 //!   bounding-box diagonal;
 //! - silhouette: the share of all added light within 3 % of the map frame's size of the
 //!   object's outline as the projection carries it onto the quad (the outline artefact).
+//!
+//! The traced rows give `C`'s own concentration and silhouette share (of `C` inside the
+//! shadow): where the real caustic hugs the base, the outline band can hold much of it, and
+//! light put where it belongs counts there too.
 
 use caustics::control::Control;
 use caustics::edit::EditParams;
@@ -510,6 +514,29 @@ pub fn modes() -> Vec<(&'static str, EditParams)> {
     vec![("paper", paper), ("focused", EditParams::default())]
 }
 
+/// The traced caustic's own measures, against itself (r 1, offset 0): its concentration,
+/// and its silhouette share, the part of the real light inside the shadow that lies where
+/// the outline band falls (the share the measure gives light that is where it should be).
+pub fn traced_measures(r: &Reference) -> Result<Measures> {
+    let mut c = traced_caustic(&r.caustic, &r.shadow);
+    for (v, s) in c.data.iter_mut().zip(&r.shadow.data) {
+        if *s <= 0.5 {
+            *v = 0.0;
+        }
+    }
+    let mut p = EditParams {
+        mode: Mode::Paper,
+        ..EditParams::default()
+    };
+    p.projection.quad = Some(r.quad);
+    Ok(Measures {
+        concentration: concentration(&c, &r.shadow),
+        r: 1.0,
+        offset: 0.0,
+        silhouette: silhouette_share(&c, &r.mask, &r.quad, &p)?,
+    })
+}
+
 /// Runs the plausibility table over `dir`, writing pictures to `images` when given.
 pub fn run(dir: &Path, images: Option<&Path>) -> Result<()> {
     let refs = load_references(dir)?;
@@ -530,11 +557,22 @@ pub fn run(dir: &Path, images: Option<&Path>) -> Result<()> {
     for r in &refs {
         let mut renders = Vec::new();
         let mut by_mode = Vec::new();
-        let traced_conc = concentration(&traced_caustic(&r.caustic, &r.shadow), &r.shadow);
+        let traced = traced_measures(r)?;
         println!(
-            "| {} | {} | traced | {:.2} | 1 | 0 | — | |",
-            r.tag, r.split, traced_conc
+            "| {} | {} | traced | {:.2} | 1 | 0 | {:.3} | |",
+            r.tag, r.split, traced.concentration, traced.silhouette
         );
+        let group = if is_revolution(&r.shape) {
+            "revolution"
+        } else {
+            "complex"
+        };
+        let e = sums.entry((r.split.clone(), group, "traced")).or_default();
+        e.0.concentration += traced.concentration;
+        e.0.r += traced.r;
+        e.0.offset += traced.offset;
+        e.0.silhouette += traced.silhouette;
+        e.1 += 1;
         for (name, p) in &modes {
             let (m, img, added, light) = measure(r, p)?;
             println!(
@@ -675,6 +713,51 @@ mod tests {
         let mut off = Plane::new(w, h);
         off.set(100, 100, 1.0);
         assert_eq!(silhouette_share(&off, &mask, &quad, &params).unwrap(), 0.0);
+    }
+
+    #[test]
+    fn the_traced_caustics_own_share_counts_its_light_in_the_shadow_by_the_outline() {
+        // The square object of the test above, its shadow a band to its left; the quad is
+        // the default frame itself, so the projection is the identity.
+        let (w, h) = (200, 200);
+        let mask = Plane::from_fn(w, h, |x, y| {
+            ((60..140).contains(&x) && (60..140).contains(&y)) as u8 as f32
+        });
+        let g = frame_geometry(&mask, &EditParams::default(), 1)
+            .unwrap()
+            .frame;
+        let (x0, y0) = (g.x as f64, g.y as f64);
+        let (x1, y1) = (x0 + g.width as f64, y0 + g.height as f64);
+        let shadow = Plane::from_fn(w, h, |x, y| {
+            ((30..60).contains(&x) && (60..140).contains(&y)) as u8 as f32
+        });
+        let scene = |spot_x: usize| {
+            let mut caustic = Plane::new(w, h);
+            for y in 90..110 {
+                caustic.set(spot_x, y, 50.0);
+            }
+            // Lit floor outside the shadow: not the caustic.
+            for y in 0..20 {
+                caustic.set(100, y, 80.0);
+            }
+            Reference {
+                tag: "square".into(),
+                light: (0.0, 45.0),
+                shape: "cube".into(),
+                split: "tune".into(),
+                photo: Image::new(w, h),
+                mask: mask.clone(),
+                shadow: shadow.clone(),
+                quad: [[x0, y0], [x1, y0], [x1, y1], [x0, y1]],
+                caustic,
+            }
+        };
+        let hugging = traced_measures(&scene(58)).unwrap();
+        // The σ = 1.5 px blur spreads a little of it past the band.
+        assert!(hugging.silhouette > 0.7, "{hugging:?}");
+        let away = traced_measures(&scene(35)).unwrap();
+        assert!(away.silhouette < 1e-9, "{away:?}");
+        assert_eq!((away.r, away.offset), (1.0, 0.0));
     }
 
     #[test]
