@@ -282,10 +282,87 @@ fn every_lens_parameter_out_of_range_is_refused_by_name() {
         ("lens.ior", |p| p.lens.ior = 0.9),
         ("lens.texture", |p| p.lens.texture = f64::NAN),
         ("lens.glow", |p| p.lens.glow = 2.0),
+        ("lens.light.elevation", |p| {
+            p.lens.light = Some(lens::LightSetting {
+                elevation: 88.0,
+                ..Default::default()
+            })
+        }),
+        ("lens.light.direction", |p| {
+            p.lens.light = Some(lens::LightSetting {
+                direction: f64::INFINITY,
+                ..Default::default()
+            })
+        }),
+        ("lens.light.distance", |p| {
+            p.lens.light = Some(lens::LightSetting {
+                distance: Some(1.0),
+                ..Default::default()
+            })
+        }),
     ] {
         let mut p = EditParams::default();
         change(&mut p);
         let e = p.validate().unwrap_err().to_string();
         assert!(e.contains(name), "{e}");
     }
+}
+
+#[test]
+fn a_light_set_by_hand_is_the_light_traced_and_the_fitted_one_set_by_hand_changes_nothing() {
+    let (image, mask) = scene(1.0);
+    let ctl = Control::default();
+    let fitted = lens::gather(&image, &mask, &QUAD, &Default::default(), 1.0, &ctl).unwrap();
+    // The fitted light, set by hand: the same rays, the same light.
+    let tilt = lens::CAMERA_TILT_DEG.to_radians();
+    let same = lens::LensParams {
+        light: Some(lens::LightSetting::from_fit(&fitted.light, tilt)),
+        ..Default::default()
+    };
+    let again = lens::gather(&image, &mask, &QUAD, &same, 1.0, &ctl).unwrap();
+    assert!((again.light.azimuth - fitted.light.azimuth).abs() < 1e-9);
+    assert_eq!(again.light.elevation, fitted.light.elevation);
+    assert_eq!(again.light.distance, fitted.light.distance);
+    assert!(
+        (again.light.iou - fitted.light.iou).abs() < 1e-9,
+        "its overlap is the fit's"
+    );
+    let diff = again
+        .sharp
+        .data
+        .iter()
+        .zip(&fitted.sharp.data)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0f32, f32::max);
+    assert!(diff < 1e-5 * fitted.sharp.data.iter().fold(0.0f32, |m, v| m.max(*v)));
+    // A light from the other side throws its shadow, and its light, away from the one in
+    // the photo: the overlap says so.
+    let opposite = lens::LensParams {
+        light: Some(lens::LightSetting {
+            direction: fitted.light.image_direction_deg(tilt.sin()) + 180.0,
+            elevation: 40.0,
+            distance: None,
+        }),
+        ..Default::default()
+    };
+    let other = lens::gather(&image, &mask, &QUAD, &opposite, 1.0, &ctl).unwrap();
+    assert!(
+        other.light.iou < 0.2 * fitted.light.iou,
+        "{} {}",
+        other.light.iou,
+        fitted.light.iou
+    );
+    // The direction is the image's: the shadow runs where it was set.
+    let d = other.light.image_direction_deg(tilt.sin());
+    let want = (fitted.light.image_direction_deg(tilt.sin()) + 180.0).rem_euclid(360.0);
+    assert!(
+        ((d - want + 540.0).rem_euclid(360.0) - 180.0).abs() < 1e-6,
+        "{d} {want}"
+    );
+    // And no warning that the light is uncertain: the artist chose it.
+    assert!(
+        other.warnings.iter().all(|w| !w.contains("uncertain")),
+        "{:?}",
+        other.warnings
+    );
 }

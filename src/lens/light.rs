@@ -122,29 +122,7 @@ impl LightFit {
 pub(crate) fn footprint(body: &Body, sh: &ShadowEstimate, light: &LightFit, out: &mut [bool]) {
     out.iter_mut().for_each(|v| *v = false);
     let g = &sh.grid;
-    let cot = 1.0 / light.elevation.tan();
-    let (ca, sa) = (light.azimuth.cos(), light.azimuth.sin());
-    let lamp = light.position(body);
-    for s in 0..SLICES {
-        let z = body.height * (s as f64 + 0.5) / SLICES as f64;
-        let (r, ax) = body.at(z);
-        if r <= 0.0 {
-            continue;
-        }
-        // The slice's disc on the floor: moved along the light and, under a point light,
-        // magnified by h / (h − z) about the light's foot.
-        let (fx, fd, r) = match lamp {
-            None => (ax + z * cot * ca, z * cot * sa, r),
-            Some(l) => {
-                if l[2] <= z + 1e-6 {
-                    continue;
-                }
-                let k = l[2] / (l[2] - z);
-                (l[0] + (ax - l[0]) * k, l[1] + (0.0 - l[1]) * k, r * k)
-            }
-        };
-        let c = body.floor_to_image(fx, fd);
-        let (rx, ry) = (r, r * body.sin_t);
+    for (c, rx, ry) in slice_discs(body, light) {
         let (i0, i1, j0, j1) = disc_box(g, c, rx, ry);
         if i0 >= i1 {
             continue;
@@ -191,6 +169,37 @@ pub(crate) fn footprint(body: &Body, sh: &ShadowEstimate, light: &LightFit, out:
             }
         }
     }
+}
+
+/// The straight shadow of each of the body's [`SLICES`] under `light`, as the camera sees
+/// it: an ellipse's centre (image pixels) and half-axes. A slice's disc is moved along the
+/// light and, under a point light, magnified by h / (h − z) about the light's foot; slices
+/// at or above a point light's height cast none.
+fn slice_discs<'a>(
+    body: &'a Body,
+    light: &LightFit,
+) -> impl Iterator<Item = ([f64; 2], f64, f64)> + 'a {
+    let cot = 1.0 / light.elevation.tan();
+    let (ca, sa) = (light.azimuth.cos(), light.azimuth.sin());
+    let lamp = light.position(body);
+    (0..SLICES).filter_map(move |s| {
+        let z = body.height * (s as f64 + 0.5) / SLICES as f64;
+        let (r, ax) = body.at(z);
+        if r <= 0.0 {
+            return None;
+        }
+        let (fx, fd, r) = match lamp {
+            None => (ax + z * cot * ca, z * cot * sa, r),
+            Some(l) => {
+                if l[2] <= z + 1e-6 {
+                    return None;
+                }
+                let k = l[2] / (l[2] - z);
+                (l[0] + (ax - l[0]) * k, l[1] + (0.0 - l[1]) * k, r * k)
+            }
+        };
+        Some((body.floor_to_image(fx, fd), r, r * body.sin_t))
+    })
 }
 
 /// The cells (columns `i0..i1`, rows `j0..j1`) of `g` that an ellipse of centre `c` and
@@ -365,6 +374,13 @@ fn plateau_centre(body: &Body, sh: &ShadowEstimate, best: LightFit) -> LightFit 
     }
 }
 
+/// How well the straight shadow of `body` under `light` matches the shadow in `sh`
+/// (intersection over union, inside the quad and outside the object): what the editor
+/// shows for a light set by hand.
+pub fn overlap(body: &Body, sh: &ShadowEstimate, light: &LightFit) -> f64 {
+    scores(body, sh, std::slice::from_ref(light))[0]
+}
+
 /// Each candidate's IoU against the shadow, in parallel, in the candidates' order.
 fn scores(body: &Body, sh: &ShadowEstimate, candidates: &[LightFit]) -> Vec<f64> {
     use rayon::prelude::*;
@@ -452,27 +468,7 @@ pub(crate) mod tests {
     fn footprint_direct(body: &Body, sh: &ShadowEstimate, light: &LightFit) -> Vec<bool> {
         let g = &sh.grid;
         let mut out = vec![false; g.width * g.height];
-        let cot = 1.0 / light.elevation.tan();
-        let (ca, sa) = (light.azimuth.cos(), light.azimuth.sin());
-        let lamp = light.position(body);
-        for s in 0..SLICES {
-            let z = body.height * (s as f64 + 0.5) / SLICES as f64;
-            let (r, ax) = body.at(z);
-            if r <= 0.0 {
-                continue;
-            }
-            let (fx, fd, r) = match lamp {
-                None => (ax + z * cot * ca, z * cot * sa, r),
-                Some(l) => {
-                    if l[2] <= z + 1e-6 {
-                        continue;
-                    }
-                    let k = l[2] / (l[2] - z);
-                    (l[0] + (ax - l[0]) * k, l[1] + (0.0 - l[1]) * k, r * k)
-                }
-            };
-            let c = body.floor_to_image(fx, fd);
-            let (rx, ry) = (r, r * body.sin_t);
+        for (c, rx, ry) in slice_discs(body, light) {
             let (i0, i1, j0, j1) = disc_box(g, c, rx, ry);
             for j in j0..j1 {
                 for i in i0..i1 {

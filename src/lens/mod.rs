@@ -100,6 +100,71 @@ pub struct LensParams {
     /// How much of the broad, dim transmitted light is kept beside the focused cores
     /// (0 cores only, 1 all of it): see [`trace::suppress_glow`].
     pub glow: f64,
+    /// The light set by hand; `None` fits it to the shadow in the quad ([`light::fit`]).
+    /// For the photo whose shadow misleads the fit, or has none to fit.
+    pub light: Option<LightSetting>,
+}
+
+/// A light set by hand, in the terms the artist sees it in the photo.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LightSetting {
+    /// Where the shadow runs from the object's base in the image, degrees anticlockwise
+    /// from image right (90: straight up the image, away from the camera).
+    pub direction: f64,
+    /// The light's elevation above the floor, seen from the object's middle, degrees.
+    pub elevation: f64,
+    /// The light's distance from the object's middle in object heights; `None` for a far
+    /// (parallel) light such as the sun.
+    pub distance: Option<f64>,
+}
+
+impl Default for LightSetting {
+    fn default() -> Self {
+        LightSetting {
+            direction: 45.0,
+            elevation: 45.0,
+            distance: None,
+        }
+    }
+}
+
+/// The elevations a light set by hand may take, degrees: below 5° its shadow runs off any
+/// photo, above 85° it stands under the object.
+pub const SET_ELEVATION: (f64, f64) = (5.0, 85.0);
+/// The distances a light set by hand may take, object heights: nearer than 1.2 it would
+/// stand inside the object's own bounding region.
+pub const SET_DISTANCE: (f64, f64) = (1.2, 1000.0);
+
+impl LightSetting {
+    /// The fitted-light form of this setting, for a camera tilted down by `tilt`: the
+    /// image direction taken back onto the floor (the inverse of
+    /// [`light::LightFit::image_direction_deg`]); `iou` left at 0.
+    pub fn to_fit(&self, tilt: f64) -> light::LightFit {
+        let d = self.direction.to_radians();
+        let azimuth = (d.sin() / tilt.sin().max(1e-3)).atan2(d.cos());
+        light::LightFit {
+            azimuth: azimuth.rem_euclid(std::f64::consts::TAU),
+            elevation: self.elevation.to_radians(),
+            iou: 0.0,
+            distance: self.distance.unwrap_or(f64::INFINITY),
+        }
+    }
+
+    /// The setting that gives `fit` (to start the hand-set light where the fit found it).
+    pub fn from_fit(fit: &light::LightFit, tilt: f64) -> LightSetting {
+        LightSetting {
+            direction: fit.image_direction_deg(tilt.sin()),
+            elevation: fit
+                .elevation
+                .to_degrees()
+                .clamp(SET_ELEVATION.0, SET_ELEVATION.1),
+            distance: fit
+                .distance
+                .is_finite()
+                .then(|| fit.distance.clamp(SET_DISTANCE.0, SET_DISTANCE.1)),
+        }
+    }
 }
 
 impl Default for LensParams {
@@ -110,6 +175,7 @@ impl Default for LensParams {
             ior: 1.5,
             texture: 0.5,
             glow: 0.0,
+            light: None,
         }
     }
 }
@@ -134,6 +200,33 @@ impl LensParams {
         check("lens.ior", self.ior, 1.0, 3.0, "must be in [1, 3]")?;
         check("lens.texture", self.texture, 0.0, 1.0, "must be in [0, 1]")?;
         check("lens.glow", self.glow, 0.0, 1.0, "must be in [0, 1]")?;
+        if let Some(l) = &self.light {
+            check(
+                "lens.light.direction",
+                l.direction,
+                -360.0,
+                720.0,
+                "must be in [-360, 720] degrees",
+            )?;
+            let (lo, hi) = SET_ELEVATION;
+            check(
+                "lens.light.elevation",
+                l.elevation,
+                lo,
+                hi,
+                "must be in [5, 85] degrees",
+            )?;
+            if let Some(d) = l.distance {
+                let (lo, hi) = SET_DISTANCE;
+                check(
+                    "lens.light.distance",
+                    d,
+                    lo,
+                    hi,
+                    "must be in [1.2, 1000] object heights",
+                )?;
+            }
+        }
         Ok(())
     }
 }
@@ -248,8 +341,15 @@ pub fn gather_in(
         warnings.push(w.clone());
     }
     ctl.check()?;
-    let fit = light::fit(body, &sh, quad, tilt);
-    if fit.iou < 0.2 {
+    let fit = match &params.light {
+        Some(set) => {
+            let mut l = set.to_fit(tilt);
+            l.iou = light::overlap(body, &sh, &l);
+            l
+        }
+        None => light::fit(body, &sh, quad, tilt),
+    };
+    if params.light.is_none() && fit.iou < 0.2 {
         warnings.push(format!(
             "the light's direction is uncertain: the best straight shadow overlaps the \
              shadow in the quad by {:.0} % only",

@@ -3,12 +3,12 @@
 //!
 //! ```text
 //! mask, image ─► lens scene (proxy, cast shadow) ─┐
-//! quad, ior ─────► lens (shadow in the quad, light fit, trace) ──────┐
-//! map i ─────────────────────────────────────────────────────────────┴► focused map i
+//! quad, ior, light set by hand ─► lens (shadow in the quad, light fit, trace) ─┐
+//! map i ────────────────────────────────────────────────────────────────────────┴► focused map i
 //! ```
 //!
 //! The gathering is keyed by what the rays depend on (the mask, the image, the quad, the
-//! index of refraction, the grid's cell), so focus, texture and glow only re-blur and
+//! index of refraction, the grid's cell, the light when it is set by hand), so focus, texture and glow only re-blur and
 //! resample, and strength (a composite weight) recomputes nothing.
 
 use super::cache::{key_of, Json};
@@ -65,6 +65,7 @@ impl Pipeline {
             &Json(&quad_bits),
             &params.lens.ior.to_bits(),
             &cell.to_bits(),
+            &Json(&params.lens.light),
         ]);
         // The body and the cast shadow do not depend on the quad: a corner drag reuses them.
         let scene_key = key_of(&[&"lens scene", &photo_key, &inputs.mask_key]);

@@ -34,7 +34,9 @@
 //! - Version 3 added `layers` and, in each layer's `params`, `glass` (make the object glass,
 //!   [`crate::glass`]); a file without `glass` keeps the photo as it is (`enabled: false`).
 //!   `glass.body` (how the glass body stands: `"auto"`, `"standing"`, `"lying"`) came
-//!   later within version 3; a file without it reads `"auto"`.
+//!   later within version 3; a file without it reads `"auto"`. So did `lens.light` (the
+//!   light set by hand, [`crate::lens::LightSetting`]); without it, or `null`, the light is
+//!   fitted to the shadow.
 //! - Versions 1 and 2 had one edit: top-level `mask` and `params` in place of `layers`. They
 //!   load as one visible layer named [`FIRST_LAYER_NAME`] (errors name their fields as those
 //!   files have them, `params.maps[0].d`) and save as version 3 (`upgrade`).

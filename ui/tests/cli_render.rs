@@ -387,3 +387,68 @@ fn mask_grow_takes_in_the_objects_edge_and_is_refused_past_its_bound() {
         &["mask-grow", "64"],
     );
 }
+
+#[test]
+fn render_light_sets_the_light_by_hand_and_the_project_keeps_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let (ip, mp) = write_scene(dir.path());
+    let fitted = dir.path().join("fitted.exr");
+    let hand = dir.path().join("hand.exr");
+    let again = dir.path().join("again.exr");
+    let proj = dir.path().join("light.caustics");
+    let base = ["render", s(&ip), "--mask", s(&mp), "--quad", QUAD];
+    let o = run(&[&base[..], &["-o", s(&fitted)]].concat());
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    assert!(o.stdout.contains("(fit IoU"), "{}", o.stdout);
+    let o = run(&[
+        &base[..],
+        &[
+            "--light",
+            "-20,35,3",
+            "-o",
+            s(&hand),
+            "--save-project",
+            s(&proj),
+        ],
+    ]
+    .concat());
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    // The light printed is the one set: the direction wrapped to 340°.
+    assert!(
+        o.stdout.contains(
+            "light: shadow towards 340° elevation 35°, 3.0 object heights away (set by hand"
+        ),
+        "{}",
+        o.stdout
+    );
+    let (a, _) = io::load_image(&fitted).unwrap();
+    let (b, _) = io::load_image(&hand).unwrap();
+    assert!(!same_bits(&a, &b), "the hand-set light changed nothing");
+    let p = Project::load(&proj).unwrap();
+    let l = p.layers[0].params.lens.light.expect("the light kept");
+    assert_eq!(
+        (l.direction, l.elevation, l.distance),
+        (-20.0, 35.0, Some(3.0))
+    );
+    let o = run(&["render", "--project", s(&proj), "-o", s(&again)]);
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    let (c, _) = io::load_image(&again).unwrap();
+    assert!(same_bits(&b, &c), "the project renders another light");
+    // Out of range or malformed: refused by name, nothing written.
+    for (light, needle) in [
+        ("10,90", "lens.light.elevation"),
+        ("10,40,0.5", "lens.light.distance"),
+        ("10", "direction,elevation"),
+        ("10,40,near", "direction,elevation"),
+    ] {
+        assert_fails_cleanly(
+            dir.path(),
+            &[
+                &base[..],
+                &["--light", light, "-o", s(&dir.path().join("x.exr"))],
+            ]
+            .concat(),
+            &[needle],
+        );
+    }
+}

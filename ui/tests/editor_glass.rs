@@ -16,15 +16,7 @@ const LONG: Duration = Duration::from_secs(120);
 #[test]
 fn the_glass_panel_makes_the_object_glass_in_the_preview_and_the_export() {
     let setup = Setup::new();
-    let mut h = open_scene(&setup);
-    paint_sphere(&mut h, 60.0);
-    h.key_press(Key::Q);
-    h.step();
-    for c in QUAD {
-        let p = screen(&h, [c[0] as f32, c[1] as f32]);
-        click(&mut h, p);
-    }
-    settle(&mut h, LONG);
+    let mut h = painted_with_quad(&setup, LONG);
     assert!(
         h.state().preview.glass.is_empty(),
         "no glass before it is asked for"

@@ -17,7 +17,6 @@ use caustics_editor::app::EditorApp;
 use caustics_editor::state::Tool;
 use common::*;
 use egui::{Key, Modifiers};
-use egui_kittest::kittest::Queryable;
 use egui_kittest::Harness;
 use std::path::Path;
 use std::time::{Duration, Instant};
@@ -75,32 +74,9 @@ fn write_photo(dir: &Path) -> std::path::PathBuf {
     p
 }
 
-fn drag(h: &mut Harness<'_, EditorApp>, a: egui::Pos2, b: egui::Pos2) {
-    move_to(h, a);
-    h.step();
-    press(h, a, true);
-    h.step();
-    for k in 1..=4 {
-        move_to(h, a + (b - a) * (k as f32 / 4.0));
-        h.step();
-    }
-    press(h, b, false);
-    h.step();
-}
-
 fn image_drag(h: &mut Harness<'_, EditorApp>, a: [f32; 2], b: [f32; 2]) {
     let (a, b) = (screen(h, a), screen(h, b));
     drag(h, a, b);
-}
-
-/// Sweeps the side panel's slider labelled `label` by mouse, from `from` to `to` of its
-/// width.
-fn sweep(h: &mut Harness<'_, EditorApp>, label: &str, from: f32, to: f32) {
-    let r = h
-        .get_by_role_and_label(egui::accesskit::Role::Slider, label)
-        .rect();
-    let at = |f: f32| egui::pos2(r.left() + 4.0 + f * (r.width() - 8.0), r.center().y);
-    drag(h, at(from), at(to));
 }
 
 /// Every request answered: the newest result shown, no error.

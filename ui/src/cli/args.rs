@@ -235,6 +235,31 @@ pub fn parse_tint(s: &str) -> Result<[f32; 3]> {
     }
 }
 
+/// `--light D,E[,DIST]`: the shadow's direction in the image and the light's elevation,
+/// degrees, and its distance in object heights or `far` (the default).
+pub fn parse_light(s: &str) -> Result<caustics::lens::LightSetting> {
+    let bad = || {
+        Error::param(
+            "light",
+            s,
+            "expected \"direction,elevation[,distance|far]\"",
+        )
+    };
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    let num = |t: &str| t.parse::<f64>().map_err(|_| bad());
+    let (direction, elevation, distance) = match parts[..] {
+        [d, e] => (num(d)?, num(e)?, None),
+        [d, e, "far"] => (num(d)?, num(e)?, None),
+        [d, e, k] => (num(d)?, num(e)?, Some(num(k)?)),
+        _ => return Err(bad()),
+    };
+    Ok(caustics::lens::LightSetting {
+        direction,
+        elevation,
+        distance,
+    })
+}
+
 /// A progress bar on a terminal, nothing otherwise.
 pub fn progress_control() -> (Control, Option<indicatif::ProgressBar>) {
     if !std::io::stderr().is_terminal() {

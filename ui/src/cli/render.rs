@@ -2,7 +2,7 @@
 //! project (of one or several caustic layers), or several projects' layers over one photo
 //! (`--layer A.caustics --layer B.caustics`), written as an image and/or a project.
 
-use super::args::{parse_quad, parse_tint, progress_control, warn_non_finite};
+use super::args::{parse_light, parse_quad, parse_tint, progress_control, warn_non_finite};
 use super::args::{warn_profile_ignored, ColourArg, DepthArgs, FilterArgs, HighlightArg};
 use caustics::edit::{EditParams, MapParams};
 use caustics::lens::Mode;
@@ -119,6 +119,12 @@ pub struct RenderCmd {
     /// back focused (default 1).
     #[arg(long, value_name = "S")]
     pub strength: Option<f64>,
+    /// Focused mode: set the light by hand instead of fitting it to the shadow in the quad:
+    /// where the shadow runs in the image (degrees anticlockwise from image right, as the
+    /// `light:` line prints it), the elevation (5-85 degrees) and the distance in object
+    /// heights (1.2-1000) or `far` (the default: parallel light).
+    #[arg(long, value_name = "D,E[,DIST]", allow_hyphen_values = true)]
+    pub light: Option<String>,
     /// The glass's index of refraction (default 1.5): the focused caustic's and, with
     /// --glass, what is seen through the object (1 bends nothing).
     #[arg(long, value_name = "N")]
@@ -202,6 +208,9 @@ fn apply_render_flags(c: &RenderCmd, p: &mut EditParams) -> Result<()> {
     }
     if let Some(n) = c.ior {
         p.lens.ior = n;
+    }
+    if let Some(l) = &c.light {
+        p.lens.light = Some(parse_light(l)?);
     }
     if c.glass {
         p.glass.enabled = true;
@@ -442,8 +451,13 @@ pub fn run(c: &RenderCmd) -> Result<()> {
             }
             if let Some(light) = &l.maps.light {
                 let distance = light.light.distance_label();
+                let how = if layer.params.lens.light.is_some() {
+                    "set by hand, shadow overlap"
+                } else {
+                    "fit"
+                };
                 println!(
-                    "light: shadow towards {:.0}° elevation {:.0}°, {distance} (fit IoU {:.2})",
+                    "light: shadow towards {:.0}° elevation {:.0}°, {distance} ({how} IoU {:.2})",
                     light
                         .light
                         .image_direction_deg(caustics::lens::CAMERA_TILT_DEG.to_radians().sin()),

@@ -2,13 +2,14 @@
 //! advanced parameters of the paper's stages. It edits a copy of the parameters and returns
 //! one document edit for whatever changed.
 
-use super::sliders::{sliders, tips, Group, PARAMS};
+use super::sliders::{sliders, tips, Group, LIGHT_NEAR_DEFAULT, PARAMS};
 use crate::document::Edit;
 use crate::intent::Intent;
 use crate::palette;
 use crate::state::Preview;
 use caustics::edit::EditParams;
-use caustics::lens::Mode;
+use caustics::lens::light::LightFit;
+use caustics::lens::{LightSetting, Mode, CAMERA_TILT_DEG};
 use caustics::symmetry::{Spread, ThetaSearch};
 use egui::RichText;
 
@@ -31,6 +32,51 @@ const POLARITY: &str = "Which symmetric features count: both polarities, bright 
     (e − |o|), or dark only (−e − |o|).";
 const SEARCH: &str = "How θ* is searched: every whole degree (the paper's search), or coarse \
     to fine (about 30 evaluations).";
+
+/// The focused look's light: found from the shadow, or set by hand (starting from the light
+/// `found` for the shown result, if any). The key of what changed.
+fn light_controls(
+    ui: &mut egui::Ui,
+    p: &mut EditParams,
+    found: Option<&LightFit>,
+) -> Option<&'static str> {
+    let mut changed = None;
+    let mut auto = p.lens.light.is_none();
+    if ui
+        .checkbox(&mut auto, "light from the shadow")
+        .on_hover_text(tips::LIGHT_AUTO)
+        .changed()
+    {
+        p.lens.light = if auto {
+            None
+        } else {
+            Some(
+                found
+                    .map(|l| LightSetting::from_fit(l, CAMERA_TILT_DEG.to_radians()))
+                    .unwrap_or_default(),
+            )
+        };
+        changed = Some("lens.light");
+    }
+    if p.lens.light.is_some() {
+        changed = sliders(ui, &PARAMS, Group::LensLight, p).or(changed);
+        let mut far = p.lens.light.is_some_and(|l| l.distance.is_none());
+        if ui
+            .checkbox(&mut far, "far (parallel light)")
+            .on_hover_text(tips::LIGHT_FAR)
+            .changed()
+        {
+            if let Some(l) = p.lens.light.as_mut() {
+                l.distance = (!far).then_some(LIGHT_NEAR_DEFAULT);
+            }
+            changed = Some("lens.light.far");
+        }
+        if !far {
+            changed = sliders(ui, &PARAMS, Group::LensLightDistance, p).or(changed);
+        }
+    }
+    changed
+}
 
 /// The section over the document's parameters `params`, with the shown result's θ*, error
 /// and warnings.
@@ -61,10 +107,19 @@ pub fn show(ui: &mut egui::Ui, params: &EditParams, preview: &Preview) -> Option
     });
     if p.mode == Mode::Focused {
         note(sliders(ui, &PARAMS, Group::Lens, &mut p));
-        if let Some(l) = preview.maps.as_ref().and_then(|m| m.light.as_ref()) {
+        let shown = preview.maps.as_ref().and_then(|m| m.light.as_ref());
+        note(light_controls(ui, &mut p, shown.map(|l| &l.light)));
+        if let Some(l) = shown {
+            let how = if p.lens.light.is_some() {
+                "set by hand: its shadow overlaps the one found by"
+            } else {
+                "its shadow fits the one found by"
+            };
             ui.label(
                 RichText::new(format!(
-                    "light from the shadow: elevation {:.0}°, {}, fit {:.0} %",
+                    "shadow towards {:.0}°, elevation {:.0}°, {}; {how} {:.0} %",
+                    l.light
+                        .image_direction_deg(CAMERA_TILT_DEG.to_radians().sin()),
                     l.light.elevation.to_degrees(),
                     l.light.distance_label(),
                     100.0 * l.light.iou

@@ -12,6 +12,10 @@ use std::ops::RangeInclusive;
 pub enum Group {
     /// The focused look's controls, shown in that mode.
     Lens,
+    /// The light set by hand (the focused look, "light from the shadow" unchecked).
+    LensLight,
+    /// The hand-set light's distance, while it is not far.
+    LensLightDistance,
     Map1,
     Map2,
     /// Beside the "θ* automatic" box, while θ* is set by hand.
@@ -106,6 +110,9 @@ impl<T> SliderSpec<T> {
     }
 }
 
+/// The distance a hand-set light starts at when "far" is unchecked, object heights.
+pub const LIGHT_NEAR_DEFAULT: f64 = 4.0;
+
 /// Draws the sliders of `group` over `target`; returns the key of the one changed, if any.
 pub fn sliders<T>(
     ui: &mut egui::Ui,
@@ -198,6 +205,21 @@ pub(super) mod tips {
     pub const THETA: &str = "θ*: the direction of highest d = 1 symmetry over the object \
         (paper 3.2), where the d orientations start. Automatic searches it; uncheck to set it \
         by hand.";
+    pub const LIGHT_AUTO: &str = "Find the light from the shadow under the quad (its \
+        direction, elevation and distance). Uncheck to set it by hand, starting from the one \
+        found: for a shadow cut off by the photo's edge, hidden behind the object, or \
+        misread.";
+    pub const LIGHT_DIRECTION: &str = "Where the object's shadow runs from its base in the \
+        photo, degrees anticlockwise from the right (90: away from the camera, 270: \
+        towards it). The caustic falls inside that shadow.";
+    pub const LIGHT_ELEVATION: &str = "How high the light stands above the table, seen from \
+        the object's middle: low lights throw long shadows and carry the caustic farther \
+        out.";
+    pub const LIGHT_FAR: &str = "A far light (the sun, a distant window): parallel rays. \
+        Uncheck for a lamp a few object heights away, whose shadow widens and whose caustic \
+        focuses farther out.";
+    pub const LIGHT_DISTANCE: &str = "The lamp's distance from the object's middle, in \
+        object heights.";
     pub const FOCUS: &str = "How sharply the glass gathers the light: 0 soft (the light spread \
         over an eighth of the object), 1 as sharp as a clear, smooth glass makes it.";
     pub const STRENGTH: &str = "The share of the light the object keeps from its shadow that \
@@ -236,7 +258,7 @@ type P = EditParams;
 
 /// The edit's parameters, in the panel's order.
 #[rustfmt::skip]
-pub static PARAMS: [SliderSpec<P>; 29] = [
+pub static PARAMS: [SliderSpec<P>; 32] = [
     SliderSpec::new(Group::Lens, "focus", "lens.focus", tips::FOCUS, 0.0..=1.0,
         |p: &P| p.lens.focus, |p: &mut P, v| p.lens.focus = v),
     SliderSpec::new(Group::Lens, "strength", "lens.strength", tips::STRENGTH, 0.0..=2.0,
@@ -247,6 +269,23 @@ pub static PARAMS: [SliderSpec<P>; 29] = [
         |p: &P| p.lens.texture, |p: &mut P, v| p.lens.texture = v),
     SliderSpec::new(Group::Lens, "glow", "lens.glow", tips::GLOW, 0.0..=1.0,
         |p: &P| p.lens.glow, |p: &mut P, v| p.lens.glow = v),
+    SliderSpec::new(Group::LensLight, "shadow direction", "lens.light.direction",
+        tips::LIGHT_DIRECTION, 0.0..=360.0,
+        |p: &P| p.lens.light.unwrap_or_default().direction,
+        |p: &mut P, v| p.lens.light.get_or_insert_with(Default::default).direction = v)
+        .suffix("°"),
+    SliderSpec::new(Group::LensLight, "elevation", "lens.light.elevation",
+        tips::LIGHT_ELEVATION, 5.0..=85.0,
+        |p: &P| p.lens.light.unwrap_or_default().elevation,
+        |p: &mut P, v| p.lens.light.get_or_insert_with(Default::default).elevation = v)
+        .suffix("°"),
+    SliderSpec::new(Group::LensLightDistance, "distance", "lens.light.distance",
+        tips::LIGHT_DISTANCE, 1.2..=20.0,
+        |p: &P| p.lens.light.unwrap_or_default().distance.unwrap_or(LIGHT_NEAR_DEFAULT),
+        |p: &mut P, v| p.lens.light.get_or_insert_with(Default::default).distance = Some(v))
+        .logarithmic()
+        .suffix(" heights")
+        .typed_beyond_range(),
     SliderSpec::new(Group::Map1, "d (directions)", "map1.d", tips::D, 1.0..=20.0,
         |p: &P| p.maps[0].d as f64, |p: &mut P, v| p.maps[0].d = v.round() as u32).integer(),
     SliderSpec::new(Group::Map1, "α (strength)", "map1.alpha", tips::ALPHA, 0.0..=4.0,

@@ -214,7 +214,6 @@ pub fn open_scene(setup: &Setup) -> Harness<'static, EditorApp> {
     h
 }
 
-/// A stroke of the brush from `a` to `b` (image pixels), by mouse.
 /// The brush chosen (key B) with a hard tip of `radius`, and the object painted by three
 /// horizontal strokes over the scene's sphere.
 pub fn paint_sphere(h: &mut Harness<'_, EditorApp>, radius: f32) {
@@ -228,6 +227,22 @@ pub fn paint_sphere(h: &mut Harness<'_, EditorApp>, radius: f32) {
     }
 }
 
+/// The scene opened, its sphere painted with a 60 px brush and [`QUAD`] clicked corner by
+/// corner with the quad tool (key Q), then the worker's answers waited for (`timeout`).
+pub fn painted_with_quad(setup: &Setup, timeout: Duration) -> Harness<'static, EditorApp> {
+    let mut h = open_scene(setup);
+    paint_sphere(&mut h, 60.0);
+    h.key_press(egui::Key::Q);
+    h.step();
+    for c in QUAD {
+        let p = screen(&h, [c[0] as f32, c[1] as f32]);
+        click(&mut h, p);
+    }
+    settle(&mut h, timeout);
+    h
+}
+
+/// A stroke of the brush from `a` to `b` (image pixels), by mouse.
 pub fn stroke(h: &mut Harness<'_, EditorApp>, a: [f32; 2], b: [f32; 2]) {
     let (a, b) = (screen(h, a), screen(h, b));
     move_to(h, a);
@@ -238,6 +253,31 @@ pub fn stroke(h: &mut Harness<'_, EditorApp>, a: [f32; 2], b: [f32; 2]) {
     h.step();
     press(h, b, false);
     h.step();
+}
+
+/// A press at `a`, a drag to `b` in four moves, a release there.
+pub fn drag(h: &mut Harness<'_, EditorApp>, a: egui::Pos2, b: egui::Pos2) {
+    move_to(h, a);
+    h.step();
+    press(h, a, true);
+    h.step();
+    for k in 1..=4 {
+        move_to(h, a + (b - a) * (k as f32 / 4.0));
+        h.step();
+    }
+    press(h, b, false);
+    h.step();
+}
+
+/// Sweeps the side panel's slider labelled `label` by mouse, from `from` to `to` of its
+/// width.
+pub fn sweep(h: &mut Harness<'_, EditorApp>, label: &str, from: f32, to: f32) {
+    use egui_kittest::kittest::Queryable;
+    let r = h
+        .get_by_role_and_label(egui::accesskit::Role::Slider, label)
+        .rect();
+    let at = |f: f32| egui::pos2(r.left() + 4.0 + f * (r.width() - 8.0), r.center().y);
+    drag(h, at(from), at(to));
 }
 
 /// A click on the widget labelled `label`, the pointer brought over it a frame before.
