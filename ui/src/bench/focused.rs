@@ -54,11 +54,18 @@ pub(super) fn focused_table(scene: &Scene, preview_factor: usize) -> Result<()> 
         )?;
     }
     type Change = fn(&mut caustics::edit::EditParams, usize);
-    let changes: [(&str, Change); 4] = [
+    let changes: [(&str, Change); 5] = [
         // Values never seen before, so each run computes what the change invalidates.
         ("focus", |p, i| p.lens.focus = 0.3 + 0.1 * i as f64),
         ("strength", |p, i| p.lens.strength = 0.5 + 0.1 * i as f64),
         ("map d", |p, i| p.maps[0].d = 5 + i as u32),
+        // The light set by hand: traced again, not fitted.
+        ("hand-set light elevation", |p, i| {
+            p.lens.light = Some(caustics::lens::LightSetting {
+                elevation: 30.0 + 5.0 * i as f64,
+                ..Default::default()
+            })
+        }),
         // Last: each new quad evicts the cached light of the one before.
         ("quad corner", |p, i| {
             if let Some(q) = p.projection.quad.as_mut() {
