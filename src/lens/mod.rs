@@ -13,7 +13,8 @@
 //!    strength reads as transmittance at any exposure);
 //! 3. [`light`]: the light's azimuth, elevation and distance (parallel, or a lamp a few
 //!    object heights away), chosen so the body's straight shadow covers that shadow
-//!    (intersection over union on a coarse raster);
+//!    (intersection over union on a coarse raster), or set by the artist
+//!    ([`LightSetting`]) where the shadow misleads the fit;
 //! 4. [`trace`]: rays from the light (parallel, or from a lamp's point when the shadow
 //!    says the light is near) refracted in and out of the body (Snell, Fresnel, total
 //!    internal reflection), landing on the floor, splatted into an image-space grid with the
