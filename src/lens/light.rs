@@ -113,6 +113,14 @@ impl LightFit {
     }
 }
 
+/// The floor azimuth (radians, not wrapped) of a shadow that runs `direction_deg` in the
+/// image: the inverse of [`LightFit::image_direction_deg`] for a camera whose tilt has sine
+/// `sin_tilt`.
+pub fn floor_azimuth(direction_deg: f64, sin_tilt: f64) -> f64 {
+    let d = direction_deg.to_radians();
+    (d.sin() / sin_tilt.max(1e-3)).atan2(d.cos())
+}
+
 /// Rasterises the straight shadow of `body` under `light` (its direction and distance) into
 /// `out` (cells of `sh.grid`): the cells whose centres lie in one of the slices' ellipses.
 /// Each ellipse is filled row by row, its span in a row found from its half-width and its
@@ -252,8 +260,7 @@ pub fn fit(body: &Body, sh: &ShadowEstimate, _quad: &Quad, _tilt: f64) -> LightF
     // ±PRIOR_SPAN of the one the camera's tilt maps it to; else all round.
     let azimuths: Vec<f64> = match sh.direction_deg {
         Some(d) => {
-            let d = d.to_radians();
-            let centre = (d.sin() / body.sin_t.max(1e-3)).atan2(d.cos());
+            let centre = floor_azimuth(d, body.sin_t);
             (-6..=6)
                 .map(|k| centre + (k as f64 * PRIOR_SPAN_DEG / 6.0).to_radians())
                 .collect()

@@ -142,10 +142,9 @@ impl LightSetting {
     /// image direction taken back onto the floor (the inverse of
     /// [`light::LightFit::image_direction_deg`]); `iou` left at 0.
     pub fn to_fit(&self, tilt: f64) -> light::LightFit {
-        let d = self.direction.to_radians();
-        let azimuth = (d.sin() / tilt.sin().max(1e-3)).atan2(d.cos());
         light::LightFit {
-            azimuth: azimuth.rem_euclid(std::f64::consts::TAU),
+            azimuth: light::floor_azimuth(self.direction, tilt.sin())
+                .rem_euclid(std::f64::consts::TAU),
             elevation: self.elevation.to_radians(),
             iou: 0.0,
             distance: self.distance.unwrap_or(f64::INFINITY),
@@ -215,7 +214,7 @@ impl LensParams {
                 l.elevation,
                 lo,
                 hi,
-                "must be in [5, 85] degrees",
+                &format!("must be in [{lo}, {hi}] degrees"),
             )?;
             if let Some(d) = l.distance {
                 let (lo, hi) = SET_DISTANCE;
@@ -224,7 +223,7 @@ impl LensParams {
                     d,
                     lo,
                     hi,
-                    "must be in [1.2, 1000] object heights",
+                    &format!("must be in [{lo}, {hi}] object heights"),
                 )?;
             }
         }

@@ -8,8 +8,9 @@
 //! ```
 //!
 //! The gathering is keyed by what the rays depend on (the mask, the image, the quad, the
-//! index of refraction, the grid's cell, the light when it is set by hand), so focus, texture and glow only re-blur and
-//! resample, and strength (a composite weight) recomputes nothing.
+//! index of refraction, the grid's cell, the light when it is set by hand), so focus,
+//! texture and glow only re-blur and resample, and strength (a composite weight) recomputes
+//! nothing.
 
 use super::cache::{key_of, Json};
 use super::{Inputs, Pipeline, RunStats};

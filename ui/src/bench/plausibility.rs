@@ -567,34 +567,27 @@ pub fn run(dir: &Path, images: Option<&Path>) -> Result<()> {
         } else {
             "complex"
         };
-        let e = sums.entry((r.split.clone(), group, "traced")).or_default();
-        e.0.concentration += traced.concentration;
-        e.0.r += traced.r;
-        e.0.offset += traced.offset;
-        e.0.silhouette += traced.silhouette;
-        e.1 += 1;
+        let mut add = |mode: &'static str, m: &Measures| {
+            let e = sums.entry((r.split.clone(), group, mode)).or_default();
+            e.0.concentration += m.concentration;
+            e.0.r += m.r;
+            e.0.offset += m.offset;
+            e.0.silhouette += m.silhouette;
+            e.1 += 1;
+        };
+        add("traced", &traced);
         for (name, p) in &modes {
             let (m, img, added, light) = measure(r, p)?;
             println!(
                 "| {} | {} | {} | {:.2} | {:.2} | {:.3} | {:.3} | {light} |",
                 r.tag, r.split, name, m.concentration, m.r, m.offset, m.silhouette
             );
-            let group = if is_revolution(&r.shape) {
-                "revolution"
-            } else {
-                "complex"
-            };
-            let e = sums.entry((r.split.clone(), group, *name)).or_default();
-            e.0.concentration += m.concentration;
-            e.0.r += m.r;
-            e.0.offset += m.offset;
-            e.0.silhouette += m.silhouette;
-            e.1 += 1;
+            add(name, &m);
             by_mode.push(m);
             renders.push((img, added));
         }
         let (paper, focused) = (by_mode[0], by_mode[1]);
-        let ok = if is_revolution(&r.shape) {
+        let ok = if group == "revolution" {
             focused.concentration >= 0.6
                 && focused.r >= 0.3
                 && focused.offset <= 0.1

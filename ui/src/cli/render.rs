@@ -322,6 +322,19 @@ pub fn run(c: &RenderCmd) -> Result<()> {
     if let Some(layer) = &c.caustic_out {
         io::caustic_layer_format(layer)?;
     }
+    // Named by its flag here, once, rather than by the engine for each layer.
+    if let Some(by) = c.mask_grow {
+        if by.unsigned_abs() as usize > caustics::raster::MAX_MASK_GROW {
+            return Err(Error::param(
+                "mask-grow",
+                by,
+                format!(
+                    "a mask grows or shrinks by at most {} px",
+                    caustics::raster::MAX_MASK_GROW
+                ),
+            ));
+        }
+    }
     let (image, info, meta) = io::load_image_with_metadata(&project.image)?;
     warn_non_finite(&project.image, &info);
     warn_profile_ignored(&project.image, &info);
@@ -340,16 +353,6 @@ pub fn run(c: &RenderCmd) -> Result<()> {
     for l in &mut project.layers {
         let mut mask = io::load_mask(&l.mask, Some(base.image.size()))?;
         if let Some(by) = c.mask_grow {
-            if by.unsigned_abs() as usize > caustics::raster::MAX_MASK_GROW {
-                return Err(Error::param(
-                    "mask-grow",
-                    by,
-                    format!(
-                        "a mask grows or shrinks by at most {} px",
-                        caustics::raster::MAX_MASK_GROW
-                    ),
-                ));
-            }
             if let Some((r, v)) = caustics::raster::grow_mask(&mask, by)? {
                 mask.write_rect(r, &v);
             }

@@ -4,6 +4,7 @@
 
 use crate::state::UiState;
 use caustics::edit::EditParams;
+use caustics::lens::{SET_DISTANCE, SET_ELEVATION};
 use egui::Slider;
 use std::ops::RangeInclusive;
 
@@ -275,12 +276,12 @@ pub static PARAMS: [SliderSpec<P>; 32] = [
         |p: &mut P, v| p.lens.light.get_or_insert_with(Default::default).direction = v)
         .suffix("°"),
     SliderSpec::new(Group::LensLight, "elevation", "lens.light.elevation",
-        tips::LIGHT_ELEVATION, 5.0..=85.0,
+        tips::LIGHT_ELEVATION, SET_ELEVATION.0..=SET_ELEVATION.1,
         |p: &P| p.lens.light.unwrap_or_default().elevation,
         |p: &mut P, v| p.lens.light.get_or_insert_with(Default::default).elevation = v)
         .suffix("°"),
     SliderSpec::new(Group::LensLightDistance, "distance", "lens.light.distance",
-        tips::LIGHT_DISTANCE, 1.2..=20.0,
+        tips::LIGHT_DISTANCE, SET_DISTANCE.0..=20.0,
         |p: &P| p.lens.light.unwrap_or_default().distance.unwrap_or(LIGHT_NEAR_DEFAULT),
         |p: &mut P, v| p.lens.light.get_or_insert_with(Default::default).distance = Some(v))
         .logarithmic()
