@@ -130,6 +130,9 @@ pub fn floor_azimuth(direction_deg: f64, sin_tilt: f64) -> f64 {
 pub(crate) fn footprint(body: &Body, sh: &ShadowEstimate, light: &LightFit, out: &mut [bool]) {
     out.iter_mut().for_each(|v| *v = false);
     let g = &sh.grid;
+    if let Some(cub) = &body.cuboid {
+        return box_footprint(body, cub, g, light, out);
+    }
     for (c, rx, ry) in slice_discs(body, light) {
         let (i0, i1, j0, j1) = disc_box(g, c, rx, ry);
         if i0 >= i1 {
@@ -175,6 +178,54 @@ pub(crate) fn footprint(body: &Body, sh: &ShadowEstimate, light: &LightFit, out:
                 let row = j * g.width;
                 out[row + lo as usize..=row + hi as usize].fill(true);
             }
+        }
+    }
+}
+
+/// [`footprint`] for a block: the convex hull of its corners' shadows, as the camera sees
+/// it, the cells whose centres it holds. Under a point light lower than the box's top the
+/// box is cut at nine tenths of the light's height (its top would throw a shadow without
+/// end, as a slice at the light's height does).
+fn box_footprint(
+    body: &Body,
+    cub: &super::cuboid::Cuboid,
+    g: &super::shadow::Grid,
+    light: &LightFit,
+    out: &mut [bool],
+) {
+    let v = light.ray_direction();
+    let lamp = light.position(body);
+    let top = lamp.map_or(cub.height, |l| cub.height.min(0.9 * l[2]));
+    let pts: Vec<[f64; 2]> = cub
+        .corners()
+        .iter()
+        .map(|&p| {
+            let z = p[2].min(top);
+            let f = match lamp {
+                None => [p[0] + v[0] * z / -v[2], p[1] + v[1] * z / -v[2]],
+                Some(l) => {
+                    let k = l[2] / (l[2] - z);
+                    [l[0] + (p[0] - l[0]) * k, l[1] + (p[1] - l[1]) * k]
+                }
+            };
+            body.floor_to_image(f[0], f[1])
+        })
+        .collect();
+    let mut poly = Vec::with_capacity(8);
+    super::cuboid::convex_hull(&pts, &mut poly);
+    for j in 0..g.height {
+        let Some((lo, hi)) = super::cuboid::row_span(&poly, g.centre(0, j)[1]) else {
+            continue;
+        };
+        // Cells whose centres lie in [lo, hi].
+        let first = ((lo - g.origin[0]) / g.cell - 0.5).ceil().max(0.0) as usize;
+        let last = ((hi - g.origin[0]) / g.cell - 0.5).floor();
+        if last < 0.0 {
+            continue;
+        }
+        let last = (last as usize).min(g.width - 1);
+        if first <= last {
+            out[j * g.width + first..=j * g.width + last].fill(true);
         }
     }
 }
@@ -592,6 +643,115 @@ pub(crate) mod tests {
             } else {
                 assert!(fit.distance >= 6.0, "{fit:?}");
             }
+        }
+    }
+
+    /// A block's body (a box 120 × 80 × 90 px yawed 35°) and a shadow grid of 2 px cells.
+    pub(crate) fn block() -> (Body, ShadowEstimate) {
+        let t = super::super::CAMERA_TILT_DEG.to_radians();
+        let truth = super::super::cuboid::Cuboid {
+            centre: [200.0, 0.0],
+            yaw: 35f64.to_radians(),
+            half: [60.0, 40.0],
+            height: 90.0,
+        };
+        let mask = super::super::cuboid::tests::box_mask(&truth, 200.0, t, 480, 320);
+        let body = Body::for_light(&mask, t).unwrap();
+        assert!(body.cuboid.is_some(), "a box's mask is taken for a block");
+        let (_, mut sh) = ball();
+        sh.object = (0..sh.shadow.len())
+            .map(|k| {
+                let c = sh.grid.centre(k % sh.grid.width, k / sh.grid.width);
+                mask.get(c[0] as usize, c[1] as usize) > 0.0
+            })
+            .collect();
+        (body, sh)
+    }
+
+    /// Whether the floor point `f` (x, depth) lies in the straight shadow of `cub`, cut at
+    /// `top`: the ray from it towards the light meets the box (slabs in the box's frame).
+    fn shades(cub: &super::super::cuboid::Cuboid, top: f64, f: [f64; 2], to: [f64; 3]) -> bool {
+        let (c, s) = (cub.yaw.cos(), cub.yaw.sin());
+        let (dx, dd) = (f[0] - cub.centre[0], f[1] - cub.centre[1]);
+        let p = [dx * c + dd * s, -dx * s + dd * c, 0.0];
+        let d = [to[0] * c + to[1] * s, -to[0] * s + to[1] * c, to[2]];
+        let (lo, hi) = (
+            [-cub.half[0], -cub.half[1], 0.0],
+            [cub.half[0], cub.half[1], top],
+        );
+        let (mut t0, mut t1) = (0.0f64, f64::INFINITY);
+        for k in 0..3 {
+            if d[k].abs() < 1e-12 {
+                if p[k] < lo[k] || p[k] > hi[k] {
+                    return false;
+                }
+                continue;
+            }
+            let (a, b) = ((lo[k] - p[k]) / d[k], (hi[k] - p[k]) / d[k]);
+            t0 = t0.max(a.min(b));
+            t1 = t1.min(a.max(b));
+        }
+        t0 <= t1
+    }
+
+    #[test]
+    fn a_blocks_footprint_is_the_shadow_its_rays_cast() {
+        let (body, sh) = block();
+        let cub = body.cuboid.unwrap();
+        let g = &sh.grid;
+        let mut filled = vec![false; sh.shadow.len()];
+        let mut cells = 0;
+        for az in (0..360).step_by(30) {
+            for el in [15.0, 35.0, 60.0] {
+                for distance in [f64::INFINITY, 3.0, 1.8] {
+                    let l = LightFit {
+                        azimuth: (az as f64 + 0.37).to_radians(),
+                        elevation: f64::to_radians(el),
+                        iou: 0.0,
+                        distance,
+                    };
+                    footprint(&body, &sh, &l, &mut filled);
+                    let lamp = l.position(&body);
+                    let top = lamp.map_or(cub.height, |p| cub.height.min(0.9 * p[2]));
+                    let (mut differ, mut shadow) = (0, 0);
+                    for j in 0..g.height {
+                        for i in 0..g.width {
+                            let f = body.image_to_floor(g.centre(i, j));
+                            let to = match lamp {
+                                None => {
+                                    let v = l.ray_direction();
+                                    [-v[0], -v[1], -v[2]]
+                                }
+                                Some(p) => [p[0] - f[0], p[1] - f[1], p[2]],
+                            };
+                            let direct = shades(&cub, top, f, to);
+                            shadow += direct as usize;
+                            differ += (direct != filled[j * g.width + i]) as usize;
+                        }
+                    }
+                    // Only cells whose centres lie on the outline may go either way.
+                    assert!(shadow > 500, "{l:?}: {shadow}");
+                    assert!(differ * 100 <= shadow, "{l:?}: {differ} of {shadow}");
+                    cells += shadow;
+                }
+            }
+        }
+        assert!(cells > 100_000, "{cells}");
+    }
+
+    #[test]
+    fn a_blocks_shadow_gives_back_its_light() {
+        let (body, mut sh) = block();
+        let quad = [[0.0; 2]; 4];
+        for truth in [light_at(f64::INFINITY), light_at(3.0)] {
+            let mut shadow = vec![false; sh.shadow.len()];
+            footprint(&body, &sh, &truth, &mut shadow);
+            sh.shadow = shadow;
+            let fit = fit(&body, &sh, &quad, 0.0);
+            assert!(fit.iou > 0.9, "{fit:?}");
+            let de = (fit.elevation - truth.elevation).to_degrees().abs();
+            let da = (fit.azimuth - truth.azimuth).to_degrees().abs();
+            assert!(de < 4.0 && da < 4.0, "{truth:?}: {fit:?}");
         }
     }
 }

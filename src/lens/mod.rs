@@ -7,7 +7,9 @@
 //! near its base. This module models exactly what that needs and no more:
 //!
 //! 1. [`proxy`]: a glass body of revolution from the mask (one radius per image row about a
-//!    vertical axis), standing on the floor at the mask's lowest point;
+//!    vertical axis), standing on the floor at the mask's lowest point; or, where the
+//!    silhouette is a box's hexagon, a block ([`cuboid`]), whose flat faces shift the light
+//!    aside as broad polygons instead of focusing it;
 //! 2. [`shadow`]: the visible shadow (the cast shadow [`crate::shadow`] finds, else the dark
 //!    part of the quad) and the light it withholds (lit floor against shadowed floor, so the
 //!    strength reads as transmittance at any exposure);
@@ -26,6 +28,7 @@
 //! orthographic with a fixed downward tilt ([`CAMERA_TILT_DEG`]); the light as distant unless
 //! its shadow widens like a near lamp's ([`light`]).
 
+pub mod cuboid;
 pub mod light;
 pub mod proxy;
 pub mod shadow;
@@ -51,6 +54,14 @@ pub const CAMERA_TILT_DEG: f64 = 30.0;
 /// (0.48 at 1), offset 0.032 (0.035) and silhouette share 0.093 (0.110). 1.5 and 2 went
 /// past the traced concentration (0.75, 0.84) and lowered r (0.45, 0.40).
 pub const CORE_CONTRAST: f32 = 1.25;
+
+/// [`CORE_CONTRAST`] for a block ([`cuboid`]): its faces shift the light of the top face
+/// aside as a broad polygon, with no core for the glow's cut to find, so the light is
+/// raised further to bring out where those polygons overlap. 2 was chosen on the tune
+/// half's cube as the smallest exponent tried (1.25, 1.5, 2, 3) whose concentration (0.44)
+/// passes the paper mode's (0.41); r fell from 0.66 at 1.25 to 0.59, and the peak offset
+/// (0.045) does not change with it.
+pub const BLOCK_CONTRAST: f32 = 2.0;
 
 /// Which look the edit computes.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -247,6 +258,10 @@ pub struct FocusedLight {
     pub footprint_area: f64,
     /// The light used.
     pub light: light::LightFit,
+    /// The block the light went through, where the silhouette is a box's ([`cuboid`]): its
+    /// flat faces shift the light without focusing it, so all of it is the caustic, and
+    /// none is glow to suppress.
+    pub block: Option<cuboid::Cuboid>,
     pub warnings: Vec<String>,
 }
 
@@ -255,9 +270,29 @@ impl FocusedLight {
     pub fn shaped(&self, params: &LensParams, object_size: f64) -> Plane {
         let sigma_px = blur_sigma(params.focus, object_size, self.cell);
         let mut p = trace::gaussian_blur(&self.sharp, sigma_px / self.cell);
-        trace::suppress_glow(&mut p, params.glow);
-        trace::sharpen_cores(&mut p, CORE_CONTRAST);
+        if self.block.is_none() {
+            trace::suppress_glow(&mut p, params.glow);
+        }
+        let gamma = if self.block.is_some() {
+            BLOCK_CONTRAST
+        } else {
+            CORE_CONTRAST
+        };
+        trace::sharpen_cores(&mut p, gamma);
         p
+    }
+
+    /// The glass body the light went through, as the editor and the command line name it.
+    pub fn body_label(&self) -> String {
+        match &self.block {
+            Some(c) => format!(
+                "a block {:.0} × {:.0} × {:.0} px",
+                2.0 * c.half[0],
+                2.0 * c.half[1],
+                c.height
+            ),
+            None => "a body of revolution".to_string(),
+        }
     }
 
     /// Luminance added at image point (x, y) (full-resolution pixels) by `shaped`.
@@ -290,7 +325,7 @@ pub struct LensScene {
 /// The body and the cast shadow of `mask`'s object in `image`.
 pub fn scene(image: &Image, mask: &Plane) -> Result<LensScene> {
     let body =
-        proxy::Body::from_mask(mask, CAMERA_TILT_DEG.to_radians()).ok_or(Error::EmptyMask)?;
+        proxy::Body::for_light(mask, CAMERA_TILT_DEG.to_radians()).ok_or(Error::EmptyMask)?;
     // The shadow finder counts only pixels over 0.5 as the object; a mask of fainter
     // coverage, which it refuses, simply has no cast shadow to guide the fit. Memory is
     // the one refusal passed on.
@@ -366,6 +401,7 @@ pub fn gather_in(
         total: traced.total,
         footprint_area: traced.footprint_area,
         light: fit,
+        block: body.cuboid,
         warnings,
     })
 }

@@ -6,8 +6,10 @@
 //! radius at each height is half the mask's width on the matching row; its axis follows the
 //! row's centre. Heights are image rows divided by cos(tilt) (an orthographic camera tilted
 //! down by `tilt`); the foot of the axis lies `r_bottom · sin(tilt)` above the mask's lowest
-//! row, because the lowest silhouette point is the front of the base's ellipse.
+//! row, because the lowest silhouette point is the front of the base's ellipse. A block's
+//! silhouette gets a box instead ([`Body::for_light`], [`super::cuboid`]).
 
+use super::cuboid::{self, Cuboid};
 use crate::raster::Plane;
 
 /// The number of radius samples along the height.
@@ -35,6 +37,10 @@ pub struct Body {
     /// cos and sin of the camera's tilt.
     pub cos_t: f64,
     pub sin_t: f64,
+    /// A block's flat faces, where the silhouette is a box's ([`super::cuboid`]): the body's
+    /// surface is then the box's, and the profile above the box's circumscribed cylinder
+    /// (which sizes the tracing's ray sheet).
+    pub cuboid: Option<Cuboid>,
 }
 
 impl Body {
@@ -90,6 +96,27 @@ impl Body {
             foot: [x_bottom, foot_y],
             cos_t,
             sin_t,
+            cuboid: None,
+        })
+    }
+
+    /// The body of `mask` for the focused light: the box whose silhouette it is, where one
+    /// matches ([`cuboid::fit`]), else the body of revolution of [`Body::from_mask`].
+    pub fn for_light(mask: &Plane, tilt: f64) -> Option<Body> {
+        let Some((cub, foot_y)) = cuboid::fit(mask, tilt) else {
+            return Body::from_mask(mask, tilt);
+        };
+        let r = cub.circumradius();
+        Some(Body {
+            radius: vec![r; PROFILE_SAMPLES],
+            axis_x: vec![cub.centre[0]; PROFILE_SAMPLES],
+            height: cub.height,
+            max_radius: r,
+            bounds: cub.bounds(),
+            foot: [cub.centre[0], foot_y],
+            cos_t: tilt.cos(),
+            sin_t: tilt.sin(),
+            cuboid: Some(cub),
         })
     }
 
@@ -268,6 +295,9 @@ impl Body {
     /// the caps at z = 0 and z = height.
     #[inline]
     pub fn sdf(&self, p: [f64; 3]) -> f64 {
+        if let Some(c) = &self.cuboid {
+            return c.sdf(p);
+        }
         let z = p[2].clamp(0.0, self.height);
         let (r, ax) = self.at(z);
         let dx = p[0] - ax;

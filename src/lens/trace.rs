@@ -526,6 +526,30 @@ mod tests {
     }
 
     #[test]
+    fn a_blocks_rays_tile_its_shadow_and_lose_what_its_faces_reflect() {
+        let (body, sh) = super::super::light::tests::block();
+        let quad = [[0.0, 0.0], [480.0, 0.0], [480.0, 320.0], [0.0, 320.0]];
+        for distance in [f64::INFINITY, 3.0] {
+            let light = super::super::light::tests::light_at(distance);
+            let mut shadow = vec![false; sh.shadow.len()];
+            super::super::light::footprint(&body, &sh, &light, &mut shadow);
+            let raster = shadow.iter().filter(|v| **v).count() as f64 * sh.grid.cell.powi(2);
+            // Index 1: the rays that meet the box are its straight shadow.
+            let t = trace(&body, &light, &quad, 1.0, 0.4, 2.0, 0.0).unwrap();
+            let ratio = t.footprint_area / raster;
+            assert!((ratio - 1.0).abs() < 0.04, "{distance}: {ratio}");
+            // Glass: each crossing reflects 4 % or more (Fresnel), and the light that
+            // enters a side slants down onto the base, where it reflects totally (a block
+            // resting on a table has air under it, as the references' blocks do) and
+            // leaves through the top or stays trapped. Measured: 0.57 lands under the far
+            // light, 0.68 under the near one.
+            let t = trace(&body, &light, &quad, 1.5, 0.4, 2.0, 0.0).unwrap();
+            let passed = t.total / (0.4 * t.footprint_area);
+            assert!((0.45..0.8).contains(&passed), "{distance}: {passed}");
+        }
+    }
+
+    #[test]
     fn sharpening_keeps_the_energy_and_the_peak_and_ignores_the_scale() {
         let spot = |scale: f32| {
             let mut p = Plane::new(41, 41);

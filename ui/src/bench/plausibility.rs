@@ -397,9 +397,10 @@ pub fn measure(r: &Reference, params: &EditParams) -> Result<(Measures, Image, P
                 .unwrap_or_default();
             format!(
                 "ψ {fit:.0}° (true {truth:.0}°, error {err:.0}°), E {:.0}° (true {e:.0}° at the \
-                 foot{mid}){dist}{truth_dist}, IoU {:.2}",
+                 foot{mid}){dist}{truth_dist}, IoU {:.2}; {}",
                 l.light.elevation.to_degrees(),
-                l.light.iou
+                l.light.iou,
+                l.body_label()
             )
         }
         None => String::new(),

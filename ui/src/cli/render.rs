@@ -467,6 +467,7 @@ pub fn run(c: &RenderCmd) -> Result<()> {
                     light.light.elevation.to_degrees(),
                     light.light.iou
                 );
+                println!("body: {}", light.body_label());
             }
         }
     }

@@ -117,12 +117,14 @@ pub fn show(ui: &mut egui::Ui, params: &EditParams, preview: &Preview) -> Option
             };
             ui.label(
                 RichText::new(format!(
-                    "shadow towards {:.0}°, elevation {:.0}°, {}; {how} {:.0} %",
+                    "shadow towards {:.0}°, elevation {:.0}°, {}; {how} {:.0} %; \
+                     the glass: {}",
                     l.light
                         .image_direction_deg(CAMERA_TILT_DEG.to_radians().sin()),
                     l.light.elevation.to_degrees(),
                     l.light.distance_label(),
-                    100.0 * l.light.iou
+                    100.0 * l.light.iou,
+                    l.body_label()
                 ))
                 .small(),
             );
