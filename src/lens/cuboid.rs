@@ -102,11 +102,20 @@ impl Cuboid {
     }
 }
 
-/// The box whose silhouette under a camera tilted down by `tilt` matches `mask` (pixels > 0)
-/// to [`ACCEPT_IOU`], with the image row of its floor centre; `None` when no box does (or
-/// the mask is empty). A coarse search over the yaw, the sides' shares of the width and
+/// A box found for a silhouette.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BoxFit {
+    pub cuboid: Cuboid,
+    /// The image row of its floor centre (the body's foot).
+    pub foot_y: f64,
+    /// Intersection over union of its silhouette with the mask.
+    pub score: f64,
+}
+
+/// The box whose silhouette under a camera tilted down by `tilt` best matches `mask` (pixels
+/// > 0); `None` for an empty mask or one no box fits in. A coarse search over the yaw, the sides' shares of the width and
 /// the top face's foreshortening, then a fine one around the best on a finer raster.
-pub fn fit(mask: &Plane, tilt: f64) -> Option<(Cuboid, f64)> {
+pub fn fit(mask: &Plane, tilt: f64) -> Option<BoxFit> {
     let (w, h) = (mask.width, mask.height);
     let (mut x0, mut x1, mut y0, mut y1) = (usize::MAX, 0usize, usize::MAX, 0usize);
     for y in 0..h {
@@ -185,7 +194,11 @@ pub fn fit(mask: &Plane, tilt: f64) -> Option<(Cuboid, f64)> {
         .map(|yaw| best_of(yaw, &shares, &tops, &fine))
         .reduce(|| None, pick);
     let c = best?;
-    (c.score >= ACCEPT_IOU).then_some((c.cuboid, c.foot_y))
+    Some(BoxFit {
+        cuboid: c.cuboid,
+        foot_y: c.foot_y,
+        score: c.score,
+    })
 }
 
 /// The mask's box and the camera, which set a candidate's size from its shape.
@@ -385,7 +398,12 @@ pub(crate) mod tests {
             height: 90.0,
         };
         let mask = box_mask(&truth, 220.0, t, 300, 260);
-        let (got, foot_y) = fit(&mask, t).expect("a box's mask is taken for a box");
+        let f = fit(&mask, t).unwrap();
+        assert!(
+            f.score >= ACCEPT_IOU,
+            "a box's mask is taken for a box: {f:?}"
+        );
+        let (got, foot_y) = (f.cuboid, f.foot_y);
         // The box turned by 90° with its sides swapped is the same box.
         let (yaw, half) = if (got.yaw - truth.yaw).abs() < 0.3 {
             (got.yaw, got.half)
@@ -411,7 +429,8 @@ pub(crate) mod tests {
             let (dx, dy) = (x as f64 + 0.5 - 100.0, y as f64 + 0.5 - 100.0);
             ((dx * dx + dy * dy).sqrt() < 70.0) as u8 as f32
         });
-        assert!(fit(&mask, 30f64.to_radians()).is_none());
+        let f = fit(&mask, 30f64.to_radians()).unwrap();
+        assert!(f.score < ACCEPT_IOU, "{f:?}");
     }
 
     #[test]

@@ -656,7 +656,7 @@ pub(crate) mod tests {
             height: 90.0,
         };
         let mask = super::super::cuboid::tests::box_mask(&truth, 200.0, t, 480, 320);
-        let body = Body::for_light(&mask, t).unwrap();
+        let body = Body::for_light(&mask, t, super::super::BodyShape::Auto).unwrap();
         assert!(body.cuboid.is_some(), "a box's mask is taken for a block");
         let (_, mut sh) = ball();
         sh.object = (0..sh.shadow.len())

@@ -115,6 +115,43 @@ pub struct LensParams {
     /// The light set by hand; `None` fits it to the shadow in the quad ([`light::fit`]).
     /// For the photo whose shadow misleads the fit, or has none to fit.
     pub light: Option<LightSetting>,
+    /// The shape of the glass body the light goes through: told from the silhouette, or
+    /// chosen.
+    pub shape: BodyShape,
+}
+
+/// The shape of the glass body the focused light goes through.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum BodyShape {
+    /// A block where the silhouette is a box's ([`cuboid::ACCEPT_IOU`]), else a body of
+    /// revolution.
+    #[default]
+    Auto,
+    /// A body of revolution whatever the silhouette (a glass, a bottle, a vase).
+    Turned,
+    /// The box that best matches the silhouette, however closely (a block whose mask was
+    /// painted loosely, or whose outline is broken).
+    Block,
+}
+
+impl BodyShape {
+    pub fn name(self) -> &'static str {
+        match self {
+            BodyShape::Auto => "auto",
+            BodyShape::Turned => "turned",
+            BodyShape::Block => "block",
+        }
+    }
+
+    pub fn parse(s: &str) -> Option<BodyShape> {
+        match s {
+            "auto" => Some(BodyShape::Auto),
+            "turned" => Some(BodyShape::Turned),
+            "block" => Some(BodyShape::Block),
+            _ => None,
+        }
+    }
 }
 
 /// A light set by hand, in the terms the artist sees it in the photo.
@@ -187,6 +224,7 @@ impl Default for LensParams {
             texture: 0.5,
             glow: 0.0,
             light: None,
+            shape: BodyShape::Auto,
         }
     }
 }
@@ -322,10 +360,10 @@ pub struct LensScene {
     pub object_box: Option<crate::raster::Rect>,
 }
 
-/// The body and the cast shadow of `mask`'s object in `image`.
-pub fn scene(image: &Image, mask: &Plane) -> Result<LensScene> {
-    let body =
-        proxy::Body::for_light(mask, CAMERA_TILT_DEG.to_radians()).ok_or(Error::EmptyMask)?;
+/// The body (of the `shape` asked for) and the cast shadow of `mask`'s object in `image`.
+pub fn scene(image: &Image, mask: &Plane, shape: BodyShape) -> Result<LensScene> {
+    let body = proxy::Body::for_light(mask, CAMERA_TILT_DEG.to_radians(), shape)
+        .ok_or(Error::EmptyMask)?;
     // The shadow finder counts only pixels over 0.5 as the object; a mask of fainter
     // coverage, which it refuses, simply has no cast shadow to guide the fit. Memory is
     // the one refusal passed on.
@@ -352,7 +390,7 @@ pub fn gather(
     cell: f64,
     ctl: &crate::control::Control,
 ) -> Result<FocusedLight> {
-    let s = scene(image, mask)?;
+    let s = scene(image, mask, params.shape)?;
     gather_in(&s, image, mask, quad, params, cell, ctl)
 }
 

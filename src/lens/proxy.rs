@@ -10,6 +10,7 @@
 //! silhouette gets a box instead ([`Body::for_light`], [`super::cuboid`]).
 
 use super::cuboid::{self, Cuboid};
+use super::BodyShape;
 use crate::raster::Plane;
 
 /// The number of radius samples along the height.
@@ -100,10 +101,22 @@ impl Body {
         })
     }
 
-    /// The body of `mask` for the focused light: the box whose silhouette it is, where one
-    /// matches ([`cuboid::fit`]), else the body of revolution of [`Body::from_mask`].
-    pub fn for_light(mask: &Plane, tilt: f64) -> Option<Body> {
-        let Some((cub, foot_y)) = cuboid::fit(mask, tilt) else {
+    /// The body of `mask` for the focused light, of the `shape` asked for: under
+    /// [`BodyShape::Auto`] the box whose silhouette it is, where one matches
+    /// ([`cuboid::fit`] to [`cuboid::ACCEPT_IOU`]), else the body of revolution of
+    /// [`Body::from_mask`].
+    pub fn for_light(mask: &Plane, tilt: f64, shape: BodyShape) -> Option<Body> {
+        let block = match shape {
+            BodyShape::Turned => None,
+            BodyShape::Auto => cuboid::fit(mask, tilt).filter(|f| f.score >= cuboid::ACCEPT_IOU),
+            BodyShape::Block => cuboid::fit(mask, tilt),
+        };
+        let Some(cuboid::BoxFit {
+            cuboid: cub,
+            foot_y,
+            ..
+        }) = block
+        else {
             return Body::from_mask(mask, tilt);
         };
         let r = cub.circumradius();

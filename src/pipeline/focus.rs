@@ -67,14 +67,20 @@ impl Pipeline {
             &params.lens.ior.to_bits(),
             &cell.to_bits(),
             &Json(&params.lens.light),
+            &Json(&params.lens.shape),
         ]);
         // The body and the cast shadow do not depend on the quad: a corner drag reuses them.
-        let scene_key = key_of(&[&"lens scene", &photo_key, &inputs.mask_key]);
+        let scene_key = key_of(&[
+            &"lens scene",
+            &photo_key,
+            &inputs.mask_key,
+            &Json(&params.lens.shape),
+        ]);
         let scene = self
             .cache
             .lens_scene
             .run(scene_key, "lens scene", stats, || {
-                lens::scene(photo, &inputs.mask)
+                lens::scene(photo, &inputs.mask, params.lens.shape)
             })?;
         let light = self.cache.lens.run(lens_key, "lens", stats, || {
             ctl.progress("lens", 0.0);

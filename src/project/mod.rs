@@ -36,7 +36,8 @@
 //!   `glass.body` (how the glass body stands: `"auto"`, `"standing"`, `"lying"`) came
 //!   later within version 3; a file without it reads `"auto"`. So did `lens.light` (the
 //!   light set by hand, [`crate::lens::LightSetting`]); without it, or `null`, the light is
-//!   fitted to the shadow.
+//!   fitted to the shadow. And `lens.shape` (the focused light's body: `"auto"`,
+//!   `"turned"`, `"block"`, [`crate::lens::BodyShape`]); a file without it reads `"auto"`.
 //! - Versions 1 and 2 had one edit: top-level `mask` and `params` in place of `layers`. They
 //!   load as one visible layer named [`FIRST_LAYER_NAME`] (errors name their fields as those
 //!   files have them, `params.maps[0].d`) and save as version 3 (`upgrade`).

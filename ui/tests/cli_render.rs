@@ -2,7 +2,7 @@
 //! project and rendered again from it, edit flags applied on top of a project, a project's
 //! save–load–save round trip, non-finite pixels sanitised with a warning, and the glass
 //! (`--glass`, `--ior`, `--glass-tint`, `--frost`, `--glass-body`) kept in the project, the
-//! mask grown by `--mask-grow`. Run as the binary where a test reads what it prints
+//! mask grown by `--mask-grow`, the glass body's shape chosen by `--shape`. Run as the binary where a test reads what it prints
 //! (status, stdout, stderr), and in-process through `caustics_editor::cli::main_with_args`
 //! to check that both agree.
 
@@ -451,4 +451,56 @@ fn render_light_sets_the_light_by_hand_and_the_project_keeps_it() {
             &[needle],
         );
     }
+}
+
+#[test]
+fn render_shape_chooses_the_glass_body_and_the_project_keeps_it() {
+    // The committed reference cube: its silhouette is a box's.
+    let refs = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/references");
+    let scene = |f: &str| refs.join(format!("cube_az-120_el45_checker_{f}"));
+    let quad = std::fs::read_to_string(scene("quad.txt")).unwrap();
+    let quad = quad.lines().next().unwrap().trim().to_string();
+    let (ip, mp) = (scene("opaque.exr"), scene("mask.png"));
+    let dir = tempfile::tempdir().unwrap();
+    let out = |n: &str| dir.path().join(n);
+    let base = ["render", s(&ip), "--mask", s(&mp), "--quad", &quad];
+    let o = run(&[&base[..], &["-o", s(&out("auto.exr"))]].concat());
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    assert!(o.stdout.contains("body: a block 13"), "{}", o.stdout);
+    let proj = out("turned.caustics");
+    let o = run(&[
+        &base[..],
+        &[
+            "--shape",
+            "turned",
+            "-o",
+            s(&out("turned.exr")),
+            "--save-project",
+            s(&proj),
+        ],
+    ]
+    .concat());
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    assert!(
+        o.stdout.contains("body: a body of revolution"),
+        "{}",
+        o.stdout
+    );
+    let (a, _) = io::load_image(&out("auto.exr")).unwrap();
+    let (b, _) = io::load_image(&out("turned.exr")).unwrap();
+    assert!(!same_bits(&a, &b), "the body chosen changed nothing");
+    let p = Project::load(&proj).unwrap();
+    assert_eq!(
+        p.layers[0].params.lens.shape,
+        caustics::lens::BodyShape::Turned
+    );
+    let o = run(&["render", "--project", s(&proj), "-o", s(&out("again.exr"))]);
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    let (c, _) = io::load_image(&out("again.exr")).unwrap();
+    assert!(same_bits(&b, &c), "the project renders another body");
+    assert_fails_cleanly(
+        dir.path(),
+        &[&base[..], &["--shape", "cylinder", "-o", s(&out("x.exr"))]].concat(),
+        &["--shape", "turned"],
+    );
 }

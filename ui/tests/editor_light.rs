@@ -1,7 +1,8 @@
 //! The focused look's light set by hand, driven by mouse through egui_kittest: "light from
 //! the shadow" unchecked starts the hand-set light at the one the shadow gave, a drag of
 //! its elevation moves the light the worker traces, "far" switches the lamp's distance on
-//! and off, and undo goes back to the fitted light.
+//! and off, and undo goes back to the fitted light; the glass body chosen ("block") is the one
+//! traced, and undo gives back the one the silhouette says.
 
 mod common;
 
@@ -129,4 +130,41 @@ fn the_light_set_by_hand_starts_where_the_shadow_put_it_and_drives_the_preview()
     settle(&mut h, LONG);
     let shown = shown_light(&h);
     assert_eq!(shown.light, fitted);
+}
+
+#[test]
+fn the_glass_body_chosen_is_the_one_traced_and_undo_gives_back_the_silhouettes() {
+    let setup = Setup::new();
+    let mut h = painted_with_quad(&setup, LONG);
+    assert!(
+        shown_light(&h).block.is_none(),
+        "a ball's outline is no box"
+    );
+    let undo_before = h.state().doc.as_ref().unwrap().undo_len();
+    // Clicked as a person would: the radio button, then the preview it starts.
+    press_button(&mut h, "block");
+    settle(&mut h, LONG);
+    {
+        let app = h.state();
+        let doc = app.doc.as_ref().unwrap();
+        assert_eq!(doc.params.lens.shape, caustics::lens::BodyShape::Block);
+        assert_eq!(doc.undo_len(), undo_before + 1);
+        assert!(app.preview.error.is_none(), "{:?}", app.preview.error);
+    }
+    let block = shown_light(&h);
+    assert!(block.block.is_some(), "the block chosen is the body traced");
+    assert!(
+        h.query_by_label_contains("the glass: a block").is_some(),
+        "the panel names the body"
+    );
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    settle(&mut h, LONG);
+    assert_eq!(
+        h.state().doc.as_ref().unwrap().params.lens.shape,
+        caustics::lens::BodyShape::Auto
+    );
+    assert!(shown_light(&h).block.is_none());
+    assert!(h
+        .query_by_label_contains("the glass: a body of revolution")
+        .is_some());
 }

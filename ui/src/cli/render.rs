@@ -125,6 +125,13 @@ pub struct RenderCmd {
     /// heights (1.2-1000) or `far` (the default: parallel light).
     #[arg(long, value_name = "D,E[,DIST]", allow_hyphen_values = true)]
     pub light: Option<String>,
+    /// Focused mode: the shape of the glass body the light goes through: `auto` (the
+    /// default: a block where the silhouette is a box's, else a body of revolution),
+    /// `turned` (a body of revolution: a glass, a bottle, a vase) or `block` (the box that
+    /// best matches the silhouette, however loosely the mask was painted). The `body:` line
+    /// says which was used.
+    #[arg(long, value_parser = ["auto", "turned", "block"])]
+    pub shape: Option<String>,
     /// The glass's index of refraction (default 1.5): the focused caustic's and, with
     /// --glass, what is seen through the object (1 bends nothing).
     #[arg(long, value_name = "N")]
@@ -208,6 +215,9 @@ fn apply_render_flags(c: &RenderCmd, p: &mut EditParams) -> Result<()> {
     }
     if let Some(n) = c.ior {
         p.lens.ior = n;
+    }
+    if let Some(b) = &c.shape {
+        p.lens.shape = caustics::lens::BodyShape::parse(b).expect("clap checks the value");
     }
     if let Some(l) = &c.light {
         p.lens.light = Some(parse_light(l)?);

@@ -9,7 +9,7 @@ use crate::palette;
 use crate::state::Preview;
 use caustics::edit::EditParams;
 use caustics::lens::light::LightFit;
-use caustics::lens::{LightSetting, Mode, CAMERA_TILT_DEG};
+use caustics::lens::{BodyShape, LightSetting, Mode, CAMERA_TILT_DEG};
 use caustics::symmetry::{Spread, ThetaSearch};
 use egui::RichText;
 
@@ -18,6 +18,14 @@ const MODE_FOCUSED: &str = "The light the object withholds from its shadow, sent
     base. The light's direction is found from the shadow under the quad; the maps texture it.";
 const MODE_PAPER: &str = "The paper's eq. 1: the phase-symmetry maps warped onto the quad and \
     added with strength α, as published (Gutierrez et al. 2008).";
+const BODY_AUTO: &str = "The shape of the glass the light goes through, told from the \
+    silhouette: a \
+    block where the mask is a box's outline (flat faces shift the light aside as broad \
+    polygons), else a body of revolution (round glass focuses it into cores and crescents).";
+const BODY_TURNED: &str = "A body of revolution whatever the outline: a glass, a bottle, a \
+    bowl, a vase, a sphere.";
+const BODY_BLOCK: &str = "A block: the box that best matches the outline, however loosely the \
+    mask was painted (a cube, a slab, a glass brick).";
 const MAP2: &str = "Eq. 3 adds up to two maps; the paper pairs a focused map with a detailed \
     one, e.g. d = (1, 20) or (4, 20).";
 const ON_OBJECT: &str = "Let light fall on the object's own pixels too. Normally the object \
@@ -107,6 +115,21 @@ pub fn show(ui: &mut egui::Ui, params: &EditParams, preview: &Preview) -> Option
     });
     if p.mode == Mode::Focused {
         note(sliders(ui, &PARAMS, Group::Lens, &mut p));
+        ui.horizontal(|ui| {
+            ui.label("shape");
+            for (v, l, tip) in [
+                (BodyShape::Auto, "auto", BODY_AUTO),
+                (BodyShape::Turned, "turned", BODY_TURNED),
+                (BodyShape::Block, "block", BODY_BLOCK),
+            ] {
+                note(
+                    ui.radio_value(&mut p.lens.shape, v, l)
+                        .on_hover_text(tip)
+                        .changed()
+                        .then_some("lens.shape"),
+                );
+            }
+        });
         let shown = preview.maps.as_ref().and_then(|m| m.light.as_ref());
         note(light_controls(ui, &mut p, shown.map(|l| &l.light)));
         if let Some(l) = shown {
