@@ -112,9 +112,10 @@ pub struct BoxFit {
     pub score: f64,
 }
 
-/// The box whose silhouette under a camera tilted down by `tilt` best matches `mask` (pixels
-/// > 0); `None` for an empty mask or one no box fits in. A coarse search over the yaw, the sides' shares of the width and
-/// the top face's foreshortening, then a fine one around the best on a finer raster.
+/// The box whose silhouette under a camera tilted down by `tilt` best matches `mask` (its
+/// pixels over 0); `None` for an empty mask or one no box fits in. A coarse search over
+/// the yaw, the sides' shares of the width and the top face's foreshortening, then a fine
+/// one around the best on a finer raster.
 pub fn fit(mask: &Plane, tilt: f64) -> Option<BoxFit> {
     let (w, h) = (mask.width, mask.height);
     let (mut x0, mut x1, mut y0, mut y1) = (usize::MAX, 0usize, usize::MAX, 0usize);
