@@ -184,6 +184,48 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[k]
 }
 
+/// How near the shadow's edge light must lie to count as on it, pixels ([`edge_share`]).
+pub const EDGE_PX: i64 = 2;
+
+/// The share of `light`'s sum inside `shadow` that lies within [`EDGE_PX`] of the shadow's
+/// edge (of a pixel outside it, or of the image's border). A traced scene whose caustic is
+/// mostly there has no caustic to measure in its shadow: what it shows is the glass's
+/// shadow, lighter or narrower than the opaque object's, spilling over the edge of the
+/// shadow found on the opaque render, and r and the offset then follow that edge.
+pub fn edge_share(light: &Plane, shadow: &Plane) -> f64 {
+    let (w, h) = (shadow.width as i64, shadow.height as i64);
+    let inside = |x: i64, y: i64| {
+        x >= 0 && y >= 0 && x < w && y < h && shadow.data[(y * w + x) as usize] > 0.5
+    };
+    let (mut edge, mut all) = (0.0f64, 0.0f64);
+    for y in 0..h {
+        for x in 0..w {
+            if !inside(x, y) {
+                continue;
+            }
+            let v = light.data[(y * w + x) as usize].max(0.0) as f64;
+            all += v;
+            let r = EDGE_PX;
+            let near = (-r..=r)
+                .any(|dy| (-r..=r).any(|dx| dx * dx + dy * dy <= r * r && !inside(x + dx, y + dy)));
+            if near {
+                edge += v;
+            }
+        }
+    }
+    if all > 0.0 {
+        edge / all
+    } else {
+        0.0
+    }
+}
+
+/// The traced caustics' [`edge_share`] past which a scene is flagged as measuring its
+/// shadow's edge. Of the 26 scenes rendered for this work, one passes it (a sphere lit from
+/// the camera's side, 0.69: its caustic falls behind it); the next are a torus whose quad
+/// was a strip along the horizon (0.37) and two whose caustics do hug their bases (0.23).
+pub const EDGE_FLAG: f64 = 0.5;
+
 /// The caustic `C` of the definitions: blurred, less its median in the shadow, floored.
 pub fn traced_caustic(caustic: &Plane, shadow: &Plane) -> Plane {
     let g = gaussian(caustic, 1.5);
@@ -555,12 +597,17 @@ pub fn run(dir: &Path, images: Option<&Path>) -> Result<()> {
         (Measures, usize),
     > = Default::default();
     let mut pass: std::collections::BTreeMap<String, (usize, usize)> = Default::default();
+    let mut flagged: Vec<(String, f64)> = Vec::new();
     for r in &refs {
         let mut renders = Vec::new();
         let mut by_mode = Vec::new();
         let traced = traced_measures(r)?;
+        let edge = edge_share(&traced_caustic(&r.caustic, &r.shadow), &r.shadow);
+        if edge > EDGE_FLAG {
+            flagged.push((r.tag.clone(), edge));
+        }
         println!(
-            "| {} | {} | traced | {:.2} | 1 | 0 | {:.3} | |",
+            "| {} | {} | traced | {:.2} | 1 | 0 | {:.3} | on the shadow's edge: {edge:.2} |",
             r.tag, r.split, traced.concentration, traced.silhouette
         );
         let group = if is_revolution(&r.shape) {
@@ -620,6 +667,14 @@ pub fn run(dir: &Path, images: Option<&Path>) -> Result<()> {
     for (split, (ok, n)) in &pass {
         println!("\n{split}: the focused mode meets the issue's targets on {ok} of {n} scenes");
     }
+    for (tag, e) in &flagged {
+        println!(
+            "\n{tag}: {:.0} % of the traced caustic in the shadow lies within {EDGE_PX} px of \
+             its edge: the glass's own shadow spills over it, and this scene's r and offset \
+             measure that edge, not a caustic",
+            100.0 * e
+        );
+    }
     Ok(())
 }
 
@@ -673,6 +728,30 @@ mod tests {
         assert_eq!(peak_offset(&p, &p, &s), 0.0);
         let diag = (30.0f64 * 30.0 + 20.0 * 20.0).sqrt();
         assert!((peak_offset(&p, &q, &s) - 5.0 / diag).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_edge_share_counts_the_light_within_two_pixels_of_the_shadows_edge() {
+        // A 20 × 20 shadow in a 40 × 40 image: light on its rim, one pixel in (2 px from
+        // the first pixel outside), and at its heart.
+        let s = Plane::from_fn(40, 40, |x, y| {
+            ((10..30).contains(&x) && (10..30).contains(&y)) as u8 as f32
+        });
+        let mut l = Plane::new(40, 40);
+        l.set(10, 20, 1.0);
+        l.set(11, 20, 1.0);
+        l.set(20, 20, 2.0);
+        // Outside the shadow: not counted at all.
+        l.set(5, 5, 100.0);
+        assert!((edge_share(&l, &s) - 0.5).abs() < 1e-12);
+        // Two pixels in (3 px from outside): not on the edge.
+        l.set(12, 20, 4.0);
+        assert!((edge_share(&l, &s) - 2.0 / 8.0).abs() < 1e-12);
+        // A shadow at the image's border: the border is an edge.
+        let mut corner = Plane::new(40, 40);
+        corner.set(0, 0, 1.0);
+        assert_eq!(edge_share(&corner, &Plane::filled(40, 40, 1.0)), 1.0);
+        assert_eq!(edge_share(&Plane::new(40, 40), &s), 0.0);
     }
 
     #[test]
