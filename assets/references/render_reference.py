@@ -23,6 +23,8 @@ reach their bases, so the rule picks the same region for them. `render_all.sh` r
 
 Usage: python render_reference.py SHAPE AZIMUTH ELEVATION [--size 512x384] [--spp 64]
                                   [--floor plain|checker] [--out DIR]
+                                  [--yaw DEG] [--box X,Y,Z]   (cube only: its turn, 30
+                                  by default, and half sides, 0.7 each: a cube)
 SHAPE: sphere, egg, tumbler, bowl, bottle, cube, torus.  AZIMUTH: degrees of the light
 around the object from the camera's side (0 = behind the camera, 90 = to the right).
 ELEVATION: degrees above the floor.  One scene takes a few minutes on 2 cores at 512x384.
@@ -101,6 +103,8 @@ def main():
     ap.add_argument("shape"); ap.add_argument("azimuth", type=float); ap.add_argument("elevation", type=float)
     ap.add_argument("--size", default="512x384"); ap.add_argument("--spp", type=int, default=64)
     ap.add_argument("--floor", default="plain", choices=["plain", "checker"]); ap.add_argument("--out", default=".")
+    ap.add_argument("--yaw", type=float, default=30.0, help="cube: its turn about the vertical, degrees")
+    ap.add_argument("--box", default="0.7,0.7,0.7", help="cube: half its width, height and depth")
     a = ap.parse_args()
     W, H = map(int, a.size.split("x"))
     tag = os.path.join(a.out, f"{a.shape}_az{int(a.azimuth)}_el{int(a.elevation)}_{a.floor}")
@@ -112,8 +116,9 @@ def main():
         obj = lambda bsdf: {"type": "ply", "filename": ply, "bsdf": bsdf, "face_normals": False}
     elif a.shape == "sphere":
         obj = lambda bsdf: {"type": "sphere", "center": [0, 0.9, 0], "radius": 0.9, "bsdf": bsdf}
-    elif a.shape == "cube":  # sharp-edged, turned 30 degrees
-        obj = lambda bsdf: {"type": "cube", "to_world": mi.ScalarTransform4f().translate([0, 0.7, 0]).rotate([0, 1, 0], 30).scale(0.7), "bsdf": bsdf}
+    elif a.shape == "cube":  # sharp-edged, turned --yaw degrees (30 for the committed scenes)
+        bx, by, bz = map(float, a.box.split(","))
+        obj = lambda bsdf: {"type": "cube", "to_world": mi.ScalarTransform4f().translate([0, by, 0]).rotate([0, 1, 0], a.yaw).scale([bx, by, bz]), "bsdf": bsdf}
     else:
         raise SystemExit(f"unknown shape {a.shape}")
 

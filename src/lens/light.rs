@@ -625,16 +625,20 @@ pub(crate) mod tests {
         }
     }
 
+    /// The light fitted to `body`'s own straight shadow under `truth`, made `sh`'s shadow.
+    fn fit_own_shadow(body: &Body, sh: &mut ShadowEstimate, truth: &LightFit) -> LightFit {
+        let mut shadow = vec![false; sh.shadow.len()];
+        footprint(body, sh, truth, &mut shadow);
+        sh.shadow = shadow;
+        fit(body, sh, &[[0.0; 2]; 4], 0.0)
+    }
+
     #[test]
     fn a_near_lights_shadow_is_fitted_near_and_a_parallel_ones_parallel() {
         let (body, mut sh) = ball();
-        let quad = [[0.0; 2]; 4];
         for distance in [f64::INFINITY, 2.5] {
             let truth = light_at(distance);
-            let mut shadow = vec![false; sh.shadow.len()];
-            footprint(&body, &sh, &truth, &mut shadow);
-            sh.shadow = shadow;
-            let fit = fit(&body, &sh, &quad, 0.0);
+            let fit = fit_own_shadow(&body, &mut sh, &truth);
             assert!(fit.iou > 0.9, "{distance}: {fit:?}");
             let de = (fit.elevation - truth.elevation).to_degrees().abs();
             assert!(de < 4.0, "{distance}: {fit:?}");
@@ -742,12 +746,8 @@ pub(crate) mod tests {
     #[test]
     fn a_blocks_shadow_gives_back_its_light() {
         let (body, mut sh) = block();
-        let quad = [[0.0; 2]; 4];
         for truth in [light_at(f64::INFINITY), light_at(3.0)] {
-            let mut shadow = vec![false; sh.shadow.len()];
-            footprint(&body, &sh, &truth, &mut shadow);
-            sh.shadow = shadow;
-            let fit = fit(&body, &sh, &quad, 0.0);
+            let fit = fit_own_shadow(&body, &mut sh, &truth);
             assert!(fit.iou > 0.9, "{fit:?}");
             let de = (fit.elevation - truth.elevation).to_degrees().abs();
             let da = (fit.azimuth - truth.azimuth).to_degrees().abs();

@@ -58,9 +58,9 @@ pub const CORE_CONTRAST: f32 = 1.25;
 /// [`CORE_CONTRAST`] for a block ([`cuboid`]): its faces shift the light of the top face
 /// aside as a broad polygon, with no core for the glow's cut to find, so the light is
 /// raised further to bring out where those polygons overlap. 2 was chosen on the tune
-/// half's cube as the smallest exponent tried (1.25, 1.5, 2, 3) whose concentration (0.44)
-/// passes the paper mode's (0.41); r fell from 0.66 at 1.25 to 0.59, and the peak offset
-/// (0.045) does not change with it.
+/// half's cube as the smallest exponent tried (1.25, 1.5, 2, 3) whose concentration passes
+/// the paper mode's (0.41): 0.39, 0.40, 0.43, 0.51; r falls with it (0.64, 0.63, 0.58,
+/// 0.42), and the peak offset (0.043) does not change.
 pub const BLOCK_CONTRAST: f32 = 2.0;
 
 /// Which look the edit computes.
@@ -130,8 +130,8 @@ pub enum BodyShape {
     Auto,
     /// A body of revolution whatever the silhouette (a glass, a bottle, a vase).
     Turned,
-    /// The box that best matches the silhouette, however closely (a block whose mask was
-    /// painted loosely, or whose outline is broken).
+    /// The box that best matches the silhouette, however loosely (a block whose mask was
+    /// painted roughly, or whose outline is broken).
     Block,
 }
 

@@ -39,7 +39,7 @@ pub struct Body {
     pub cos_t: f64,
     pub sin_t: f64,
     /// A block's flat faces, where the silhouette is a box's ([`super::cuboid`]): the body's
-    /// surface is then the box's, and the profile above the box's circumscribed cylinder
+    /// surface is then the box's, and its profile that of the box's circumscribed cylinder
     /// (which sizes the tracing's ray sheet).
     pub cuboid: Option<Cuboid>,
 }

@@ -496,6 +496,18 @@ pub fn sharpen_cores(p: &mut Plane, gamma: f32) {
 mod tests {
     use super::*;
 
+    /// The straight shadow's area as `light::footprint` rasterises it, the object's own
+    /// cells included (the rays that meet the body land there too).
+    fn straight_area(
+        body: &Body,
+        sh: &super::super::shadow::ShadowEstimate,
+        light: &LightFit,
+    ) -> f64 {
+        let mut shadow = vec![false; sh.shadow.len()];
+        super::super::light::footprint(body, sh, light, &mut shadow);
+        shadow.iter().filter(|v| **v).count() as f64 * sh.grid.cell.powi(2)
+    }
+
     #[test]
     fn a_near_lights_rays_carry_the_light_of_its_widening_shadow() {
         // At index 1 every ray goes straight through: the rays' tubes must then tile the
@@ -506,11 +518,7 @@ mod tests {
         let mut areas = Vec::new();
         for distance in [f64::INFINITY, 2.5] {
             let light = super::super::light::tests::light_at(distance);
-            let mut shadow = vec![false; sh.shadow.len()];
-            super::super::light::footprint(&body, &sh, &light, &mut shadow);
-            // The straight shadow's area, the object's own cells included (the rays that
-            // meet the body land there too).
-            let raster = shadow.iter().filter(|v| **v).count() as f64 * sh.grid.cell.powi(2);
+            let raster = straight_area(&body, &sh, &light);
             let t = trace(&body, &light, &quad, 1.0, 0.4, 2.0, 0.0).unwrap();
             let ratio = t.footprint_area / raster;
             assert!((ratio - 1.0).abs() < 0.06, "{distance}: {ratio}");
@@ -531,9 +539,7 @@ mod tests {
         let quad = [[0.0, 0.0], [480.0, 0.0], [480.0, 320.0], [0.0, 320.0]];
         for distance in [f64::INFINITY, 3.0] {
             let light = super::super::light::tests::light_at(distance);
-            let mut shadow = vec![false; sh.shadow.len()];
-            super::super::light::footprint(&body, &sh, &light, &mut shadow);
-            let raster = shadow.iter().filter(|v| **v).count() as f64 * sh.grid.cell.powi(2);
+            let raster = straight_area(&body, &sh, &light);
             // Index 1: the rays that meet the box are its straight shadow.
             let t = trace(&body, &light, &quad, 1.0, 0.4, 2.0, 0.0).unwrap();
             let ratio = t.footprint_area / raster;
