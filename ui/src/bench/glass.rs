@@ -11,7 +11,8 @@
 //! percentile), the mean absolute error of the luminance, and the colour error (the mean
 //! absolute error over R, G and B), the last two over `W` so scenes of any exposure compare.
 
-use super::plausibility::{gaussian, load_references, Reference};
+use super::metrics::gaussian;
+use super::plausibility::{load_references, Reference};
 use caustics::control::Control;
 use caustics::edit::EditParams;
 use caustics::lens::Mode;

@@ -17,6 +17,7 @@ mod focused;
 pub mod glass;
 mod kernels;
 mod layers;
+pub mod metrics;
 mod padding;
 pub mod plausibility;
 mod scenes;
