@@ -1,6 +1,7 @@
 //! The focused look ([`caustics::lens`]): energy against the light the object withholds,
-//! exposure invariance, placement inside the shadow away from the outline, and the paper
-//! mode left exactly as eq. 1's pipeline computes it.
+//! exposure invariance, placement inside the shadow away from the outline, a block's box
+//! and light found back from its photo, and the paper mode left exactly as eq. 1's pipeline
+//! computes it.
 
 // Tests start from the defaults and change what they exercise.
 #![allow(clippy::field_reassign_with_default)]
@@ -365,4 +366,87 @@ fn a_light_set_by_hand_is_the_light_traced_and_the_fitted_one_set_by_hand_change
         "{:?}",
         other.warnings
     );
+}
+
+/// A glass block's photo: a box 100 × 70 × 80 px turned 35°, standing with its floor
+/// centre on image row 190, lit from 20° round and 35° up (its shadow traced by rays on the
+/// floor), under the engine's camera. The box, its shadow and the light's ray direction.
+fn block_scene() -> (Image, Plane, [f64; 3]) {
+    let t = lens::CAMERA_TILT_DEG.to_radians();
+    let (st, ct) = (t.sin(), t.cos());
+    let cub = lens::cuboid::Cuboid {
+        centre: [150.0, 0.0],
+        yaw: 35f64.to_radians(),
+        half: [50.0, 35.0],
+        height: 80.0,
+    };
+    let foot_y = 190.0;
+    let (az, el) = (20f64.to_radians(), 35f64.to_radians());
+    let v = [el.cos() * az.cos(), el.cos() * az.sin(), -el.sin()];
+    // On the camera's line through (x, y): the floor at z = 0 up to the box's top.
+    let on_box = |x: f64, y: f64| {
+        (0..=160).any(|k| {
+            let z = cub.height * k as f64 / 160.0;
+            let d = (foot_y - y - z * ct) / st;
+            cub.sdf([x, d, z]) <= 0.0
+        })
+    };
+    let shaded = |x: f64, y: f64| {
+        let d = (foot_y - y) / st;
+        (1..=400).any(|k| {
+            let s = k as f64 * 0.75;
+            cub.sdf([x - v[0] * s, d - v[1] * s, -v[2] * s]) <= 0.0
+        })
+    };
+    let mask = Plane::from_fn(W, H, |x, y| {
+        on_box(x as f64 + 0.5, y as f64 + 0.5) as u8 as f32
+    });
+    let image = Image::from_fn(W, H, |x, y| {
+        let (fx, fy) = (x as f64 + 0.5, y as f64 + 0.5);
+        let l = if mask.get(x, y) > 0.0 {
+            0.45
+        } else if shaded(fx, fy) {
+            DARK
+        } else {
+            LIT
+        };
+        [l, l, l, 1.0]
+    });
+    (image, mask, v)
+}
+
+#[test]
+fn a_blocks_light_goes_through_a_box_and_returns_no_more_than_it_withholds() {
+    let (image, mask, v) = block_scene();
+    // The quad over the shadow, which runs right and up the image from the base.
+    let quad: Quad = [[120.0, 40.0], [350.0, 40.0], [350.0, 215.0], [120.0, 215.0]];
+    let p = lens::LensParams::default();
+    let light = lens::gather(&image, &mask, &quad, &p, 1.0, &Control::default()).unwrap();
+    let block = light
+        .block
+        .expect("a box's silhouette is taken for a block");
+    assert!((block.height - 80.0).abs() < 3.0, "{block:?}");
+    let yaw = block.yaw.to_degrees();
+    assert!(
+        (yaw - 35.0).abs() < 3.0 || (yaw - 125.0).abs() < 3.0,
+        "{block:?}"
+    );
+    assert!(light.light.iou > 0.8, "{:?}", light.light);
+    let e = light.light.elevation.to_degrees();
+    // The shadow lies whole in the quad: the light found is the one that cast it.
+    assert!((e - 35.0).abs() < 4.0, "elevation {e}");
+    let da = (light.light.azimuth - v[1].atan2(v[0])).to_degrees().abs();
+    assert!(da < 3.0, "azimuth off by {da}°");
+    // Energy: every ray carries its share of the withheld light; the faces reflect some
+    // and the base some more (totally), so less lands, never more.
+    assert!((light.withheld - (LIT - DARK) as f64).abs() < 0.02);
+    let ratio = light.total / (light.withheld * light.footprint_area);
+    assert!((0.3..0.95).contains(&ratio), "transmitted {ratio}");
+    // A turned body from the same mask is no block.
+    let turned = lens::LensParams {
+        shape: lens::BodyShape::Turned,
+        ..p
+    };
+    let l2 = lens::gather(&image, &mask, &quad, &turned, 1.0, &Control::default()).unwrap();
+    assert!(l2.block.is_none());
 }
