@@ -435,6 +435,33 @@ pub(crate) mod tests {
     }
 
     #[test]
+    fn degenerate_masks_give_no_box_or_a_finite_one() {
+        let t = 30f64.to_radians();
+        let one = |w: usize, h: usize, f: &dyn Fn(usize, usize) -> bool| {
+            Plane::from_fn(w, h, |x, y| f(x, y) as u8 as f32)
+        };
+        assert!(fit(&Plane::new(50, 40), t).is_none(), "empty");
+        for mask in [
+            one(50, 40, &|x, y| x == 20 && y == 10),
+            one(50, 40, &|_, y| y == 10),
+            one(50, 40, &|x, _| x == 20),
+            one(50, 40, &|_, _| true),
+            one(1, 1, &|_, _| true),
+        ] {
+            if let Some(f) = fit(&mask, t) {
+                let c = f.cuboid;
+                assert!(
+                    f.score.is_finite()
+                        && c.height > 0.0
+                        && c.half.iter().all(|v| v.is_finite() && *v > 0.0)
+                        && f.foot_y.is_finite(),
+                    "{f:?}"
+                );
+            }
+        }
+    }
+
+    #[test]
     fn the_distance_is_exact_inside_and_out() {
         let cub = Cuboid {
             centre: [10.0, 5.0],
