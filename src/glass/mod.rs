@@ -7,8 +7,8 @@
 //! 2. [`refract`] and [`view`]: that background seen through the object, half from each
 //!    pixel's lookup displaced along the refracted view ray through the thickness the
 //!    recovered depth gives (index 1 bends nothing; thin parts bend less than thick ones),
-//!    half from the view ray traced through the focused light's glass body of revolution
-//!    ([`TRACED_SHARE`]), standing, or lying when the photo shows a hole through the
+//!    half from the view ray traced through the focused light's glass body of revolution,
+//!    or a block's box ([`TRACED_SHARE`]), standing, or lying when the photo shows a hole through the
 //!    object ([`opening`]);
 //! 3. [`specular`]: the opaque object's highlights kept (what rises above its
 //!    diffuse shading) and a Fresnel rim that reflects more at grazing angles;

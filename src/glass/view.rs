@@ -1,6 +1,6 @@
 //! The view through the body: each pixel's view ray traced through the glass body the
 //! focused light uses ([`crate::lens::proxy::Body`], a solid of revolution from the
-//! silhouette, standing on the floor), refracted in and out (Snell, Fresnel, total internal
+//! silhouette, or the box of a block's, standing on the floor), refracted in and out (Snell, Fresnel, total internal
 //! reflection), to where it meets the floor behind the object, or, leaving upwards, to the
 //! far background above it.
 //!
@@ -53,7 +53,9 @@ pub struct Pose {
     /// The camera's downward tilt, radians.
     pub tilt: f64,
     /// The body lies on the floor (a ring, [`super::opening`]): the lowest body the
-    /// silhouette allows ([`Body::fitted`]), not one slice per row ([`Body::from_mask`]).
+    /// silhouette allows ([`Body::fitted`]), not the standing one the focused light's
+    /// silhouette gives, one slice per row or a block's box ([`Body::for_light`], told
+    /// from the silhouette whatever the focused look's `lens.shape`).
     pub lying: bool,
 }
 
@@ -63,7 +65,7 @@ impl Pose {
         if self.lying {
             Body::fitted(coverage, self.tilt)
         } else {
-            Body::from_mask(coverage, self.tilt)
+            Body::for_light(coverage, self.tilt, crate::lens::BodyShape::Auto)
         }
     }
 }
@@ -85,9 +87,12 @@ pub fn trace_view_every(
     // The silhouette's rows give whole-pixel widths: a staircase whose steps would show as
     // bands through the glass; and a profile interpolated linearly between its samples has
     // a slope, so a normal, constant between them: facets. So the profile is taken at
-    // UPSAMPLE times its samples and smoothed along the height.
-    body.radius = smooth_profile(&upsample(&body.radius, UPSAMPLE), 3.0 * UPSAMPLE as f64);
-    body.axis_x = smooth_profile(&upsample(&body.axis_x, UPSAMPLE), 3.0 * UPSAMPLE as f64);
+    // UPSAMPLE times its samples and smoothed along the height. A block's faces are flat
+    // already, and its profile unused.
+    if body.cuboid.is_none() {
+        body.radius = smooth_profile(&upsample(&body.radius, UPSAMPLE), 3.0 * UPSAMPLE as f64);
+        body.axis_x = smooth_profile(&upsample(&body.axis_x, UPSAMPLE), 3.0 * UPSAMPLE as f64);
+    }
     let (ct, st) = (body.cos_t, body.sin_t);
     let v = [0.0, ct, -st];
     let front = -(2.0 * body.max_radius + body.height + 10.0);
