@@ -244,10 +244,16 @@ mod tests {
         lying: false,
     };
 
-    /// A tall solid cylinder's silhouette on a 120 × 160 grid.
+    /// A tall solid cylinder's silhouette on a 120 × 160 grid, seen from STANDING's tilt: its
+    /// sides and its caps' ellipses (a plain rectangle would be a box seen face on, and
+    /// taken for a block).
     fn cylinder() -> Plane {
+        let b = 20.0 * STANDING.tilt.sin();
         Plane::from_fn(120, 160, |x, y| {
-            ((40..80).contains(&x) && (20..140).contains(&y)) as u8 as f32
+            let (dx, fy) = ((x as f64 + 0.5 - 60.0) / 20.0, y as f64 + 0.5);
+            let cap = |c: f64| dx * dx + ((fy - c) / b).powi(2) < 1.0;
+            ((dx.abs() < 1.0 && (20.0..140.0).contains(&fy)) || cap(20.0) || cap(140.0)) as u8
+                as f32
         })
     }
 

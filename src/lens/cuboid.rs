@@ -15,11 +15,21 @@ use crate::raster::Plane;
 use rayon::prelude::*;
 
 /// The intersection over union of the best box's silhouette with the mask above which the
-/// object is taken for a block: midway between the tune half's cube (0.963; the renders'
+/// object may be a block: midway between the tune half's cube (0.963; the renders'
 /// perspective bends its outline a little) and its closest round object, the tumbler
-/// (0.942). The other masks fall on the same sides: the held-out and an unseen cube 0.963,
-/// the other tumblers 0.942, every other shape 0.90 or less.
+/// (0.942). The other reference masks fall on the same sides (the held-out and unseen
+/// cubes 0.963–0.967, a slab 0.957, the other tumblers 0.942, every other shape 0.90 or
+/// less), but a tall, narrow cylinder passes it too (0.98 for one 40 px wide and 120 tall):
+/// its sides fill most of its outline, and only its ends tell its rim's ellipse from a
+/// box's corners, hence [`ACCEPT_ENDS`].
 pub const ACCEPT_IOU: f64 = 0.953;
+
+/// The intersection over union over the silhouette's ends ([`BoxFit::ends`]) above which
+/// a silhouette that passes [`ACCEPT_IOU`] is taken for a block: midway between the tune
+/// half's cube (0.956) and its tumbler (0.892). Held out and unseen: the cubes 0.956–0.965,
+/// the slab 0.941; the tumblers 0.892, the tall cylinder above 0.893, every other shape
+/// 0.892 or less.
+pub const ACCEPT_ENDS: f64 = 0.92;
 
 /// The side of the coarse raster the candidates' silhouettes are scored on, cells.
 const COARSE_SIDE: usize = 64;
@@ -110,6 +120,16 @@ pub struct BoxFit {
     pub foot_y: f64,
     /// Intersection over union of its silhouette with the mask.
     pub score: f64,
+    /// The same over the silhouette's ends only: the rows of its top face and of its floor
+    /// corners.
+    pub ends: f64,
+}
+
+impl BoxFit {
+    /// Whether the silhouette is taken for a block's ([`ACCEPT_IOU`], [`ACCEPT_ENDS`]).
+    pub fn is_block(&self) -> bool {
+        self.score >= ACCEPT_IOU && self.ends >= ACCEPT_ENDS
+    }
 }
 
 /// The box whose silhouette under a camera tilted down by `tilt` best matches `mask` (its
@@ -195,10 +215,20 @@ pub fn fit(mask: &Plane, tilt: f64) -> Option<BoxFit> {
         .map(|yaw| best_of(yaw, &shares, &tops, &fine))
         .reduce(|| None, pick);
     let c = best?;
+    // The ends, where a box shows its top face and its floor corners and a turned body the
+    // ellipses of its rim and base.
+    let (yaw_s, yaw_c) = c.yaw.sin_cos();
+    let e = c.cuboid.half[0] * yaw_s + c.cuboid.half[1] * yaw_c;
+    let (top_band, bottom_band) = (2.0 * e * frame.st * c.top, 2.0 * e * frame.st);
+    let (ya, yb) = (frame.y0, frame.y0 + frame.span);
+    let mut poly = Vec::with_capacity(8);
+    silhouette(&c.cuboid, c.foot_y, frame.st, frame.ct, c.top, &mut poly);
+    let ends = fine.iou_where(&poly, |y| y <= ya + top_band || y >= yb - bottom_band);
     Some(BoxFit {
         cuboid: c.cuboid,
         foot_y: c.foot_y,
         score: c.score,
+        ends,
     })
 }
 
@@ -295,9 +325,17 @@ impl Raster {
 
     /// Intersection over union of the convex polygon `poly` with the raster's cells.
     fn iou(&self, poly: &[[f64; 2]]) -> f64 {
+        self.iou_where(poly, |_| true)
+    }
+
+    /// [`Raster::iou`] over the rows whose centre's image y `rows` keeps.
+    fn iou_where(&self, poly: &[[f64; 2]], rows: impl Fn(f64) -> bool) -> f64 {
         let (mut inter, mut union) = (0usize, 0usize);
         for j in 0..self.height {
             let y = self.origin[1] + (j as f64 + 0.5) * self.cell;
+            if !rows(y) {
+                continue;
+            }
             let span = row_span(poly, y);
             let row = &self.inside[j * self.width..(j + 1) * self.width];
             for (i, &b) in row.iter().enumerate() {
@@ -425,13 +463,25 @@ pub(crate) mod tests {
     }
 
     #[test]
-    fn a_disc_is_not_a_box() {
+    fn a_disc_and_a_tall_cylinder_are_not_boxes() {
         let mask = Plane::from_fn(200, 200, |x, y| {
             let (dx, dy) = (x as f64 + 0.5 - 100.0, y as f64 + 0.5 - 100.0);
             ((dx * dx + dy * dy).sqrt() < 70.0) as u8 as f32
         });
         let f = fit(&mask, 30f64.to_radians()).unwrap();
-        assert!(f.score < ACCEPT_IOU, "{f:?}");
+        assert!(!f.is_block(), "{f:?}");
+        // A tall, narrow cylinder: its outline is nearly all sides, and only its ends
+        // tell its rim's ellipses from a box's corners.
+        let t = 30f64.to_radians();
+        let b = 20.0 * t.sin();
+        let tall = Plane::from_fn(120, 200, |x, y| {
+            let (dx, fy) = ((x as f64 + 0.5 - 60.0) / 20.0, y as f64 + 0.5);
+            let cap = |c: f64| dx * dx + ((fy - c) / b).powi(2) < 1.0;
+            ((dx.abs() < 1.0 && (20.0..160.0).contains(&fy)) || cap(20.0) || cap(160.0)) as u8
+                as f32
+        });
+        let f = fit(&tall, t).unwrap();
+        assert!(f.score >= ACCEPT_IOU && !f.is_block(), "{f:?}");
     }
 
     #[test]

@@ -124,7 +124,7 @@ pub struct LensParams {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum BodyShape {
-    /// A block where the silhouette is a box's ([`cuboid::ACCEPT_IOU`]), else a body of
+    /// A block where the silhouette is a box's ([`cuboid::BoxFit::is_block`]), else a body of
     /// revolution.
     #[default]
     Auto,

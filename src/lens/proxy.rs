@@ -103,12 +103,12 @@ impl Body {
 
     /// The body of `mask` for the focused light, of the `shape` asked for: under
     /// [`BodyShape::Auto`] the box whose silhouette it is, where one matches
-    /// ([`cuboid::fit`] to [`cuboid::ACCEPT_IOU`]), else the body of revolution of
+    /// ([`cuboid::fit`], [`cuboid::BoxFit::is_block`]), else the body of revolution of
     /// [`Body::from_mask`].
     pub fn for_light(mask: &Plane, tilt: f64, shape: BodyShape) -> Option<Body> {
         let block = match shape {
             BodyShape::Turned => None,
-            BodyShape::Auto => cuboid::fit(mask, tilt).filter(|f| f.score >= cuboid::ACCEPT_IOU),
+            BodyShape::Auto => cuboid::fit(mask, tilt).filter(|f| f.is_block()),
             BodyShape::Block => cuboid::fit(mask, tilt),
         };
         let Some(cuboid::BoxFit {
