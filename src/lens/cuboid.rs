@@ -7,9 +7,9 @@
 //! a rectangle face on), and its outline fixes its yaw φ, its two sides and its height up to
 //! the one symmetry a box has (turned by 90° with its sides swapped). So the box is searched
 //! over φ and the share of its width each side takes, each candidate's size set by the
-//! silhouette's width and height, and kept only when its hexagon matches the mask closely
-//! ([`ACCEPT_IOU`]): a round silhouette, whose best hexagon leaves its arcs out, keeps its
-//! body of revolution.
+//! silhouette's width and height, and kept only when its hexagon matches the mask closely,
+//! as a whole ([`ACCEPT_IOU`]) and at its ends ([`ACCEPT_ENDS`]): a round silhouette, whose
+//! best hexagon leaves its arcs out, keeps its body of revolution.
 
 use crate::raster::Plane;
 use rayon::prelude::*;
@@ -137,21 +137,9 @@ impl BoxFit {
 /// the yaw, the sides' shares of the width and the top face's foreshortening, then a fine
 /// one around the best on a finer raster.
 pub fn fit(mask: &Plane, tilt: f64) -> Option<BoxFit> {
-    let (w, h) = (mask.width, mask.height);
-    let (mut x0, mut x1, mut y0, mut y1) = (usize::MAX, 0usize, usize::MAX, 0usize);
-    for y in 0..h {
-        for x in 0..w {
-            if mask.data[y * w + x] > 0.0 {
-                x0 = x0.min(x);
-                x1 = x1.max(x + 1);
-                y0 = y0.min(y);
-                y1 = y1.max(y + 1);
-            }
-        }
-    }
-    if x0 >= x1 || y0 >= y1 {
-        return None;
-    }
+    let b = crate::raster::bounding_box(mask, 0.0)?;
+    let (x0, y0) = (b.x as usize, b.y as usize);
+    let (x1, y1) = (x0 + b.width, y0 + b.height);
     let frame = Frame {
         x0: x0 as f64,
         y0: y0 as f64,
@@ -399,15 +387,15 @@ pub(crate) fn row_span(poly: &[[f64; 2]], y: f64) -> Option<(f64, f64)> {
         if y < ya || y > yb {
             continue;
         }
-        let x = if (q[1] - p[1]).abs() < 1e-12 {
-            lo = lo.min(p[0].min(q[0]));
-            hi = hi.max(p[0].max(q[0]));
-            continue;
+        // A horizontal edge holds the whole of its span; any other crosses y once.
+        let (a, b) = if (q[1] - p[1]).abs() < 1e-12 {
+            (p[0].min(q[0]), p[0].max(q[0]))
         } else {
-            p[0] + (y - p[1]) / (q[1] - p[1]) * (q[0] - p[0])
+            let x = p[0] + (y - p[1]) / (q[1] - p[1]) * (q[0] - p[0]);
+            (x, x)
         };
-        lo = lo.min(x);
-        hi = hi.max(x);
+        lo = lo.min(a);
+        hi = hi.max(b);
     }
     (lo <= hi).then_some((lo, hi))
 }
@@ -438,10 +426,7 @@ pub(crate) mod tests {
         };
         let mask = box_mask(&truth, 220.0, t, 300, 260);
         let f = fit(&mask, t).unwrap();
-        assert!(
-            f.score >= ACCEPT_IOU,
-            "a box's mask is taken for a box: {f:?}"
-        );
+        assert!(f.is_block(), "a box's mask is taken for a box: {f:?}");
         let (got, foot_y) = (f.cuboid, f.foot_y);
         // The box turned by 90° with its sides swapped is the same box.
         let (yaw, half) = if (got.yaw - truth.yaw).abs() < 0.3 {

@@ -193,22 +193,16 @@ fn box_footprint(
     light: &LightFit,
     out: &mut [bool],
 ) {
-    let v = light.ray_direction();
-    let lamp = light.position(body);
-    let top = lamp.map_or(cub.height, |l| cub.height.min(0.9 * l[2]));
+    let caster = Caster::new(body, light);
+    let top = caster
+        .lamp
+        .map_or(cub.height, |l| cub.height.min(0.9 * l[2]));
     let pts: Vec<[f64; 2]> = cub
         .corners()
         .iter()
-        .map(|&p| {
-            let z = p[2].min(top);
-            let f = match lamp {
-                None => [p[0] + v[0] * z / -v[2], p[1] + v[1] * z / -v[2]],
-                Some(l) => {
-                    let k = l[2] / (l[2] - z);
-                    [l[0] + (p[0] - l[0]) * k, l[1] + (p[1] - l[1]) * k]
-                }
-            };
-            body.floor_to_image(f[0], f[1])
+        .filter_map(|&p| {
+            let (f, _) = caster.cast([p[0], p[1], p[2].min(top)])?;
+            Some(body.floor_to_image(f[0], f[1]))
         })
         .collect();
     let mut poly = Vec::with_capacity(8);
@@ -238,27 +232,58 @@ fn slice_discs<'a>(
     body: &'a Body,
     light: &LightFit,
 ) -> impl Iterator<Item = ([f64; 2], f64, f64)> + 'a {
-    let cot = 1.0 / light.elevation.tan();
-    let (ca, sa) = (light.azimuth.cos(), light.azimuth.sin());
-    let lamp = light.position(body);
+    let caster = Caster::new(body, light);
     (0..SLICES).filter_map(move |s| {
         let z = body.height * (s as f64 + 0.5) / SLICES as f64;
         let (r, ax) = body.at(z);
         if r <= 0.0 {
             return None;
         }
-        let (fx, fd, r) = match lamp {
-            None => (ax + z * cot * ca, z * cot * sa, r),
+        let (f, k) = caster.cast([ax, 0.0, z])?;
+        let r = r * k;
+        Some((body.floor_to_image(f[0], f[1]), r, r * body.sin_t))
+    })
+}
+
+/// How `light` throws a point's straight shadow onto the floor: along its rays when it is
+/// parallel, from its position when it is a lamp ([`LightFit::position`]).
+struct Caster {
+    /// cot(E), and cos ψ and sin ψ: the shadow runs cot(E) along ψ per unit of height.
+    cot: f64,
+    ca: f64,
+    sa: f64,
+    lamp: Option<[f64; 3]>,
+}
+
+impl Caster {
+    fn new(body: &Body, light: &LightFit) -> Caster {
+        Caster {
+            cot: 1.0 / light.elevation.tan(),
+            ca: light.azimuth.cos(),
+            sa: light.azimuth.sin(),
+            lamp: light.position(body),
+        }
+    }
+
+    /// Where the point `p` (x, depth, z) throws its shadow on the floor (x, depth), and how
+    /// much a lamp magnifies what lies at its height (h / (h − z); 1 under parallel light);
+    /// `None` for a point at or above a lamp's height, whose shadow has no end.
+    fn cast(&self, p: [f64; 3]) -> Option<([f64; 2], f64)> {
+        let z = p[2];
+        match self.lamp {
+            None => Some((
+                [p[0] + z * self.cot * self.ca, p[1] + z * self.cot * self.sa],
+                1.0,
+            )),
             Some(l) => {
                 if l[2] <= z + 1e-6 {
                     return None;
                 }
                 let k = l[2] / (l[2] - z);
-                (l[0] + (ax - l[0]) * k, l[1] + (0.0 - l[1]) * k, r * k)
+                Some(([l[0] + (p[0] - l[0]) * k, l[1] + (p[1] - l[1]) * k], k))
             }
-        };
-        Some((body.floor_to_image(fx, fd), r, r * body.sin_t))
-    })
+        }
+    }
 }
 
 /// The cells (columns `i0..i1`, rows `j0..j1`) of `g` that an ellipse of centre `c` and

@@ -308,13 +308,12 @@ impl FocusedLight {
     pub fn shaped(&self, params: &LensParams, object_size: f64) -> Plane {
         let sigma_px = blur_sigma(params.focus, object_size, self.cell);
         let mut p = trace::gaussian_blur(&self.sharp, sigma_px / self.cell);
-        if self.block.is_none() {
-            trace::suppress_glow(&mut p, params.glow);
-        }
-        let gamma = if self.block.is_some() {
-            BLOCK_CONTRAST
-        } else {
-            CORE_CONTRAST
+        let gamma = match self.block {
+            Some(_) => BLOCK_CONTRAST,
+            None => {
+                trace::suppress_glow(&mut p, params.glow);
+                CORE_CONTRAST
+            }
         };
         trace::sharpen_cores(&mut p, gamma);
         p
