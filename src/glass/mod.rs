@@ -8,8 +8,8 @@
 //!    pixel's lookup displaced along the refracted view ray through the thickness the
 //!    recovered depth gives (index 1 bends nothing; thin parts bend less than thick ones),
 //!    half from the view ray traced through the focused light's glass body of revolution,
-//!    or a block's box ([`TRACED_SHARE`]), standing, or lying when the photo shows a hole through the
-//!    object ([`opening`]);
+//!    or a block's box ([`TRACED_SHARE`]), standing, or lying when the photo shows a hole
+//!    through the object ([`opening`]);
 //! 3. [`specular`]: the opaque object's highlights kept (what rises above its
 //!    diffuse shading) and a Fresnel rim that reflects more at grazing angles;
 //! 4. [`tint`]: Beer–Lambert absorption with the thickness, and the frosting blur of what
@@ -29,6 +29,7 @@ pub mod view;
 
 use crate::control::Control;
 use crate::error::try_vec;
+use crate::lens::proxy::Body;
 use crate::raster::{luminance, Image, Plane, Rect};
 use crate::{Error, Result};
 use background::Role;
@@ -367,25 +368,10 @@ pub struct GlassFrame {
     pub rgb: Vec<[f32; 3]>,
 }
 
-/// The view traced through the body for every pixel of `bg`'s frame (`fw × fh`), for the
-/// index `ior` ([`view::trace_view`]): what [`make_glass_with`] blends in. The body stands
-/// or lies as `pose` says; [`BodyPose::Auto`] lays it down where the photo shows a hole
-/// through it ([`opening::is_ring`]). It depends on the photo, the mask, the index and the
-/// pose only, so the pipe caches it apart from tint, frosting and the rest.
-pub fn trace_views(
-    bg: &Background,
-    fw: usize,
-    fh: usize,
-    ior: f64,
-    pose: BodyPose,
-) -> Result<TracedViews> {
-    let mut data = try_vec(STAGE, bg.coverage.len(), 0f32)?;
-    data.copy_from_slice(&bg.coverage);
-    let cov = Plane {
-        width: bg.width,
-        height: bg.height,
-        data,
-    };
+/// The body the view is traced through, as `pose` says; [`BodyPose::Auto`] lays it down
+/// where the photo shows a hole through it ([`opening::is_ring`]). It depends on the
+/// photo, the mask and the pose only, so the pipe caches it apart from the index.
+pub fn glass_body(bg: &Background, pose: BodyPose) -> Result<GlassBody> {
     let lying = match pose {
         BodyPose::Auto => opening::is_ring_background(bg)?,
         BodyPose::Standing => false,
@@ -395,9 +381,55 @@ pub fn trace_views(
         tilt: crate::lens::CAMERA_TILT_DEG.to_radians(),
         lying,
     };
-    Ok(TracedViews {
-        views: view::trace_view(&cov, bg.margin, fw, fh, ior, pose)?,
+    Ok(GlassBody {
+        body: pose.traced_body(&coverage(bg)?),
         lying,
+    })
+}
+
+/// What [`glass_body`] gives: the body (`None` for an empty mask) and whether it lies.
+#[derive(Clone, Debug)]
+pub struct GlassBody {
+    pub body: Option<Body>,
+    pub lying: bool,
+}
+
+/// `bg`'s coverage as a plane.
+fn coverage(bg: &Background) -> Result<Plane> {
+    let mut data = try_vec(STAGE, bg.coverage.len(), 0f32)?;
+    data.copy_from_slice(&bg.coverage);
+    Ok(Plane {
+        width: bg.width,
+        height: bg.height,
+        data,
+    })
+}
+
+/// The view traced through `body` for every pixel of `bg`'s frame (`fw × fh`), for the
+/// index `ior` ([`view::trace_through`]): what [`make_glass_with`] blends in. It depends
+/// on the photo, the mask, the pose and the index only, so the pipe caches it apart from
+/// tint, frosting and the rest.
+pub fn trace_views(
+    bg: &Background,
+    body: &GlassBody,
+    fw: usize,
+    fh: usize,
+    ior: f64,
+) -> Result<TracedViews> {
+    let views = match &body.body {
+        Some(b) => Some(view::trace_through(
+            b,
+            &coverage(bg)?,
+            bg.margin,
+            fw,
+            fh,
+            ior,
+        )?),
+        None => None,
+    };
+    Ok(TracedViews {
+        views,
+        lying: body.lying,
     })
 }
 
@@ -419,7 +451,8 @@ pub fn make_glass(
     tint: [f32; 3],
     p: &GlassParams,
 ) -> Result<GlassFrame> {
-    let traced = trace_views(bg, depth.width, depth.height, ior, p.body)?;
+    let body = glass_body(bg, p.body)?;
+    let traced = trace_views(bg, &body, depth.width, depth.height, ior)?;
     make_glass_with(
         bg,
         depth,
@@ -641,7 +674,7 @@ mod tests {
 
     #[test]
     fn auto_lays_a_ring_down_and_stands_a_ball_and_the_pose_is_obeyed() {
-        let (image, mask, frame, depth) = scene(96, 80);
+        let (image, mask, frame, _) = scene(96, 80);
         // The same disc with a dark hole in its middle: a ring.
         let ring = Image::from_fn(96, 80, |x, y| {
             let r = ((x as f32 - 48.0).powi(2) + (y as f32 - 40.0).powi(2)).sqrt();
@@ -653,8 +686,7 @@ mod tests {
         });
         let ball = reconstruct(&image, &mask, frame, 8, 1, &Control::default()).unwrap();
         let ring = reconstruct(&ring, &mask, frame, 8, 1, &Control::default()).unwrap();
-        let (w, h) = (depth.width, depth.height);
-        let lies = |bg: &Background, pose| trace_views(bg, w, h, 1.5, pose).unwrap().lying;
+        let lies = |bg: &Background, pose| glass_body(bg, pose).unwrap().lying;
         assert!(!lies(&ball, BodyPose::Auto) && lies(&ring, BodyPose::Auto));
         assert!(lies(&ball, BodyPose::Lying) && !lies(&ring, BodyPose::Standing));
         for p in BodyPose::ALL {

@@ -1,8 +1,8 @@
 //! The view through the body: each pixel's view ray traced through the glass body the
 //! focused light uses ([`crate::lens::proxy::Body`], a solid of revolution from the
-//! silhouette, or the box of a block's, standing on the floor), refracted in and out (Snell, Fresnel, total internal
-//! reflection), to where it meets the floor behind the object, or, leaving upwards, to the
-//! far background above it.
+//! silhouette, or the box of a block's, standing on the floor), refracted in and out (Snell,
+//! Fresnel, total internal reflection), to where it meets the floor behind the object, or,
+//! leaving upwards, to the far background above it.
 //!
 //! A glass body is a thick lens: a bottle or a tumbler shows the floor behind it inverted and
 //! squeezed from side to side, gathered from a strip wider than itself; a sphere shows it
@@ -43,8 +43,24 @@ pub fn trace_view(
     ior: f64,
     pose: Pose,
 ) -> Result<Option<Vec<View>>> {
+    let Some(body) = pose.traced_body(coverage) else {
+        return Ok(None);
+    };
+    trace_through(&body, coverage, margin, fw, fh, ior).map(Some)
+}
+
+/// [`trace_view`] through a body already made ([`Pose::traced_body`]): the body depends on
+/// the mask and the pose only, the view on the index too.
+pub fn trace_through(
+    body: &Body,
+    coverage: &Plane,
+    margin: usize,
+    fw: usize,
+    fh: usize,
+    ior: f64,
+) -> Result<Vec<View>> {
     let covered = coverage.data.iter().filter(|c| **c > 0.0).count();
-    trace_view_every(coverage, margin, fw, fh, ior, pose, view_step(covered))
+    trace_body_every(body, coverage, margin, fw, fh, ior, view_step(covered))
 }
 
 /// How the body stands before the camera.
@@ -68,6 +84,21 @@ impl Pose {
             Body::for_light(coverage, self.tilt, crate::lens::BodyShape::Auto)
         }
     }
+
+    /// [`Pose::body`] made ready for the view: the silhouette's rows give whole-pixel
+    /// widths, a staircase whose steps would show as bands through the glass; and a profile
+    /// interpolated linearly between its samples has a slope, so a normal, constant between
+    /// them: facets. So a body of revolution's profile is taken at UPSAMPLE times its
+    /// samples and smoothed along the height. A block's faces are flat already, and its
+    /// profile unused.
+    pub fn traced_body(&self, coverage: &Plane) -> Option<Body> {
+        let mut body = self.body(coverage)?;
+        if body.cuboid.is_none() {
+            body.radius = smooth_profile(&upsample(&body.radius, UPSAMPLE), 3.0 * UPSAMPLE as f64);
+            body.axis_x = smooth_profile(&upsample(&body.axis_x, UPSAMPLE), 3.0 * UPSAMPLE as f64);
+        }
+        Some(body)
+    }
 }
 
 /// [`trace_view`] with the rays traced every `step` pixels and interpolated between.
@@ -80,19 +111,23 @@ pub fn trace_view_every(
     pose: Pose,
     step: usize,
 ) -> Result<Option<Vec<View>>> {
-    let step = step.max(1);
-    let Some(mut body) = pose.body(coverage) else {
+    let Some(body) = pose.traced_body(coverage) else {
         return Ok(None);
     };
-    // The silhouette's rows give whole-pixel widths: a staircase whose steps would show as
-    // bands through the glass; and a profile interpolated linearly between its samples has
-    // a slope, so a normal, constant between them: facets. So the profile is taken at
-    // UPSAMPLE times its samples and smoothed along the height. A block's faces are flat
-    // already, and its profile unused.
-    if body.cuboid.is_none() {
-        body.radius = smooth_profile(&upsample(&body.radius, UPSAMPLE), 3.0 * UPSAMPLE as f64);
-        body.axis_x = smooth_profile(&upsample(&body.axis_x, UPSAMPLE), 3.0 * UPSAMPLE as f64);
-    }
+    trace_body_every(&body, coverage, margin, fw, fh, ior, step).map(Some)
+}
+
+/// [`trace_through`] every `step` pixels, interpolated between.
+fn trace_body_every(
+    body: &Body,
+    coverage: &Plane,
+    margin: usize,
+    fw: usize,
+    fh: usize,
+    ior: f64,
+    step: usize,
+) -> Result<Vec<View>> {
+    let step = step.max(1);
     let (ct, st) = (body.cos_t, body.sin_t);
     let v = [0.0, ct, -st];
     let front = -(2.0 * body.max_radius + body.height + 10.0);
@@ -114,14 +149,14 @@ pub fn trace_view_every(
             return o;
         }
         let z = (body.foot[1] - py - front * st) / ct;
-        let Some(p) = trace::entry(&body, [px, front, z], v, eps) else {
+        let Some(p) = trace::entry(body, [px, front, z], v, eps) else {
             return o;
         };
-        let Some((inside, t_in)) = trace::enter(&body, p, v, ior) else {
+        let Some((inside, t_in)) = trace::enter(body, p, v, ior) else {
             return o;
         };
         o.reflected = (1.0 - t_in) as f32;
-        let Some((q, d, w)) = trace::leave(&body, p, inside, t_in, ior, eps, limit) else {
+        let Some((q, d, w)) = trace::leave(body, p, inside, t_in, ior, eps, limit) else {
             o.transmitted = 0.0;
             return o;
         };
@@ -144,7 +179,7 @@ pub fn trace_view_every(
                 *o = one(x as i64 + m, y as i64 + m);
             }
         });
-        return Ok(Some(out));
+        return Ok(out);
     }
     // Traced on a grid of `step` pixels and interpolated between its nodes: the view moves
     // smoothly over a turned body, and the export's cost stays bounded.
@@ -172,7 +207,7 @@ pub fn trace_view_every(
             };
         }
     });
-    Ok(Some(out))
+    Ok(out)
 }
 
 /// View rays traced per image, at most: past it the view is traced on a coarser grid and

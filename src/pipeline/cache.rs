@@ -4,8 +4,8 @@
 
 use super::inputs::Prepared;
 use super::RunStats;
-use crate::glass::TracedViews;
 use crate::glass::{Background, GlassFrame};
+use crate::glass::{GlassBody, TracedViews};
 use crate::lens::{FocusedLight, LensScene};
 use crate::projection::PlacedPlane;
 use crate::raster::{bounding_box, Plane, Rect};
@@ -90,7 +90,9 @@ pub(super) struct Cache {
     /// What the object hides, and the object made glass.
     pub background: StageCache<Background>,
     pub glass: StageCache<GlassFrame>,
-    /// The view traced through the glass body: the mask's and the index's only.
+    /// The glass body the view is traced through (the mask's and the pose's only), and the
+    /// view traced through it (the index's too).
+    pub glass_body: StageCache<GlassBody>,
     pub glass_view: StageCache<TracedViews>,
     /// The object's bounding box for the last mask: scanning a 24 MP mask costs more than
     /// a whole α edit.
@@ -111,6 +113,7 @@ impl Cache {
             shaped: StageCache::new(2, |_| 0),
             background: StageCache::new(2, |_| 0),
             glass: StageCache::new(2, |_| 0),
+            glass_body: StageCache::new(2, |_| 0),
             glass_view: StageCache::new(2, |_| 0),
             bbox: None,
         }
@@ -143,6 +146,7 @@ impl Cache {
         self.shaped.clear();
         self.background.clear();
         self.glass.clear();
+        self.glass_body.clear();
         self.glass_view.clear();
         self.bbox = None;
         fft::clear_plans();

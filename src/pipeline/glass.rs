@@ -114,21 +114,22 @@ impl Pipeline {
             &Json(&tint_bits),
         ]);
         let (fw, fh) = (maps.depth.width, maps.depth.height);
-        let view_key = key_of(&[
-            &"glass view",
-            &bg_key,
-            &fw,
-            &fh,
-            &params.lens.ior.to_bits(),
-            &Json(&params.glass.body),
-        ]);
-        // Both caches hold two entries and a new glass touches one view, so whenever the
-        // glass is cached its view is too: asking for the view first costs a look-up.
+        let body_key = key_of(&[&"glass body", &bg_key, &Json(&params.glass.body)]);
+        let view_key = key_of(&[&body_key, &fw, &fh, &params.lens.ior.to_bits()]);
+        // The caches hold two entries each and a new glass touches one view and one body,
+        // so whenever the glass is cached its view and body are too: asking for them first
+        // costs a look-up. A change of index traces the view again through the same body.
+        let body = self
+            .cache
+            .glass_body
+            .run(body_key, "glass body", stats, || {
+                glass::glass_body(&background, params.glass.body)
+            })?;
         let views = self
             .cache
             .glass_view
             .run(view_key, "glass view", stats, || {
-                glass::trace_views(&background, fw, fh, params.lens.ior, params.glass.body)
+                glass::trace_views(&background, &body, fw, fh, params.lens.ior)
             })?;
         ctl.check()?;
         let glass = self.cache.glass.run(key, "glass", stats, || {
