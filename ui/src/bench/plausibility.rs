@@ -289,8 +289,9 @@ pub fn modes() -> Vec<(&'static str, EditParams)> {
 
 /// The traced caustic's own measures, against itself (r 1, offset 0): its concentration,
 /// and its silhouette share, the part of the real light inside the shadow that lies where
-/// the outline band falls (the share the measure gives light that is where it should be).
-pub fn traced_measures(r: &Reference) -> Result<Measures> {
+/// the outline band falls (the share the measure gives light that is where it should be);
+/// with its [`edge_share`].
+pub fn traced_measures(r: &Reference) -> Result<(Measures, f64)> {
     let mut c = traced_caustic(&r.caustic, &r.shadow);
     for (v, s) in c.data.iter_mut().zip(&r.shadow.data) {
         if *s <= 0.5 {
@@ -302,12 +303,13 @@ pub fn traced_measures(r: &Reference) -> Result<Measures> {
         ..EditParams::default()
     };
     p.projection.quad = Some(r.quad);
-    Ok(Measures {
+    let m = Measures {
         concentration: concentration(&c, &r.shadow),
         r: 1.0,
         offset: 0.0,
         silhouette: silhouette_share(&c, &r.mask, &r.quad, &p)?,
-    })
+    };
+    Ok((m, edge_share(&c, &r.shadow)))
 }
 
 /// Runs the plausibility table over `dir`, writing pictures to `images` when given.
@@ -331,8 +333,7 @@ pub fn run(dir: &Path, images: Option<&Path>) -> Result<()> {
     for r in &refs {
         let mut renders = Vec::new();
         let mut by_mode = Vec::new();
-        let traced = traced_measures(r)?;
-        let edge = edge_share(&traced_caustic(&r.caustic, &r.shadow), &r.shadow);
+        let (traced, edge) = traced_measures(r)?;
         if edge > EDGE_FLAG {
             flagged.push((r.tag.clone(), edge));
         }
@@ -460,10 +461,10 @@ mod tests {
                 caustic,
             }
         };
-        let hugging = traced_measures(&scene(58)).unwrap();
+        let (hugging, _) = traced_measures(&scene(58)).unwrap();
         // The σ = 1.5 px blur spreads a little of it past the band.
         assert!(hugging.silhouette > 0.7, "{hugging:?}");
-        let away = traced_measures(&scene(35)).unwrap();
+        let (away, _) = traced_measures(&scene(35)).unwrap();
         assert!(away.silhouette < 1e-9, "{away:?}");
         assert_eq!((away.r, away.offset), (1.0, 0.0));
     }
