@@ -239,10 +239,7 @@ fn render_glass_makes_the_object_glass_and_the_project_keeps_it() {
         p.layers[0].params.glass.body,
         caustics::glass::BodyPose::Lying
     );
-    let o = run(&["render", "--project", s(&proj), "-o", s(&again)]);
-    assert_eq!(o.code, 0, "{}", o.stderr);
-    let (c, _) = io::load_image(&again).unwrap();
-    assert!(same_bits(&b, &c), "the glass project renders differently");
+    assert_project_renders(&proj, &again, &b, "the glass project renders differently");
     // The body standing shows something else through the object.
     let standing = dir.path().join("standing.exr");
     let o = run(&[
@@ -430,10 +427,7 @@ fn render_light_sets_the_light_by_hand_and_the_project_keeps_it() {
         (l.direction, l.elevation, l.distance),
         (-20.0, 35.0, Some(3.0))
     );
-    let o = run(&["render", "--project", s(&proj), "-o", s(&again)]);
-    assert_eq!(o.code, 0, "{}", o.stderr);
-    let (c, _) = io::load_image(&again).unwrap();
-    assert!(same_bits(&b, &c), "the project renders another light");
+    assert_project_renders(&proj, &again, &b, "the project renders another light");
     // Out of range or malformed: refused by name, nothing written.
     for (light, needle) in [
         ("10,90", "lens.light.elevation"),
@@ -494,10 +488,12 @@ fn render_shape_chooses_the_glass_body_and_the_project_keeps_it() {
         p.layers[0].params.lens.shape,
         caustics::lens::BodyShape::Turned
     );
-    let o = run(&["render", "--project", s(&proj), "-o", s(&out("again.exr"))]);
-    assert_eq!(o.code, 0, "{}", o.stderr);
-    let (c, _) = io::load_image(&out("again.exr")).unwrap();
-    assert!(same_bits(&b, &c), "the project renders another body");
+    assert_project_renders(
+        &proj,
+        &out("again.exr"),
+        &b,
+        "the project renders another body",
+    );
     assert_fails_cleanly(
         dir.path(),
         &[&base[..], &["--shape", "cylinder", "-o", s(&out("x.exr"))]].concat(),

@@ -41,6 +41,25 @@ const POLARITY: &str = "Which symmetric features count: both polarities, bright 
 const SEARCH: &str = "How θ* is searched: every whole degree (the paper's search), or coarse \
     to fine (about 30 evaluations).";
 
+/// A labelled row of radio buttons over `value`, one per option (value, label, tooltip);
+/// `key` when one was picked.
+fn radio_row<T: PartialEq + Copy>(
+    ui: &mut egui::Ui,
+    label: &str,
+    value: &mut T,
+    options: &[(T, &str, &str)],
+    key: &'static str,
+) -> Option<&'static str> {
+    let mut changed = false;
+    ui.horizontal(|ui| {
+        ui.label(label);
+        for &(v, l, tip) in options {
+            changed |= ui.radio_value(value, v, l).on_hover_text(tip).changed();
+        }
+    });
+    changed.then_some(key)
+}
+
 /// The focused look's light: found from the shadow, or set by hand (starting from the light
 /// `found` for the shown result, if any). The key of what changed.
 fn light_controls(
@@ -99,37 +118,29 @@ pub fn show(ui: &mut egui::Ui, params: &EditParams, preview: &Preview) -> Option
     };
     let shown_theta = preview.maps.as_ref().map(|m| m.theta);
     ui.heading("Caustic");
-    ui.horizontal(|ui| {
-        ui.label("look");
-        for (v, l, tip) in [
+    note(radio_row(
+        ui,
+        "look",
+        &mut p.mode,
+        &[
             (Mode::Focused, "focused", MODE_FOCUSED),
             (Mode::Paper, "paper (eq. 1)", MODE_PAPER),
-        ] {
-            note(
-                ui.radio_value(&mut p.mode, v, l)
-                    .on_hover_text(tip)
-                    .changed()
-                    .then_some("mode"),
-            );
-        }
-    });
+        ],
+        "mode",
+    ));
     if p.mode == Mode::Focused {
         note(sliders(ui, &PARAMS, Group::Lens, &mut p));
-        ui.horizontal(|ui| {
-            ui.label("shape");
-            for (v, l, tip) in [
+        note(radio_row(
+            ui,
+            "shape",
+            &mut p.lens.shape,
+            &[
                 (BodyShape::Auto, "auto", BODY_AUTO),
                 (BodyShape::Turned, "turned", BODY_TURNED),
                 (BodyShape::Block, "block", BODY_BLOCK),
-            ] {
-                note(
-                    ui.radio_value(&mut p.lens.shape, v, l)
-                        .on_hover_text(tip)
-                        .changed()
-                        .then_some("lens.shape"),
-                );
-            }
-        });
+            ],
+            "lens.shape",
+        ));
         let shown = preview.maps.as_ref().and_then(|m| m.light.as_ref());
         note(light_controls(ui, &mut p, shown.map(|l| &l.light)));
         if let Some(l) = shown {

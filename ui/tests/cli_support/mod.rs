@@ -58,6 +58,15 @@ pub fn listing(dir: &Path) -> BTreeSet<String> {
 
 pub const QUAD: &str = "70,60 150,64 156,112 66,108";
 
+/// Asserts that `caustics render --project PROJECT -o OUT` succeeds and writes `expected`
+/// bit for bit (`what`: what a difference would mean).
+pub fn assert_project_renders(proj: &Path, out: &Path, expected: &caustics::Image, what: &str) {
+    let o = run(&["render", "--project", s(proj), "-o", s(out)]);
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    let (got, _) = io::load_image(out).unwrap();
+    assert!(same_bits(expected, &got), "{what}");
+}
+
 /// A 160×120 ball on a floor as an 8-bit sRGB PNG, and its mask.
 pub fn write_scene(dir: &Path) -> (PathBuf, PathBuf) {
     let (img, mask) = ball_scene(160, 120, 55.0, 45.0, 24.0);
