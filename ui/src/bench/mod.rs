@@ -54,6 +54,11 @@ pub struct BenchCmd {
     /// --glass, TAG_glass.png (opaque, traced glass, background alone, ours).
     #[arg(long, value_name = "DIR")]
     pub images: Option<PathBuf>,
+    /// With --plausibility: also the focused look under each scene's own light, set by hand
+    /// as `caustics render --light` would (rows "true light"): the lens without the light's
+    /// fit, so that the two errors can be told apart.
+    #[arg(long, requires = "plausibility")]
+    pub true_light: bool,
     /// Only the padding table: the preview's and the export's padding rules against a
     /// padding of 6 largest wavelengths, d = 1..20, on the demo's depth.
     #[arg(long)]
@@ -114,7 +119,7 @@ pub fn run(c: &BenchCmd) -> Result<()> {
         if c.glass {
             glass::run(&refs, c.images.as_deref())?;
         } else {
-            plausibility::run(&refs, c.images.as_deref())?;
+            plausibility::run(&refs, c.images.as_deref(), c.true_light)?;
         }
         println!("\nbench finished in {:.1} s", t0.elapsed().as_secs_f64());
         return Ok(());

@@ -6,7 +6,7 @@
 use super::metrics::*;
 use caustics::control::Control;
 use caustics::edit::EditParams;
-use caustics::lens::Mode;
+use caustics::lens::{LightSetting, Mode};
 use caustics::pipeline::{Inputs, Pipeline};
 use caustics::projection::Quad;
 use caustics::raster::{Image, Plane};
@@ -66,6 +66,29 @@ pub fn mid_height_elevation(shape: &str, foot_deg: f64) -> Option<f64> {
     let half = shape_height(shape)? / 2.0;
     let e = foot_deg.to_radians();
     Some((5.0 * e.sin() - half).atan2(5.0 * e.cos()).to_degrees())
+}
+
+/// The scene's own light as the engine's hand-set light ([`LightSetting`], what
+/// `caustics render --light` takes): the shadow's direction in the image under the
+/// engine's camera ([`caustics::lens::CAMERA_TILT_DEG`]), and the elevation and distance
+/// (in object heights) of the point light seen from the object's middle; `None` for a shape
+/// of unknown height.
+pub fn scene_light(r: &Reference) -> Option<LightSetting> {
+    let h = shape_height(&r.shape)?;
+    let (a, e) = (r.light.0.to_radians(), r.light.1.to_radians());
+    // The shadow runs along (−sin A, cos A) on the floor (x right, depth away).
+    let floor = a.cos().atan2(-a.sin());
+    let sin_t = caustics::lens::CAMERA_TILT_DEG.to_radians().sin();
+    let direction = (floor.sin() * sin_t)
+        .atan2(floor.cos())
+        .to_degrees()
+        .rem_euclid(360.0);
+    let (run, rise) = (5.0 * e.cos(), 5.0 * e.sin() - h / 2.0);
+    Some(LightSetting {
+        direction,
+        elevation: rise.atan2(run).to_degrees(),
+        distance: Some(run.hypot(rise) / h),
+    })
 }
 
 pub fn parse_quad(text: &str) -> Option<Quad> {
@@ -213,8 +236,9 @@ fn heat(p: &Plane, rect: caustics::Rect, shadow: &Plane) -> Vec<[f32; 4]> {
     out
 }
 
-/// `TAG.jpg`: the traced caustic, the paper's and the focused edit, tone-mapped alike;
-/// `TAG_heat.png`: C, A(paper), A(focused) around the shadow, each to its own maximum.
+/// `TAG.jpg`: the traced caustic, the paper's and the focused edit (and the focused edit
+/// under the true light, with `--true-light`), tone-mapped alike; `TAG_heat.png`: C and
+/// each edit's added light around the shadow, each to its own maximum.
 fn write_pictures(dir: &Path, r: &Reference, renders: &[(Image, Plane)]) -> Result<()> {
     std::fs::create_dir_all(dir).map_err(|e| Error::Io {
         path: dir.to_path_buf(),
@@ -313,7 +337,7 @@ pub fn traced_measures(r: &Reference) -> Result<(Measures, f64)> {
 }
 
 /// Runs the plausibility table over `dir`, writing pictures to `images` when given.
-pub fn run(dir: &Path, images: Option<&Path>) -> Result<()> {
+pub fn run(dir: &Path, images: Option<&Path>, true_light: bool) -> Result<()> {
     let refs = load_references(dir)?;
     println!(
         "\n## Plausibility against particle-traced caustics ({} scenes in {})\n",
@@ -363,6 +387,28 @@ pub fn run(dir: &Path, images: Option<&Path>) -> Result<()> {
             );
             add(name, &m);
             by_mode.push(m);
+            renders.push((img, added));
+        }
+        // The focused look under the scene's own light, set by hand: what the lens gives
+        // when the light's fit is taken out of it. Not counted in the targets.
+        if let Some(set) = scene_light(r).filter(|_| true_light) {
+            let mut p = EditParams::default();
+            p.lens.light = Some(set);
+            let (m, img, added, _) = measure(r, &p)?;
+            println!(
+                "| {} | {} | true light | {:.2} | {:.2} | {:.3} | {:.3} | set by hand: \
+                 --light {:.0},{:.0},{:.1} |",
+                r.tag,
+                r.split,
+                m.concentration,
+                m.r,
+                m.offset,
+                m.silhouette,
+                set.direction,
+                set.elevation,
+                set.distance.unwrap_or(f64::INFINITY)
+            );
+            add("true light", &m);
             renders.push((img, added));
         }
         let (paper, focused) = (by_mode[0], by_mode[1]);
@@ -467,6 +513,48 @@ mod tests {
         let (away, _) = traced_measures(&scene(35)).unwrap();
         assert!(away.silhouette < 1e-9, "{away:?}");
         assert_eq!((away.r, away.offset), (1.0, 0.0));
+    }
+
+    #[test]
+    fn the_scenes_own_light_is_the_point_light_seen_from_the_objects_middle() {
+        let sphere = |az: f64| Reference {
+            tag: "sphere".into(),
+            light: (az, 45.0),
+            shape: "sphere".into(),
+            split: "tune".into(),
+            photo: Image::new(1, 1),
+            mask: Plane::new(1, 1),
+            shadow: Plane::new(1, 1),
+            quad: [[0.0; 2]; 4],
+            caustic: Plane::new(1, 1),
+        };
+        // A light to the right throws the shadow to the left; one behind the camera, away.
+        let right = scene_light(&sphere(90.0)).unwrap();
+        assert!((right.direction - 180.0).abs() < 1e-9, "{right:?}");
+        let behind = scene_light(&sphere(0.0)).unwrap();
+        assert!((behind.direction - 90.0).abs() < 1e-9, "{behind:?}");
+        // 5 units from the foot at 45°, seen from 0.9 up: 36.7°, 4.41 units = 2.45 heights.
+        assert!((right.elevation - 36.7).abs() < 0.05, "{right:?}");
+        assert!((right.distance.unwrap() - 2.45).abs() < 0.01, "{right:?}");
+        // What the engine makes of it: the floor azimuth of the shadow, the same elevation.
+        let tilt = caustics::lens::CAMERA_TILT_DEG.to_radians();
+        let fit = right.to_fit(tilt);
+        assert!((fit.azimuth - std::f64::consts::PI).abs() < 1e-9, "{fit:?}");
+        let oblique = scene_light(&sphere(-130.0)).unwrap().to_fit(tilt);
+        let floor = (-130f64)
+            .to_radians()
+            .cos()
+            .atan2(130f64.to_radians().sin());
+        let d = (oblique.azimuth - floor).rem_euclid(std::f64::consts::TAU);
+        assert!(
+            d.min(std::f64::consts::TAU - d) < 1e-9,
+            "{oblique:?} against {floor}"
+        );
+        let knot = Reference {
+            shape: "knot".into(),
+            ..sphere(0.0)
+        };
+        assert!(scene_light(&knot).is_none());
     }
 
     #[test]
