@@ -369,9 +369,14 @@ pub struct GlassFrame {
 }
 
 /// The body the view is traced through, as `pose` says; [`BodyPose::Auto`] lays it down
-/// where the photo shows a hole through it ([`opening::is_ring`]). It depends on the
-/// photo, the mask and the pose only, so the pipe caches it apart from the index.
-pub fn glass_body(bg: &Background, pose: BodyPose) -> Result<GlassBody> {
+/// where the photo shows a hole through it ([`opening::is_ring`]). Standing, it has the
+/// `shape` the focused look's light goes through (`lens.shape`). It depends on the photo,
+/// the mask, the pose and the shape only, so the pipe caches it apart from the index.
+pub fn glass_body(
+    bg: &Background,
+    pose: BodyPose,
+    shape: crate::lens::BodyShape,
+) -> Result<GlassBody> {
     let lying = match pose {
         BodyPose::Auto => opening::is_ring_background(bg)?,
         BodyPose::Standing => false,
@@ -380,6 +385,7 @@ pub fn glass_body(bg: &Background, pose: BodyPose) -> Result<GlassBody> {
     let pose = view::Pose {
         tilt: crate::lens::CAMERA_TILT_DEG.to_radians(),
         lying,
+        shape,
     };
     Ok(GlassBody {
         body: pose.traced_body(&coverage(bg)?),
@@ -450,8 +456,9 @@ pub fn make_glass(
     ior: f64,
     tint: [f32; 3],
     p: &GlassParams,
+    shape: crate::lens::BodyShape,
 ) -> Result<GlassFrame> {
-    let body = glass_body(bg, p.body)?;
+    let body = glass_body(bg, p.body, shape)?;
     let traced = trace_views(bg, &body, depth.width, depth.height, ior)?;
     make_glass_with(
         bg,
@@ -643,6 +650,7 @@ pub fn mean_luminance(rgb: &[[f32; 3]]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::lens::BodyShape;
 
     /// A disc object on a textured floor, with a dome depth.
     fn scene(w: usize, h: usize) -> (Image, Plane, Rect, Plane) {
@@ -686,7 +694,11 @@ mod tests {
         });
         let ball = reconstruct(&image, &mask, frame, 8, 1, &Control::default()).unwrap();
         let ring = reconstruct(&ring, &mask, frame, 8, 1, &Control::default()).unwrap();
-        let lies = |bg: &Background, pose| glass_body(bg, pose).unwrap().lying;
+        let lies = |bg: &Background, pose| {
+            glass_body(bg, pose, crate::lens::BodyShape::Auto)
+                .unwrap()
+                .lying
+        };
         assert!(!lies(&ball, BodyPose::Auto) && lies(&ring, BodyPose::Auto));
         assert!(lies(&ball, BodyPose::Lying) && !lies(&ring, BodyPose::Standing));
         for p in BodyPose::ALL {
@@ -745,7 +757,7 @@ mod tests {
             highlights: 0.0,
             ..GlassParams::default()
         };
-        let g = make_glass(&bg, &depth, 32.0, 1.0, [1.0; 3], &p).unwrap();
+        let g = make_glass(&bg, &depth, 32.0, 1.0, [1.0; 3], &p, BodyShape::Auto).unwrap();
         // What the glass sees is the reconstruction with its fringe rebuilt: the
         // reconstruction itself under the mask, where the glass is pasted.
         let seen = bg.seen().unwrap();
@@ -777,8 +789,8 @@ mod tests {
             reflection: 0.0,
             ..GlassParams::default()
         };
-        let clear = make_glass(&bg, &depth, 32.0, 1.0, [1.0; 3], &p).unwrap();
-        let bent = make_glass(&bg, &depth, 32.0, 1.5, [1.0; 3], &p).unwrap();
+        let clear = make_glass(&bg, &depth, 32.0, 1.0, [1.0; 3], &p, BodyShape::Auto).unwrap();
+        let bent = make_glass(&bg, &depth, 32.0, 1.5, [1.0; 3], &p, BodyShape::Auto).unwrap();
         let inside: Vec<usize> = (0..48 * 48).filter(|&i| depth.data[i] > 0.3).collect();
         let diff: f64 = inside
             .iter()
@@ -786,7 +798,7 @@ mod tests {
             .sum::<f64>()
             / inside.len() as f64;
         assert!(diff > 0.02, "IOR 1.5 should move the checker: {diff}");
-        let red = make_glass(&bg, &depth, 32.0, 1.0, [1.0, 0.2, 0.2], &p).unwrap();
+        let red = make_glass(&bg, &depth, 32.0, 1.0, [1.0, 0.2, 0.2], &p, BodyShape::Auto).unwrap();
         let c = inside[inside.len() / 2];
         assert!(red.rgb[c][1] < 0.5 * clear.rgb[c][1] && red.rgb[c][0] == clear.rgb[c][0]);
         let frosted = make_glass(
@@ -796,6 +808,7 @@ mod tests {
             1.0,
             [1.0; 3],
             &GlassParams { frost: 1.0, ..p },
+            BodyShape::Auto,
         )
         .unwrap();
         let var = |g: &GlassFrame| {

@@ -70,9 +70,11 @@ pub struct Pose {
     pub tilt: f64,
     /// The body lies on the floor (a ring, [`super::opening`]): the lowest body the
     /// silhouette allows ([`Body::fitted`]), not the standing one the focused light's
-    /// silhouette gives, one slice per row or a block's box ([`Body::for_light`], told
-    /// from the silhouette whatever the focused look's `lens.shape`).
+    /// silhouette gives, one slice per row or a block's box ([`Body::for_light`]).
     pub lying: bool,
+    /// A standing body's shape, the focused look's `lens.shape`: the object is one glass,
+    /// so the view through it and the light through it go through the same body.
+    pub shape: crate::lens::BodyShape,
 }
 
 impl Pose {
@@ -81,7 +83,7 @@ impl Pose {
         if self.lying {
             Body::fitted(coverage, self.tilt)
         } else {
-            Body::for_light(coverage, self.tilt, crate::lens::BodyShape::Auto)
+            Body::for_light(coverage, self.tilt, self.shape)
         }
     }
 
@@ -277,6 +279,7 @@ mod tests {
     const STANDING: Pose = Pose {
         tilt: 0.5,
         lying: false,
+        shape: crate::lens::BodyShape::Auto,
     };
 
     /// A tall solid cylinder's silhouette on a 120 × 160 grid, seen from STANDING's tilt: its

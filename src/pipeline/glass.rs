@@ -112,9 +112,15 @@ impl Pipeline {
             &Json(&params.glass),
             &params.lens.ior.to_bits(),
             &Json(&tint_bits),
+            &Json(&params.lens.shape),
         ]);
         let (fw, fh) = (maps.depth.width, maps.depth.height);
-        let body_key = key_of(&[&"glass body", &bg_key, &Json(&params.glass.body)]);
+        let body_key = key_of(&[
+            &"glass body",
+            &bg_key,
+            &Json(&params.glass.body),
+            &Json(&params.lens.shape),
+        ]);
         let view_key = key_of(&[&body_key, &fw, &fh, &params.lens.ior.to_bits()]);
         // The caches hold two entries each and a new glass touches one view and one body,
         // so whenever the glass is cached its view and body are too: asking for them first
@@ -123,7 +129,7 @@ impl Pipeline {
             .cache
             .glass_body
             .run(body_key, "glass body", stats, || {
-                glass::glass_body(&background, params.glass.body)
+                glass::glass_body(&background, params.glass.body, params.lens.shape)
             })?;
         let views = self
             .cache

@@ -628,6 +628,19 @@ mod tests {
         assert_eq!(runs(&mut pipe, &p), (false, true), "frost");
         p.glass.highlights = 0.2;
         assert_eq!(runs(&mut pipe, &p), (false, true), "highlights");
+        // The object is one glass: the view goes through the body the focused light goes
+        // through, so a new shape is a new body and a new glass on the same background.
+        let before = pipe.render(&inputs, &p, &Control::default()).unwrap();
+        p.lens.shape = crate::lens::BodyShape::Block;
+        let r = pipe.render(&inputs, &p, &Control::default()).unwrap();
+        assert!(!r.maps.stats.ran("background") && r.maps.stats.ran("glass body"));
+        let rgb = |r: &RenderOutput| r.glass.as_ref().unwrap().glass.rgb.clone();
+        assert_ne!(
+            rgb(&before),
+            rgb(&r),
+            "a block and a body of revolution look alike"
+        );
+        assert_eq!(runs(&mut pipe, &p), (false, false), "the same shape");
         // A new mask reruns the background.
         let mut mask = (*inputs.mask).clone();
         mask.set(60, 75, 1.0);

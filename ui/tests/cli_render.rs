@@ -494,6 +494,27 @@ fn render_shape_chooses_the_glass_body_and_the_project_keeps_it() {
         &b,
         "the project renders another body",
     );
+    // The object is one glass: what is seen through it goes through the body chosen too.
+    let glass = |shape: &str| {
+        let name = format!("glass_{shape}.exr");
+        let o = run(&[
+            &base[..],
+            &["--glass", "--shape", shape, "-o", s(&out(&name))],
+        ]
+        .concat());
+        assert_eq!(o.code, 0, "{}", o.stderr);
+        io::load_image(&out(&name)).unwrap().0
+    };
+    let (block, turned) = (glass("block"), glass("turned"));
+    let mask = io::load_mask(&mp, Some(block.size())).unwrap();
+    let inside = (0..mask.data.len()).filter(|&i| mask.data[i] >= 1.0);
+    let differ = inside
+        .filter(|&i| block.pixels[i] != turned.pixels[i])
+        .count();
+    assert!(
+        differ * 2 > mask.data.iter().filter(|&&v| v >= 1.0).count(),
+        "the glass seen through the object ignored the body: {differ} pixels differ"
+    );
     assert_fails_cleanly(
         dir.path(),
         &[&base[..], &["--shape", "cylinder", "-o", s(&out("x.exr"))]].concat(),

@@ -128,8 +128,9 @@ pub struct RenderCmd {
     /// Focused mode: the shape of the glass body the light goes through: `auto` (the
     /// default: a block where the silhouette is a box's, else a body of revolution),
     /// `turned` (a body of revolution: a glass, a bottle, a vase) or `block` (the box that
-    /// best matches the silhouette, however loosely the mask was painted). The `body:` line
-    /// says which was used.
+    /// best matches the silhouette, however loosely the mask was painted). With --glass, the
+    /// view through a standing object goes through the same body. The `body:` line says
+    /// which was used.
     #[arg(long, value_parser = ["auto", "turned", "block"])]
     pub shape: Option<String>,
     /// The glass's index of refraction (default 1.5): the focused caustic's and, with

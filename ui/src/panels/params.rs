@@ -18,8 +18,8 @@ const MODE_FOCUSED: &str = "The light the object withholds from its shadow, sent
     base. The light's direction is found from the shadow under the quad; the maps texture it.";
 const MODE_PAPER: &str = "The paper's eq. 1: the phase-symmetry maps warped onto the quad and \
     added with strength α, as published (Gutierrez et al. 2008).";
-const BODY_AUTO: &str = "The shape of the glass the light goes through, told from the \
-    silhouette: a \
+const BODY_AUTO: &str = "The shape of the glass the light goes through (and, with Make it \
+    glass, what is seen through it), told from the silhouette: a \
     block where the mask is a box's outline (flat faces shift the light aside as broad \
     polygons), else a body of revolution (round glass focuses it into cores and crescents).";
 const BODY_TURNED: &str = "A body of revolution whatever the outline: a glass, a bottle, a \
