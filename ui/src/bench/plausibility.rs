@@ -394,10 +394,15 @@ pub fn run(dir: &Path, images: Option<&Path>, true_light: bool) -> Result<()> {
         if let Some(set) = scene_light(r).filter(|_| true_light) {
             let mut p = EditParams::default();
             p.lens.light = Some(set);
-            let (m, img, added, _) = measure(r, &p)?;
+            let (m, img, added, light) = measure(r, &p)?;
+            // How well the true light's straight shadow covers the shadow found, under the
+            // engine's camera, against the fitted light's.
+            let iou = light
+                .find("IoU ")
+                .map_or("", |k| light[k..].split(';').next().unwrap_or(""));
             println!(
                 "| {} | {} | true light | {:.2} | {:.2} | {:.3} | {:.3} | set by hand: \
-                 --light {:.0},{:.0},{:.1} |",
+                 --light {:.0},{:.0},{:.1}, {iou} |",
                 r.tag,
                 r.split,
                 m.concentration,
