@@ -17,6 +17,8 @@ fn s(p: &Path) -> &str {
     p.to_str().unwrap()
 }
 
+/// Display P3's ICC profile. Its header holds the time it was encoded, so a test encodes it
+/// once and compares the bytes written back with those it wrote.
 fn p3_profile() -> Vec<u8> {
     moxcms::ColorProfile::new_display_p3().encode().unwrap()
 }
@@ -81,8 +83,9 @@ fn a_p3_photo_renders_the_same_light_and_keeps_its_profile() {
     let srgb = dir.path().join("srgb.png");
     io::save_image(&srgb, &scene, &sixteen).unwrap();
     let p3 = dir.path().join("p3.png");
+    let profile = p3_profile();
     let meta = Metadata {
-        icc: Some(p3_profile()),
+        icc: Some(profile.clone()),
         ..Metadata::default()
     };
     io::save_image_with_metadata(&p3, &scene, &sixteen, &meta).unwrap();
@@ -110,11 +113,7 @@ fn a_p3_photo_renders_the_same_light_and_keeps_its_profile() {
     let (c, c_info, c_meta) = io::load_image_with_metadata(&out_p3_as_srgb).unwrap();
     assert_eq!(a_meta.icc, None);
     assert_eq!(b_info.colour, ColourSource::Profile);
-    assert_eq!(
-        b_meta.icc,
-        Some(p3_profile()),
-        "the P3 profile written back"
-    );
+    assert_eq!(b_meta.icc, Some(profile), "the P3 profile written back");
     assert_eq!(c_info.colour, ColourSource::Untagged);
     assert_eq!(c_meta.icc, None, "--colour srgb writes no profile");
     // The caustic added the same light: the renders agree in linear light to a few
