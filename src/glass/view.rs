@@ -87,19 +87,11 @@ impl Pose {
         }
     }
 
-    /// [`Pose::body`] made ready for the view: the silhouette's rows give whole-pixel
-    /// widths, a staircase whose steps would show as bands through the glass; and a profile
-    /// interpolated linearly between its samples has a slope, so a normal, constant between
-    /// them: facets. So a body of revolution's profile is taken at UPSAMPLE times its
-    /// samples and smoothed along the height. A block's faces are flat already, and its
-    /// profile unused.
+    /// [`Pose::body`] made ready for the view ([`Body::smoothed`]): a body of revolution's
+    /// profile at UPSAMPLE times its samples, smoothed over 3 of them, so that neither the
+    /// silhouette's staircase nor the profile's facets show as bands through the glass.
     pub fn traced_body(&self, coverage: &Plane) -> Option<Body> {
-        let mut body = self.body(coverage)?;
-        if body.cuboid.is_none() {
-            body.radius = smooth_profile(&upsample(&body.radius, UPSAMPLE), 3.0 * UPSAMPLE as f64);
-            body.axis_x = smooth_profile(&upsample(&body.axis_x, UPSAMPLE), 3.0 * UPSAMPLE as f64);
-        }
-        Some(body)
+        Some(self.body(coverage)?.smoothed(UPSAMPLE, 3.0))
     }
 }
 
@@ -224,53 +216,6 @@ pub fn view_step(covered: usize) -> usize {
 
 /// How many times the body's profile is resampled for the view ([`trace_view`]).
 const UPSAMPLE: usize = 4;
-
-/// A profile at `k` times its samples, linear between them (its ends kept).
-fn upsample(p: &[f64], k: usize) -> Vec<f64> {
-    if p.len() < 2 || k <= 1 {
-        return p.to_vec();
-    }
-    let n = (p.len() - 1) * k + 1;
-    (0..n)
-        .map(|i| {
-            let (j, f) = (i / k, (i % k) as f64 / k as f64);
-            if j + 1 >= p.len() {
-                p[p.len() - 1]
-            } else if p[j] == 0.0 || p[j + 1] == 0.0 {
-                // A height the silhouette leaves empty stays empty to its neighbours' middle.
-                if f < 0.5 {
-                    p[j]
-                } else {
-                    p[j + 1]
-                }
-            } else {
-                p[j] * (1.0 - f) + p[j + 1] * f
-            }
-        })
-        .collect()
-}
-
-/// A Gaussian of σ samples along a profile, its ends clamped; the profile's zeros (heights
-/// the silhouette leaves empty) stay 0.
-fn smooth_profile(p: &[f64], sigma: f64) -> Vec<f64> {
-    let r = (3.0 * sigma).ceil() as i64;
-    let n = p.len() as i64;
-    (0..n)
-        .map(|i| {
-            if p[i as usize] == 0.0 {
-                return 0.0;
-            }
-            let (mut s, mut w) = (0.0, 0.0);
-            for k in -r..=r {
-                let j = (i + k).clamp(0, n - 1) as usize;
-                let g = (-(k * k) as f64 / (2.0 * sigma * sigma)).exp();
-                s += g * p[j];
-                w += g;
-            }
-            s / w
-        })
-        .collect()
-}
 
 #[cfg(test)]
 mod tests {

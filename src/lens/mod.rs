@@ -45,15 +45,31 @@ use serde::{Deserialize, Serialize};
 /// smallest light-direction error there, 11° on average).
 pub const CAMERA_TILT_DEG: f64 = 30.0;
 
-/// The exponent the shaped light is raised to, its energy kept ([`trace::sharpen_cores`]).
-/// The rays are traced through a smooth body of revolution, so the cores they gather are
-/// broader than a real, slightly irregular glass's; raising the light to a power > 1
-/// narrows them without moving them, and without changing the light's sum. 1.25 was chosen
-/// on the tune half of the reference scenes as the exponent that brings the solids'
-/// mean concentration (0.61 at 1) to the traced caustics' own (0.70): 0.69, with r 0.47
-/// (0.48 at 1), offset 0.032 (0.035) and silhouette share 0.093 (0.110). 1.5 and 2 went
-/// past the traced concentration (0.75, 0.84) and lowered r (0.45, 0.40).
-pub const CORE_CONTRAST: f32 = 1.25;
+/// The samples of its own profile a body of revolution's profile is smoothed over before
+/// the light goes through it ([`proxy::Body::smoothed`], at [`PROFILE_UPSAMPLE`] times its
+/// samples). The silhouette's rows give whole-pixel radii, a staircase of one step per row
+/// (about one sample of the profile), and each step refracts its own thin band of light:
+/// the caustic came out as parallel streaks where the traced one is one smooth crescent
+/// (the README's "The profile smoothed" has the figures). Chosen on the tune half of the
+/// reference scenes, against the raw profile (0), whose torus and cube missed the paper
+/// mode's offset (0.056 against 0.053): at 1 every target is met on the tune half's
+/// averages and on 5 of its 8 scenes (4 before): solids 0.71, 0.49, 0.083, 0.111
+/// (concentration, r, offset, silhouette; raw 0.73, 0.54, 0.061, 0.125), torus and cube
+/// 0.72, 0.38, 0.047 (raw 0.72, 0.48, 0.056). 0.5 left the torus and cube's offset at
+/// 0.086; 2 gave 0.74, 0.46, 0.069 and 0.72, 0.44, 0.052, as good on the targets; 1 is the
+/// smallest that merges the rows' steps.
+pub const PROFILE_SMOOTHING: f64 = 1.0;
+
+/// The factor a body of revolution's profile is resampled by before it is smoothed.
+pub const PROFILE_UPSAMPLE: usize = 4;
+
+/// The exponent the shaped light of a body of revolution is raised to, its energy kept
+/// ([`trace::sharpen_cores`]): 1, the light as traced. Through the raw, stepped profile the
+/// cores came out broader than a real glass's, and 1.25 brought the tune solids' mean
+/// concentration (0.61 at 1) to the traced caustics' own (0.70); through the smoothed
+/// profile ([`PROFILE_SMOOTHING`]) the cores are compact already: 0.71 at 1, and 1.1 and
+/// 1.25 raised it to 0.74 and 0.77 while r fell from 0.49 to 0.48 and 0.46.
+pub const CORE_CONTRAST: f32 = 1.0;
 
 /// [`CORE_CONTRAST`] for a block ([`cuboid`]): its faces shift the light of the top face
 /// aside as a broad polygon, with no core for the glow's cut to find, so the light is
@@ -362,7 +378,8 @@ pub struct LensScene {
 /// The body (of the `shape` asked for) and the cast shadow of `mask`'s object in `image`.
 pub fn scene(image: &Image, mask: &Plane, shape: BodyShape) -> Result<LensScene> {
     let body = proxy::Body::for_light(mask, CAMERA_TILT_DEG.to_radians(), shape)
-        .ok_or(Error::EmptyMask)?;
+        .ok_or(Error::EmptyMask)?
+        .smoothed(PROFILE_UPSAMPLE, PROFILE_SMOOTHING);
     // The shadow finder counts only pixels over 0.5 as the object; a mask of fainter
     // coverage, which it refuses, simply has no cast shadow to guide the fit. Memory is
     // the one refusal passed on.

@@ -339,6 +339,21 @@ impl Body {
         }
     }
 
+    /// This body of revolution with its profile taken at `k` times its samples and
+    /// smoothed along the height by a Gaussian of `sigma` of its own samples: the
+    /// silhouette's rows give whole-pixel widths, a staircase whose steps a refraction
+    /// shows (as bands in a view through the body, as parallel streaks in its caustic), and
+    /// a profile linear between samples has a constant normal between them (facets). A
+    /// block is returned as it is (its faces are flat, its profile unused).
+    pub fn smoothed(mut self, k: usize, sigma: f64) -> Body {
+        if self.cuboid.is_none() {
+            let s = sigma * k as f64;
+            self.radius = smooth_profile(&upsample(&self.radius, k), s);
+            self.axis_x = smooth_profile(&upsample(&self.axis_x, k), s);
+        }
+        self
+    }
+
     /// Image point of a floor point (x, depth).
     #[inline]
     pub fn floor_to_image(&self, x: f64, depth: f64) -> [f64; 2] {
@@ -350,6 +365,53 @@ impl Body {
     pub fn image_to_floor(&self, p: [f64; 2]) -> [f64; 2] {
         [p[0], (self.foot[1] - p[1]) / self.sin_t]
     }
+}
+
+/// A profile at `k` times its samples, linear between them (its ends kept).
+fn upsample(p: &[f64], k: usize) -> Vec<f64> {
+    if p.len() < 2 || k <= 1 {
+        return p.to_vec();
+    }
+    let n = (p.len() - 1) * k + 1;
+    (0..n)
+        .map(|i| {
+            let (j, f) = (i / k, (i % k) as f64 / k as f64);
+            if j + 1 >= p.len() {
+                p[p.len() - 1]
+            } else if p[j] == 0.0 || p[j + 1] == 0.0 {
+                // A height the silhouette leaves empty stays empty to its neighbours' middle.
+                if f < 0.5 {
+                    p[j]
+                } else {
+                    p[j + 1]
+                }
+            } else {
+                p[j] * (1.0 - f) + p[j + 1] * f
+            }
+        })
+        .collect()
+}
+
+/// A Gaussian of σ samples along a profile, its ends clamped; the profile's zeros (heights
+/// the silhouette leaves empty) stay 0.
+fn smooth_profile(p: &[f64], sigma: f64) -> Vec<f64> {
+    let r = (3.0 * sigma).ceil() as i64;
+    let n = p.len() as i64;
+    (0..n)
+        .map(|i| {
+            if p[i as usize] == 0.0 {
+                return 0.0;
+            }
+            let (mut s, mut w) = (0.0, 0.0);
+            for k in -r..=r {
+                let j = (i + k).clamp(0, n - 1) as usize;
+                let g = (-(k * k) as f64 / (2.0 * sigma * sigma)).exp();
+                s += g * p[j];
+                w += g;
+            }
+            s / w
+        })
+        .collect()
 }
 
 /// Each row of `mask` that holds any of it (pixels > 0): the row, and the left and right
@@ -446,5 +508,31 @@ mod tests {
     #[test]
     fn the_empty_mask_has_no_body() {
         assert!(Body::from_mask(&Plane::new(10, 10), 0.3).is_none());
+    }
+
+    #[test]
+    fn smoothing_merges_the_silhouettes_steps_and_keeps_its_gaps() {
+        let mut b = Body::from_mask(&disc(200, 200, 100.0, 100.0, 50.0), 0.0).unwrap();
+        // A staircase of 4-sample steps, and one height the silhouette leaves empty.
+        let n = b.radius.len();
+        b.radius = (0..n).map(|i| 20.0 + 4.0 * (i / 4) as f64).collect();
+        b.radius[n / 2] = 0.0;
+        let raw_step = 4.0;
+        let s = b.clone().smoothed(4, 1.0);
+        assert_eq!(s.radius.len(), (n - 1) * 4 + 1);
+        assert_eq!(s.axis_x.len(), s.radius.len());
+        assert_eq!(s.height, b.height);
+        // The gap stays empty, and it is the only part that does.
+        assert_eq!(s.radius[(n / 2) * 4], 0.0);
+        let steps: Vec<f64> = s.radius[..n]
+            .windows(2)
+            .filter(|w| w[0] > 0.0 && w[1] > 0.0)
+            .map(|w| (w[1] - w[0]).abs())
+            .collect();
+        let largest = steps.iter().cloned().fold(0.0, f64::max);
+        assert!(largest < raw_step / 8.0, "largest step {largest}");
+        // The identity at k = 1 and a vanishing σ.
+        let same = b.clone().smoothed(1, 1e-6);
+        assert_eq!(same.radius, b.radius);
     }
 }
