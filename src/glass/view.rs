@@ -88,10 +88,14 @@ impl Pose {
     }
 
     /// [`Pose::body`] made ready for the view ([`Body::smoothed`]): a body of revolution's
-    /// profile at UPSAMPLE times its samples, smoothed over 3 of them, so that neither the
-    /// silhouette's staircase nor the profile's facets show as bands through the glass.
+    /// profile resampled as the focused light's is ([`crate::lens::PROFILE_UPSAMPLE`]) and
+    /// smoothed over 3 of its samples, so that neither the silhouette's staircase nor the
+    /// profile's facets show as bands through the glass.
     pub fn traced_body(&self, coverage: &Plane) -> Option<Body> {
-        Some(self.body(coverage)?.smoothed(UPSAMPLE, 3.0))
+        Some(
+            self.body(coverage)?
+                .smoothed(crate::lens::PROFILE_UPSAMPLE, 3.0),
+        )
     }
 }
 
@@ -213,9 +217,6 @@ pub const MAX_VIEW_RAYS: usize = 1 << 16;
 pub fn view_step(covered: usize) -> usize {
     ((covered as f64 / MAX_VIEW_RAYS as f64).sqrt().ceil() as usize).max(1)
 }
-
-/// How many times the body's profile is resampled for the view ([`trace_view`]).
-const UPSAMPLE: usize = 4;
 
 #[cfg(test)]
 mod tests {

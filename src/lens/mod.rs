@@ -60,7 +60,8 @@ pub const CAMERA_TILT_DEG: f64 = 30.0;
 /// smallest that merges the rows' steps.
 pub const PROFILE_SMOOTHING: f64 = 1.0;
 
-/// The factor a body of revolution's profile is resampled by before it is smoothed.
+/// The factor a body of revolution's profile is resampled by before it is smoothed, for the
+/// focused light and for the glass's view through the same body.
 pub const PROFILE_UPSAMPLE: usize = 4;
 
 /// The exponent the shaped light of a body of revolution is raised to, its energy kept
