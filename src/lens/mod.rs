@@ -7,9 +7,10 @@
 //! near its base. This module models exactly what that needs and no more:
 //!
 //! 1. [`proxy`]: a glass body of revolution from the mask (one radius per image row about a
-//!    vertical axis), standing on the floor at the mask's lowest point; or, where the
-//!    silhouette is a box's hexagon, a block ([`cuboid`]), whose flat faces shift the light
-//!    aside as broad polygons instead of focusing it;
+//!    vertical axis), standing on the floor at the mask's lowest point; a sphere where the
+//!    silhouette is a disc; or, where the silhouette is a box's hexagon, a block
+//!    ([`cuboid`]), whose flat faces shift the light aside as broad polygons instead of
+//!    focusing it;
 //! 2. [`shadow`]: the visible shadow (the cast shadow [`crate::shadow`] finds, else the dark
 //!    part of the quad) and the light it withholds (lit floor against shadowed floor, so the
 //!    strength reads as transmittance at any exposure);
@@ -142,10 +143,11 @@ pub struct LensParams {
 #[serde(rename_all = "lowercase")]
 pub enum BodyShape {
     /// A block where the silhouette is a box's ([`cuboid::BoxFit::is_block`]), else a body of
-    /// revolution.
+    /// revolution (a sphere where the silhouette is a disc, [`proxy::Body::sphere`]).
     #[default]
     Auto,
-    /// A body of revolution whatever the silhouette (a glass, a bottle, a vase).
+    /// A body of revolution whatever the silhouette (a glass, a bottle, a vase; a sphere where
+    /// the silhouette is a disc).
     Turned,
     /// The box that best matches the silhouette, however loosely (a block whose mask was
     /// painted roughly, or whose outline is broken).
@@ -317,6 +319,8 @@ pub struct FocusedLight {
     /// flat faces shift the light without focusing it, so all of it is the caustic, and
     /// none is glow to suppress.
     pub block: Option<cuboid::Cuboid>,
+    /// The radius of the sphere the light went through, where the silhouette is a disc.
+    pub sphere: Option<f64>,
     pub warnings: Vec<String>,
 }
 
@@ -345,7 +349,10 @@ impl FocusedLight {
                 2.0 * c.half[1],
                 c.height
             ),
-            None => "a body of revolution".to_string(),
+            None => match self.sphere {
+                Some(r) => format!("a sphere of radius {r:.0} px"),
+                None => "a body of revolution".to_string(),
+            },
         }
     }
 
@@ -457,6 +464,7 @@ pub fn gather_in(
         footprint_area: traced.footprint_area,
         light: fit,
         block: body.cuboid,
+        sphere: body.sphere,
         warnings,
     })
 }

@@ -7,7 +7,8 @@
 //! row's centre. Heights are image rows divided by cos(tilt) (an orthographic camera tilted
 //! down by `tilt`); the foot of the axis lies `r_bottom · sin(tilt)` above the mask's lowest
 //! row, because the lowest silhouette point is the front of the base's ellipse. A block's
-//! silhouette gets a box instead ([`Body::for_light`], [`super::cuboid`]).
+//! silhouette gets a box instead ([`Body::for_light`], [`super::cuboid`]), and a disc's a
+//! sphere ([`Body::sphere`]).
 
 use super::cuboid::{self, Cuboid};
 use super::BodyShape;
@@ -15,6 +16,12 @@ use crate::raster::Plane;
 
 /// The number of radius samples along the height.
 const PROFILE_SAMPLES: usize = 128;
+
+/// The overlap of a mask with the disc of its area and centroid above which it is a
+/// sphere's ([`Body::sphere`]). A drawn or rendered sphere's silhouette overlaps it by
+/// 0.99–1 (0.998 for the references' spheres, seen in perspective); the next roundest
+/// references, the cubes, by 0.89, eggs by 0.77.
+const SPHERE_OVERLAP: f64 = 0.95;
 
 /// The feet and the heights [`Body::fitted`] tries, each.
 const FIT_STEPS: usize = 24;
@@ -42,6 +49,8 @@ pub struct Body {
     /// surface is then the box's, and its profile that of the box's circumscribed cylinder
     /// (which sizes the tracing's ray sheet).
     pub cuboid: Option<Cuboid>,
+    /// The radius of a sphere, where the silhouette is a disc ([`Body::sphere`]).
+    pub sphere: Option<f64>,
 }
 
 impl Body {
@@ -98,13 +107,91 @@ impl Body {
             cos_t,
             sin_t,
             cuboid: None,
+            sphere: None,
+        })
+    }
+
+    /// The sphere whose silhouette `mask` is, where it is a disc: it overlaps the disc of
+    /// its own area and centroid by [`SPHERE_OVERLAP`] or more. A sphere shows as a disc
+    /// from any tilt, but [`Body::from_mask`], taking each row for the slice centred on
+    /// it, makes of it a spheroid about 1/cos(tilt) as tall as wide, whose caustic is a
+    /// curved splash of cusps where a sphere's is one compact spot: a silhouette's rows
+    /// are the slices' outlines, and where the profile slopes, an outline lies off its
+    /// slice's centre. The sphere's foot lies under the disc's centre by its radius times
+    /// cos(tilt), hidden behind its lower edge.
+    pub fn sphere(mask: &Plane, tilt: f64) -> Option<Body> {
+        let w = mask.width;
+        let (mut area, mut sx, mut sy) = (0.0f64, 0.0f64, 0.0f64);
+        for (k, &v) in mask.data.iter().enumerate() {
+            if v > 0.0 {
+                area += 1.0;
+                sx += (k % w) as f64 + 0.5;
+                sy += (k / w) as f64 + 0.5;
+            }
+        }
+        if area < 16.0 {
+            return None;
+        }
+        let (cx, cy, rad) = (sx / area, sy / area, (area / std::f64::consts::PI).sqrt());
+        let inside = |x: usize, y: usize| {
+            let (dx, dy) = (x as f64 + 0.5 - cx, y as f64 + 0.5 - cy);
+            dx * dx + dy * dy < rad * rad
+        };
+        // The disc's cells outside the mask; the mask's inside it are the area less the
+        // mask's outside it, counted with them.
+        let (mut disc_only, mut mask_only) = (0.0f64, 0.0f64);
+        let (x0, x1) = (
+            (cx - rad).floor().max(0.0) as usize,
+            (cx + rad).ceil() as usize,
+        );
+        let (y0, y1) = (
+            (cy - rad).floor().max(0.0) as usize,
+            (cy + rad).ceil() as usize,
+        );
+        for y in y0..y1.min(mask.height) {
+            for x in x0..x1.min(w) {
+                if inside(x, y) && mask.data[y * w + x] <= 0.0 {
+                    disc_only += 1.0;
+                }
+            }
+        }
+        for (k, &v) in mask.data.iter().enumerate() {
+            if v > 0.0 && !inside(k % w, k / w) {
+                mask_only += 1.0;
+            }
+        }
+        let both = area - mask_only;
+        if both / (area + disc_only) < SPHERE_OVERLAP {
+            return None;
+        }
+        let height = 2.0 * rad;
+        let radius: Vec<f64> = (0..PROFILE_SAMPLES)
+            .map(|i| {
+                let z = height * i as f64 / (PROFILE_SAMPLES - 1) as f64;
+                (rad * rad - (z - rad) * (z - rad)).max(0.0).sqrt()
+            })
+            .collect();
+        let axis_x = vec![cx; PROFILE_SAMPLES];
+        let (max_radius, bounds) = extent(&radius, &axis_x, height)?;
+        Some(Body {
+            radius,
+            axis_x,
+            height,
+            max_radius,
+            bounds,
+            foot: [cx, cy + rad * tilt.cos()],
+            cos_t: tilt.cos(),
+            sin_t: tilt.sin(),
+            cuboid: None,
+            sphere: Some(rad),
         })
     }
 
     /// The body of `mask` for the focused light, of the `shape` asked for: under
     /// [`BodyShape::Auto`] the box whose silhouette it is, where one matches
-    /// ([`cuboid::fit`], [`cuboid::BoxFit::is_block`]), else the body of revolution of
-    /// [`Body::from_mask`].
+    /// ([`cuboid::fit`], [`cuboid::BoxFit::is_block`]); else (and under
+    /// [`BodyShape::Turned`]) the sphere where it is a disc ([`Body::sphere`]), else the body
+    /// of revolution of [`Body::from_mask`].
     pub fn for_light(mask: &Plane, tilt: f64, shape: BodyShape) -> Option<Body> {
         let block = match shape {
             BodyShape::Turned => None,
@@ -117,7 +204,7 @@ impl Body {
             ..
         }) = block
         else {
-            return Body::from_mask(mask, tilt);
+            return Body::sphere(mask, tilt).or_else(|| Body::from_mask(mask, tilt));
         };
         let r = cub.circumradius();
         Some(Body {
@@ -130,6 +217,7 @@ impl Body {
             cos_t: tilt.cos(),
             sin_t: tilt.sin(),
             cuboid: Some(cub),
+            sphere: None,
         })
     }
 
@@ -456,6 +544,7 @@ fn extent(radius: &[f64], axis_x: &[f64], height: f64) -> Option<(f64, [[f64; 3]
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::lens::BodyShape;
 
     fn disc(w: usize, h: usize, cx: f64, cy: f64, r: f64) -> Plane {
         Plane::from_fn(w, h, |x, y| {
@@ -503,6 +592,58 @@ mod tests {
         assert!((60.0..=120.0).contains(&fit.height), "{}", fit.height);
         assert!((fit.max_radius - 50.0).abs() < 2.0, "{}", fit.max_radius);
         assert!(fit.radius[fit.radius.len() / 2] > 45.0);
+    }
+
+    #[test]
+    fn a_disc_is_a_sphere_whose_foot_hides_behind_its_lower_edge_and_an_ellipse_is_not() {
+        let t = 30f64.to_radians();
+        let mask = disc(200, 200, 100.0, 90.0, 50.0);
+        let b = Body::for_light(&mask, t, BodyShape::Auto).unwrap();
+        assert_eq!(
+            b.sphere.map(|r| (r - 50.0).abs() < 0.5),
+            Some(true),
+            "{:?}",
+            b.sphere
+        );
+        assert!((b.height - 100.0).abs() < 1.0, "height {}", b.height);
+        assert!((b.foot[0] - 100.0).abs() < 0.2, "{:?}", b.foot);
+        assert!(
+            (b.foot[1] - (90.0 + 50.0 * t.cos())).abs() < 0.5,
+            "{:?}",
+            b.foot
+        );
+        // Its surface is a sphere's: the centre 50 px above the floor, every side 50 px off.
+        assert!(b.sdf([100.0, 0.0, 50.0]) < -49.0);
+        for p in [[150.0, 0.0, 50.0], [100.0, 50.0, 50.0], [100.0, 0.0, 100.0]] {
+            assert!(b.sdf(p).abs() < 1.0, "{p:?}: {}", b.sdf(p));
+        }
+        let diag = 50.0 / 2f64.sqrt();
+        let n = b.normal([100.0 + diag, 0.0, 50.0 + diag]);
+        assert!((n[0] - 0.5f64.sqrt()).abs() < 0.03 && (n[2] - 0.5f64.sqrt()).abs() < 0.03);
+        // The row-per-slice body of the same disc is the taller spheroid.
+        assert!(Body::from_mask(&mask, t).unwrap().height > 104.0);
+        // Turned takes the sphere too (it is a body of revolution); a disc with a bite out
+        // of it, and an egg's ellipse, are not spheres.
+        assert!(Body::for_light(&mask, t, BodyShape::Turned)
+            .unwrap()
+            .sphere
+            .is_some());
+        let bitten = Plane::from_fn(200, 200, |x, y| {
+            let v = mask.get(x, y);
+            if x > 130 && y < 80 {
+                0.0
+            } else {
+                v
+            }
+        });
+        assert!(Body::sphere(&bitten, t).is_none());
+        let egg = Plane::from_fn(200, 200, |x, y| {
+            let (dx, dy) = (x as f64 + 0.5 - 100.0, y as f64 + 0.5 - 100.0);
+            ((dx / 45.0).powi(2) + (dy / 58.0).powi(2) < 1.0) as u8 as f32
+        });
+        assert!(Body::sphere(&egg, t).is_none());
+        let b = Body::for_light(&egg, t, BodyShape::Auto).unwrap();
+        assert!(b.sphere.is_none() && b.cuboid.is_none());
     }
 
     #[test]

@@ -126,8 +126,9 @@ pub struct RenderCmd {
     #[arg(long, value_name = "D,E[,DIST]", allow_hyphen_values = true)]
     pub light: Option<String>,
     /// Focused mode: the shape of the glass body the light goes through: `auto` (the
-    /// default: a block where the silhouette is a box's, else a body of revolution),
-    /// `turned` (a body of revolution: a glass, a bottle, a vase) or `block` (the box that
+    /// default: a block where the silhouette is a box's, else a body of revolution, a
+    /// sphere where it is a disc), `turned` (a body of revolution: a glass, a bottle, a
+    /// vase; a sphere where the silhouette is a disc) or `block` (the box that
     /// best matches the silhouette, however loosely the mask was painted). With --glass, the
     /// view through a standing object goes through the same body. The `body:` line says
     /// which was used.

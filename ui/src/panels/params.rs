@@ -21,9 +21,10 @@ const MODE_PAPER: &str = "The paper's eq. 1: the phase-symmetry maps warped onto
 const BODY_AUTO: &str = "The shape of the glass the light goes through (and, with Make it \
     glass, what is seen through it), told from the silhouette: a \
     block where the mask is a box's outline (flat faces shift the light aside as broad \
-    polygons), else a body of revolution (round glass focuses it into cores and crescents).";
+    polygons), else a body of revolution (round glass focuses it into cores and crescents; \
+    a sphere where the mask is a disc).";
 const BODY_TURNED: &str = "A body of revolution whatever the outline: a glass, a bottle, a \
-    bowl, a vase, a sphere.";
+    bowl, a vase; a sphere where the mask is a disc.";
 const BODY_BLOCK: &str = "A block: the box that best matches the outline, however loosely the \
     mask was painted (a cube, a slab, a glass brick).";
 const MAP2: &str = "Eq. 3 adds up to two maps; the paper pairs a focused map with a detailed \
