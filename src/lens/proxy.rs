@@ -96,6 +96,20 @@ impl Body {
                 axis_x[i] = (a + b) / 2.0;
             }
         }
+        Body::revolution(radius, axis_x, height, [x_bottom, foot_y], tilt, None)
+    }
+
+    /// The body of revolution of a profile (`radius` and `axis_x` at evenly spaced
+    /// heights up to `height`) standing on `foot`, seen by the camera tilted by `tilt`;
+    /// `None` for a profile of no width.
+    fn revolution(
+        radius: Vec<f64>,
+        axis_x: Vec<f64>,
+        height: f64,
+        foot: [f64; 2],
+        tilt: f64,
+        sphere: Option<f64>,
+    ) -> Option<Body> {
         let (max_radius, bounds) = extent(&radius, &axis_x, height)?;
         Some(Body {
             radius,
@@ -103,11 +117,11 @@ impl Body {
             height,
             max_radius,
             bounds,
-            foot: [x_bottom, foot_y],
-            cos_t,
-            sin_t,
+            foot,
+            cos_t: tilt.cos(),
+            sin_t: tilt.sin(),
             cuboid: None,
-            sphere: None,
+            sphere,
         })
     }
 
@@ -172,19 +186,8 @@ impl Body {
             })
             .collect();
         let axis_x = vec![cx; PROFILE_SAMPLES];
-        let (max_radius, bounds) = extent(&radius, &axis_x, height)?;
-        Some(Body {
-            radius,
-            axis_x,
-            height,
-            max_radius,
-            bounds,
-            foot: [cx, cy + rad * tilt.cos()],
-            cos_t: tilt.cos(),
-            sin_t: tilt.sin(),
-            cuboid: None,
-            sphere: Some(rad),
-        })
+        let foot = [cx, cy + rad * tilt.cos()];
+        Body::revolution(radius, axis_x, height, foot, tilt, Some(rad))
     }
 
     /// The body of `mask` for the focused light, of the `shape` asked for: under
