@@ -521,3 +521,25 @@ fn render_shape_chooses_the_glass_body_and_the_project_keeps_it() {
         &["--shape", "turned"],
     );
 }
+
+#[test]
+fn render_takes_a_discs_silhouette_for_a_sphere_and_a_block_when_asked() {
+    // The committed held-out sphere: its mask is a disc 82 px across its radius.
+    let refs = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/references");
+    let scene = |f: &str| refs.join(format!("sphere_az-50_el45_plain_{f}"));
+    let quad = std::fs::read_to_string(scene("quad.txt")).unwrap();
+    let quad = quad.lines().next().unwrap().trim().to_string();
+    let (ip, mp) = (scene("opaque.exr"), scene("mask.png"));
+    let dir = tempfile::tempdir().unwrap();
+    let base = ["render", s(&ip), "--mask", s(&mp), "--quad", &quad];
+    for (shape, body) in [
+        ("auto", "body: a sphere of radius 82 px"),
+        ("turned", "body: a sphere of radius 82 px"),
+        ("block", "body: a block"),
+    ] {
+        let out = dir.path().join(format!("{shape}.exr"));
+        let o = run(&[&base[..], &["--shape", shape, "-o", s(&out)]].concat());
+        assert_eq!(o.code, 0, "{}", o.stderr);
+        assert!(o.stdout.contains(body), "--shape {shape}: {}", o.stdout);
+    }
+}
