@@ -447,14 +447,20 @@ fn render_light_sets_the_light_by_hand_and_the_project_keeps_it() {
     }
 }
 
+/// A committed reference scene's opaque photo, mask and quad (its first line, as
+/// `--quad` takes it).
+fn reference(tag: &str) -> (std::path::PathBuf, std::path::PathBuf, String) {
+    let refs = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/references");
+    let scene = |f: &str| refs.join(format!("{tag}_{f}"));
+    let quad = std::fs::read_to_string(scene("quad.txt")).unwrap();
+    let quad = quad.lines().next().unwrap().trim().to_string();
+    (scene("opaque.exr"), scene("mask.png"), quad)
+}
+
 #[test]
 fn render_shape_chooses_the_glass_body_and_the_project_keeps_it() {
     // The committed reference cube: its silhouette is a box's.
-    let refs = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/references");
-    let scene = |f: &str| refs.join(format!("cube_az-120_el45_checker_{f}"));
-    let quad = std::fs::read_to_string(scene("quad.txt")).unwrap();
-    let quad = quad.lines().next().unwrap().trim().to_string();
-    let (ip, mp) = (scene("opaque.exr"), scene("mask.png"));
+    let (ip, mp, quad) = reference("cube_az-120_el45_checker");
     let dir = tempfile::tempdir().unwrap();
     let out = |n: &str| dir.path().join(n);
     let base = ["render", s(&ip), "--mask", s(&mp), "--quad", &quad];
@@ -524,12 +530,8 @@ fn render_shape_chooses_the_glass_body_and_the_project_keeps_it() {
 
 #[test]
 fn render_takes_a_discs_silhouette_for_a_sphere_and_a_block_when_asked() {
-    // The committed held-out sphere: its mask is a disc 82 px across its radius.
-    let refs = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/references");
-    let scene = |f: &str| refs.join(format!("sphere_az-50_el45_plain_{f}"));
-    let quad = std::fs::read_to_string(scene("quad.txt")).unwrap();
-    let quad = quad.lines().next().unwrap().trim().to_string();
-    let (ip, mp) = (scene("opaque.exr"), scene("mask.png"));
+    // The committed held-out sphere: its mask is a disc of radius 82 px.
+    let (ip, mp, quad) = reference("sphere_az-50_el45_plain");
     let dir = tempfile::tempdir().unwrap();
     let base = ["render", s(&ip), "--mask", s(&mp), "--quad", &quad];
     for (shape, body) in [
