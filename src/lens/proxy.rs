@@ -151,30 +151,29 @@ impl Body {
             let (dx, dy) = (x as f64 + 0.5 - cx, y as f64 + 0.5 - cy);
             dx * dx + dy * dy < rad * rad
         };
-        // The disc's cells outside the mask; the mask's inside it are the area less the
-        // mask's outside it, counted with them.
-        let (mut disc_only, mut mask_only) = (0.0f64, 0.0f64);
+        // Over the disc's box: its cells in the mask and its cells outside it. The union is
+        // the mask's area and the disc's cells outside it.
+        let (mut both, mut disc_only) = (0.0f64, 0.0f64);
         let (x0, x1) = (
             (cx - rad).floor().max(0.0) as usize,
-            (cx + rad).ceil() as usize,
+            ((cx + rad).ceil() as usize).min(w),
         );
         let (y0, y1) = (
             (cy - rad).floor().max(0.0) as usize,
-            (cy + rad).ceil() as usize,
+            ((cy + rad).ceil() as usize).min(mask.height),
         );
-        for y in y0..y1.min(mask.height) {
-            for x in x0..x1.min(w) {
-                if inside(x, y) && mask.data[y * w + x] <= 0.0 {
-                    disc_only += 1.0;
+        for y in y0..y1 {
+            for x in x0..x1 {
+                if inside(x, y) {
+                    let v = mask.data[y * w + x];
+                    if v > 0.0 {
+                        both += 1.0;
+                    } else if v <= 0.0 {
+                        disc_only += 1.0;
+                    }
                 }
             }
         }
-        for (k, &v) in mask.data.iter().enumerate() {
-            if v > 0.0 && !inside(k % w, k / w) {
-                mask_only += 1.0;
-            }
-        }
-        let both = area - mask_only;
         if both / (area + disc_only) < SPHERE_OVERLAP {
             return None;
         }
@@ -547,7 +546,6 @@ fn extent(radius: &[f64], axis_x: &[f64], height: f64) -> Option<(f64, [[f64; 3]
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::lens::BodyShape;
 
     fn disc(w: usize, h: usize, cx: f64, cy: f64, r: f64) -> Plane {
         Plane::from_fn(w, h, |x, y| {
