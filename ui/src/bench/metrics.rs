@@ -107,6 +107,34 @@ pub fn edge_share(light: &Plane, shadow: &Plane) -> f64 {
 /// was a strip along the horizon (0.37) and two whose caustics do hug their bases (0.23).
 pub const EDGE_FLAG: f64 = 0.5;
 
+/// Whether `shadow` reaches the object's base by `render_reference.py`'s rule (this
+/// repository's copy, which takes the shadow that does): some of it lies within the ellipse
+/// round the mask's lowest row, at its mean column, as wide either way as the mask is tall
+/// and two thirds as high. A shadow that does not is something else taken for it: the
+/// original script took the largest dark floor region anywhere, and for a light on the
+/// camera's side that was the far floor, dimmed by the light's distance, along the horizon;
+/// such a scene's quad and figures measure nothing. An empty mask or shadow does not reach.
+pub fn shadow_reaches_base(mask: &Plane, shadow: &Plane) -> bool {
+    let w = mask.width;
+    let (mut n, mut sx, mut y0, mut y1) = (0usize, 0.0f64, usize::MAX, 0usize);
+    for (k, &v) in mask.data.iter().enumerate() {
+        if v > 0.5 {
+            n += 1;
+            sx += (k % w) as f64;
+            y0 = y0.min(k / w);
+            y1 = y1.max(k / w);
+        }
+    }
+    if n == 0 {
+        return false;
+    }
+    let (cx, reach) = (sx / n as f64, (y1 - y0) as f64);
+    shadow.data.iter().enumerate().any(|(k, &v)| {
+        let (x, y) = ((k % w) as f64, (k / w) as f64);
+        v > 0.5 && (x - cx).hypot((y - y1 as f64) * 1.5) < reach
+    })
+}
+
 /// The caustic `C` of the definitions: blurred, less its median in the shadow, floored.
 pub fn traced_caustic(caustic: &Plane, shadow: &Plane) -> Plane {
     let g = gaussian(caustic, 1.5);
@@ -345,6 +373,30 @@ mod tests {
         corner.set(0, 0, 1.0);
         assert_eq!(edge_share(&corner, &Plane::filled(40, 40, 1.0)), 1.0);
         assert_eq!(edge_share(&Plane::new(40, 40), &s), 0.0);
+    }
+
+    #[test]
+    fn a_shadow_along_the_horizon_does_not_reach_the_objects_base() {
+        // A disc 40 px tall whose lowest row is y = 100, on a 200 × 160 image.
+        let mask = Plane::from_fn(200, 160, |x, y| {
+            ((x as f64 - 100.0).hypot(y as f64 - 80.0) <= 20.0) as u8 as f32
+        });
+        let band = |y0: usize, y1: usize, x0: usize, x1: usize| {
+            Plane::from_fn(200, 160, |x, y| {
+                (y >= y0 && y < y1 && x >= x0 && x < x1) as u8 as f32
+            })
+        };
+        // Beside the base, to its right: it reaches.
+        assert!(shadow_reaches_base(&mask, &band(90, 110, 115, 180)));
+        // A strip along the top of the image, 60 rows above the base: it does not.
+        assert!(!shadow_reaches_base(&mask, &band(10, 40, 0, 200)));
+        // The ellipse's edge: 39 px to the right of the base's column reaches, 41 does not;
+        // 25 rows below the base is 37.5 of the ellipse's 40, 27 rows 40.5.
+        assert!(shadow_reaches_base(&mask, &band(100, 101, 139, 140)));
+        assert!(!shadow_reaches_base(&mask, &band(100, 101, 141, 142)));
+        assert!(shadow_reaches_base(&mask, &band(125, 126, 100, 101)));
+        assert!(!shadow_reaches_base(&mask, &band(127, 128, 100, 101)));
+        assert!(!shadow_reaches_base(&Plane::new(200, 160), &band(90, 110, 115, 180)));
     }
 
     #[test]

@@ -354,6 +354,7 @@ pub fn run(dir: &Path, images: Option<&Path>, true_light: bool) -> Result<()> {
     > = Default::default();
     let mut pass: std::collections::BTreeMap<String, (usize, usize)> = Default::default();
     let mut flagged: Vec<(String, f64)> = Vec::new();
+    let mut astray: Vec<String> = Vec::new();
     for r in &refs {
         let mut renders = Vec::new();
         let mut by_mode = Vec::new();
@@ -361,9 +362,23 @@ pub fn run(dir: &Path, images: Option<&Path>, true_light: bool) -> Result<()> {
         if edge > EDGE_FLAG {
             flagged.push((r.tag.clone(), edge));
         }
+        // A shadow away from the base is not the object's: the scene's rows are printed
+        // but not counted.
+        let counted = shadow_reaches_base(&r.mask, &r.shadow);
+        if !counted {
+            astray.push(r.tag.clone());
+        }
         println!(
-            "| {} | {} | traced | {:.2} | 1 | 0 | {:.3} | on the shadow's edge: {edge:.2} |",
-            r.tag, r.split, traced.concentration, traced.silhouette
+            "| {} | {} | traced | {:.2} | 1 | 0 | {:.3} | on the shadow's edge: {edge:.2}{} |",
+            r.tag,
+            r.split,
+            traced.concentration,
+            traced.silhouette,
+            if counted {
+                ""
+            } else {
+                "; its shadow does not reach the base: not counted"
+            }
         );
         let group = if is_revolution(&r.shape) {
             "revolution"
@@ -371,6 +386,9 @@ pub fn run(dir: &Path, images: Option<&Path>, true_light: bool) -> Result<()> {
             "complex"
         };
         let mut add = |mode: &'static str, m: &Measures| {
+            if !counted {
+                return;
+            }
             let e = sums.entry((r.split.clone(), group, mode)).or_default();
             e.0.concentration += m.concentration;
             e.0.r += m.r;
@@ -427,9 +445,11 @@ pub fn run(dir: &Path, images: Option<&Path>, true_light: bool) -> Result<()> {
                 && focused.r >= paper.r - 1e-9
                 && focused.offset <= paper.offset + 1e-9
         };
-        let e = pass.entry(r.split.clone()).or_default();
-        e.0 += ok as usize;
-        e.1 += 1;
+        if counted {
+            let e = pass.entry(r.split.clone()).or_default();
+            e.0 += ok as usize;
+            e.1 += 1;
+        }
         if let Some(d) = images {
             write_pictures(d, r, &renders)?;
         }
@@ -455,6 +475,14 @@ pub fn run(dir: &Path, images: Option<&Path>, true_light: bool) -> Result<()> {
              its edge: the glass's own shadow spills over it, and this scene's r and offset \
              measure that edge, not a caustic",
             100.0 * e
+        );
+    }
+    for tag in &astray {
+        println!(
+            "\n{tag}: its shadow mask does not reach the object's base (taken from elsewhere: \
+             the far floor, dimmed by the light's distance, by the original script's rule), so \
+             its quad and its figures measure nothing and are not counted: render it with \
+             assets/references/render_reference.py"
         );
     }
     Ok(())
