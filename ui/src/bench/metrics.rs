@@ -396,7 +396,10 @@ mod tests {
         assert!(!shadow_reaches_base(&mask, &band(100, 101, 141, 142)));
         assert!(shadow_reaches_base(&mask, &band(125, 126, 100, 101)));
         assert!(!shadow_reaches_base(&mask, &band(127, 128, 100, 101)));
-        assert!(!shadow_reaches_base(&Plane::new(200, 160), &band(90, 110, 115, 180)));
+        assert!(!shadow_reaches_base(
+            &Plane::new(200, 160),
+            &band(90, 110, 115, 180)
+        ));
     }
 
     #[test]
