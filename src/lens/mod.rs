@@ -11,9 +11,10 @@
 //!    silhouette is a disc; or, where the silhouette is a box's hexagon, a block
 //!    ([`cuboid`]), whose flat faces shift the light aside as broad polygons instead of
 //!    focusing it;
-//! 2. [`shadow`]: the visible shadow (the cast shadow [`crate::shadow`] finds, else the dark
-//!    part of the quad) and the light it withholds (lit floor against shadowed floor, so the
-//!    strength reads as transmittance at any exposure);
+//! 2. [`shadow`]: the visible shadow (the cast shadow [`crate::shadow`] finds, less any
+//!    part of it that never reaches the quad; else the dark part of the quad) and the
+//!    light it withholds (lit floor against shadowed floor, so the strength reads as
+//!    transmittance at any exposure);
 //! 3. [`light`]: the light's azimuth, elevation and distance (parallel, or a lamp a few
 //!    object heights away), chosen so the body's straight shadow covers that shadow
 //!    (intersection over union on a coarse raster), or set by the artist

@@ -1,7 +1,8 @@
 //! The visible shadow inside the quad and the light the object withholds from it.
 //!
 //! Where [`crate::shadow::find_shadow`] found the object's cast shadow (grown from the base
-//! with the floor's chromaticity), that region is the shadow, over the whole raster. Else
+//! with the floor's chromaticity), that region is the shadow, over the whole raster, less
+//! any part of it that does not reach the artist's quad ([`keep_reaching`]). Else
 //! the artist's quad lies over the shadow at the object's base, so the shadow is what is
 //! markedly darker inside the quad than the floor around it: cells under
 //! [`SHADOW_RATIO`] of the lit floor's median luminance, the lit floor being a ring just
@@ -20,6 +21,13 @@ pub const SHADOW_RATIO: f64 = 0.45;
 pub const GRID_SIDE: usize = 112;
 /// The ring of lit floor: the quad grown about its centroid by this factor, less the quad.
 const RING_GROWTH: f64 = 1.35;
+/// The share of the cast shadow found that, once its parts out of the quad's reach are
+/// dropped ([`keep_reaching`]), says the shadow finder took in something else, so its
+/// direction is not the shadow's and the light's fit searches all round. The references'
+/// dropped parts are crumbs of at most 16 cells (1.3 % of the torus's region); a dark
+/// far floor beside a bottle's shoulder, taken in with its shadow, was 1102 of 3313 (33 %)
+/// and pulled the direction found 135° round.
+const ASTRAY_SHARE: f64 = 0.1;
 
 /// A coarse raster over the quad and the object.
 #[derive(Clone, Debug)]
@@ -75,6 +83,49 @@ pub fn inside_quad(q: &Quad, p: [f64; 2]) -> bool {
         }
     }
     true
+}
+
+/// Clears the parts of `cells` (4-connected on a `width`-wide raster) that have no cell in
+/// `in_quad`, and returns how many cells it cleared. The artist's quad lies over the shadow
+/// at the object's base, so a region the shadow finder grew that never reaches it is not
+/// that shadow: a dark wall or far floor beside the object's top, seeded where it touches
+/// the object. The shadow split by the object into two sides keeps both where both reach
+/// the quad, as each does when the quad is drawn over the visible shadow.
+pub fn keep_reaching(cells: &mut [bool], in_quad: &[bool], width: usize) -> usize {
+    let n = cells.len();
+    let height = n / width.max(1);
+    let mut seen = vec![false; n];
+    let mut part = Vec::new();
+    let mut cleared = 0;
+    for start in 0..n {
+        if !cells[start] || seen[start] {
+            continue;
+        }
+        // One part: flood it, noting whether any of it lies in the quad.
+        part.clear();
+        seen[start] = true;
+        part.push(start);
+        let mut reaches = false;
+        let mut k = 0;
+        while k < part.len() {
+            let c = part[k];
+            k += 1;
+            reaches |= in_quad[c];
+            for j in crate::raster::neighbours4(c, width, height) {
+                if cells[j] && !seen[j] {
+                    seen[j] = true;
+                    part.push(j);
+                }
+            }
+        }
+        if !reaches {
+            for &c in &part {
+                cells[c] = false;
+            }
+            cleared += part.len();
+        }
+    }
+    cleared
 }
 
 fn median(v: &mut [f64]) -> Option<f64> {
@@ -156,6 +207,8 @@ pub fn estimate(
         .map(|k| lum[k])
         .collect();
     let lit = median(&mut lit).unwrap_or(0.0);
+    // Whether the cast shadow found reached out of the quad into something else.
+    let mut astray = false;
     let shadow: Vec<bool> = match found {
         Some(f) => {
             let mut cells = vec![false; n];
@@ -168,6 +221,9 @@ pub fn estimate(
                     }
                 }
             }
+            let area = cells.iter().filter(|v| **v).count();
+            let cleared = keep_reaching(&mut cells, &in_quad, width);
+            astray = cleared as f64 > ASTRAY_SHARE * area as f64;
             // The cast shadow was looked for everywhere, so the fit compares everywhere.
             in_quad.iter_mut().for_each(|v| *v = true);
             cells
@@ -207,9 +263,66 @@ pub fn estimate(
         shadow,
         object,
         in_quad,
-        direction_deg: found.map(|f| f.direction_deg),
+        direction_deg: found.map(|f| f.direction_deg).filter(|_| !astray),
         lit,
         withheld,
         warning,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::keep_reaching;
+
+    /// A 12 × 8 raster from rows of '#' (cells) and '.', and the quad as rows of 'q'.
+    fn raster(rows: &[&str]) -> Vec<bool> {
+        rows.iter()
+            .flat_map(|r| r.chars().map(|c| c == '#' || c == 'q'))
+            .collect()
+    }
+
+    #[test]
+    fn the_parts_of_the_shadow_found_that_never_reach_the_quad_are_dropped() {
+        let mut cells = raster(&[
+            "##..........",
+            "##..........",
+            "............",
+            "......###...",
+            "......####..",
+            ".##...#####.",
+            ".##......##.",
+            "............",
+        ]);
+        let quad = raster(&[
+            "............",
+            "............",
+            "............",
+            "............",
+            ".........qqq",
+            ".........qqq",
+            ".........qqq",
+            "............",
+        ]);
+        let before = cells.clone();
+        // The top-left block (4 cells) and the lower-left one (4) never reach the quad;
+        // the part at the right, which does, is kept whole, its cells outside the quad too.
+        assert_eq!(keep_reaching(&mut cells, &quad, 12), 8);
+        for (k, (&b, &a)) in before.iter().zip(&cells).enumerate() {
+            let (x, y) = (k % 12, k / 12);
+            assert_eq!(a, b && x >= 6, "({x}, {y})");
+        }
+        // Touching diagonally is not reaching: 4-connected parts only.
+        let mut corner = raster(&[
+            "............",
+            "............",
+            "............",
+            "........#...",
+            "............",
+            "............",
+            "............",
+            "............",
+        ]);
+        assert_eq!(keep_reaching(&mut corner, &quad, 12), 1);
+        assert!(!corner.iter().any(|v| *v));
+    }
 }
