@@ -233,3 +233,80 @@ fn bad_input_is_an_error_not_a_panic() {
         .unwrap()
         .is_err());
 }
+
+/// `scene` with the floor in the box `[x0, x1) × [y0, y1)` darkened to `darkness` of its
+/// light, as a shadow is (a dim far floor, a dark wall beside the object), the ball's own
+/// pixels left alone; the box's floor pixels.
+fn darken(scene: &mut ShadowScene, [x0, x1, y0, y1]: [usize; 4], darkness: f32) -> Vec<bool> {
+    let w = scene.image.width;
+    let mut patch = vec![false; w * scene.image.height];
+    for y in y0..y1 {
+        for x in x0..x1 {
+            if scene.mask.get(x, y) > 0.5 {
+                continue;
+            }
+            let k = y * w + x;
+            patch[k] = true;
+            let p = &mut scene.image.pixels[k];
+            for c in &mut p[..3] {
+                *c *= darkness;
+            }
+        }
+    }
+    patch
+}
+
+#[test]
+fn a_dark_patch_beside_the_object_on_its_shadows_side_is_not_taken_in() {
+    // A ball (centre 320, 200, radius 60) whose shadow runs left and a little down from its
+    // base; a dark patch beside its left flank, above the shadow and apart from it, a third
+    // of the shadow's size: the dim far floor a tall object's flank touches.
+    let (w, h) = (640, 480);
+    let mut scene = shadow_scene(w, h, 320.0, 200.0, 60.0, 200.0, 200.0, 70.0, 0.3, 0.2);
+    let patch = darken(&mut scene, [150, 262, 172, 212], 0.3);
+    let est = run(&scene).expect("the shadow is found");
+    let err = angle_diff(est.direction_deg, 200.0);
+    let taken = patch
+        .iter()
+        .enumerate()
+        .filter(|(k, p)| **p && est.mask.contains(k % w, k / w))
+        .count();
+    let n = patch.iter().filter(|p| **p).count();
+    eprintln!(
+        "direction {:.1} (error {err:.1}°), patch taken {taken} of {n}, IoU {:.3}",
+        est.direction_deg,
+        iou(&scene, &est, w, h)
+    );
+    assert!(err <= 10.0, "direction found {}", est.direction_deg);
+    assert!(taken * 20 < n, "{taken} of the patch's {n} pixels taken in");
+    assert!(iou(&scene, &est, w, h) >= 0.7);
+}
+
+#[test]
+fn a_shadow_the_object_splits_keeps_both_its_flanks() {
+    // The shadow runs straight away from the camera, behind the ball, and is wider than
+    // it (170 px for a ball 120 across) but too short to emerge above it: the ball splits it
+    // into two slivers, one on each side. Both are the shadow.
+    let (w, h) = (640, 480);
+    let scene = shadow_scene(w, h, 320.0, 200.0, 60.0, 90.0, 110.0, 170.0, 0.3, 0.2);
+    let est = run(&scene).expect("the shadow is found");
+    let side = |left: bool| {
+        scene
+            .shadow
+            .iter()
+            .enumerate()
+            .filter(|(k, s)| **s && ((k % w) < 320) == left)
+            .filter(|(k, _)| est.mask.contains(k % w, k / w))
+            .count() as f64
+            / scene
+                .shadow
+                .iter()
+                .enumerate()
+                .filter(|(k, s)| **s && ((k % w) < 320) == left)
+                .count()
+                .max(1) as f64
+    };
+    let (l, r) = (side(true), side(false));
+    eprintln!("left flank {l:.2} found, right flank {r:.2}");
+    assert!(l >= 0.6 && r >= 0.6, "left {l:.2}, right {r:.2}");
+}

@@ -20,7 +20,10 @@
 //!    behind it; what touches the top of the object in the image lies behind it.
 //! 3. **It is one connected region grown from there** ([`region`]): hysteresis region
 //!    growing, a strict ratio for seeds and a looser one for growth (penumbrae), so dark
-//!    texture or another object's shadow that does not touch the base is left out.
+//!    texture or another object's shadow that does not touch the base is left out. A
+//!    second region of comparable weight is kept only on the object's other side (the two
+//!    flanks of a shadow the object splits); one on the same side as the main region is
+//!    something else the object touches (a dim far floor beside a bottle's shoulder).
 //! 4. **Its extent gives the light's direction** ([`direction`]): from the base to the
 //!    region's centroid, refined by its principal axis when the region is elongated; the
 //!    light comes from the opposite side. The elevation follows from the shadow's length

@@ -38,7 +38,8 @@ pub fn grow(
     let top = oy0 + 2 * (oy1 - oy0 + 1) / 5;
     let mut darkest = f32::INFINITY;
     let mut label: Vec<u32> = try_buffer(w * h, 0)?;
-    let mut sizes: Vec<(usize, f64)> = Vec::new();
+    // Per component: cells, darkness-weighted area, sum of the cells' columns.
+    let mut sizes: Vec<(usize, f64, f64)> = Vec::new();
     let mut queue = VecDeque::new();
     for (y0, y1) in [(top, h), (0, top)] {
         if !sizes.is_empty() {
@@ -60,10 +61,11 @@ pub fn grow(
                 let id = sizes.len() as u32 + 1;
                 label[i] = id;
                 queue.push_back(i);
-                let (mut n, mut dark) = (0usize, 0.0f64);
+                let (mut n, mut dark, mut sx) = (0usize, 0.0f64, 0.0f64);
                 while let Some(c) = queue.pop_front() {
                     n += 1;
                     dark += (1.0 - floor.ratio[c].clamp(0.0, 1.0)) as f64;
+                    sx += (c % w) as f64 + 0.5;
                     for j in crate::raster::neighbours4(c, w, h) {
                         if label[j] == 0 && can_grow(j) {
                             label[j] = id;
@@ -71,7 +73,7 @@ pub fn grow(
                         }
                     }
                 }
-                sizes.push((n, dark));
+                sizes.push((n, dark, sx));
             }
         }
     }
@@ -84,10 +86,19 @@ pub fn grow(
             },
         }));
     }
-    // The main component by darkness-weighted area; others of comparable weight (a shadow
-    // the object splits in two where it runs behind it) are kept with it.
-    let best = sizes.iter().map(|s| s.1).fold(0.0f64, f64::max);
-    let keep: Vec<bool> = sizes.iter().map(|s| s.1 >= 0.25 * best).collect();
+    // The main component by darkness-weighted area; others of comparable weight on the
+    // object's other side (a shadow the object splits in two where it runs behind it
+    // flanks it) are kept with it. One on the main's own side is something else that
+    // touches the object: on a bottle lit from behind, the dim far floor beside its
+    // shoulder, a third of the shadow's size, which turned the direction found 135°.
+    let main = (0..sizes.len())
+        .max_by(|&a, &b| sizes[a].1.total_cmp(&sizes[b].1))
+        .unwrap_or(0);
+    let best = sizes[main].1;
+    let side = |k: usize| (sizes[k].2 / sizes[k].0 as f64 - object.centroid[0]).signum();
+    let keep: Vec<bool> = (0..sizes.len())
+        .map(|k| k == main || (sizes[k].1 >= 0.25 * best && side(k) != side(main)))
+        .collect();
     let mut cells = try_buffer(w * h, false)?;
     let (mut area, mut rsum) = (0usize, 0.0f64);
     for (i, &l) in label.iter().enumerate() {
