@@ -24,9 +24,10 @@ const RING_GROWTH: f64 = 1.35;
 /// The share of the cast shadow found that, once its parts out of the quad's reach are
 /// dropped ([`keep_reaching`]), says the shadow finder took in something else, so its
 /// direction is not the shadow's and the light's fit searches all round. The references'
-/// dropped parts are crumbs of at most 16 cells (1.3 % of the torus's region); a dark
-/// far floor beside a bottle's shoulder, taken in with its shadow, was 1102 of 3313 (33 %)
-/// and pulled the direction found 135° round.
+/// dropped parts are crumbs of at most 16 cells (1.3 % of the torus's region). The dim far
+/// floor beside a bottle's shoulder that the shadow finder once kept with the bottle's
+/// shadow (it keeps such a region no longer, [`crate::shadow::region`]) was 1102 of 3313
+/// cells (33 %), and the light fitted to both came out 135° round.
 const ASTRAY_SHARE: f64 = 0.1;
 
 /// A coarse raster over the quad and the object.

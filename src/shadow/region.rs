@@ -90,7 +90,7 @@ pub fn grow(
     // object's other side (a shadow the object splits in two where it runs behind it
     // flanks it) are kept with it. One on the main's own side is something else that
     // touches the object: on a bottle lit from behind, the dim far floor beside its
-    // shoulder, a third of the shadow's size, which turned the direction found 135°.
+    // shoulder, half the shadow's size, which turned the direction found from 204° to 152°.
     let main = (0..sizes.len())
         .max_by(|&a, &b| sizes[a].1.total_cmp(&sizes[b].1))
         .unwrap_or(0);

@@ -102,9 +102,11 @@ pub fn edge_share(light: &Plane, shadow: &Plane) -> f64 {
 }
 
 /// The traced caustics' [`edge_share`] past which a scene is flagged as measuring its
-/// shadow's edge. Of the 26 scenes rendered for this work, one passes it (a sphere lit from
-/// the camera's side, 0.69: its caustic falls behind it); the next are a torus whose quad
-/// was a strip along the horizon (0.37) and two whose caustics do hug their bases (0.23).
+/// shadow's edge. Of the scenes rendered for this work up to 2026-12-24, two pass it: a
+/// sphere lit from the camera's side (0.69: its caustic falls behind it) and a torus whose
+/// visible shadow is a sliver beside its base (0.60); the next are a bowl whose shadow
+/// hides mostly behind it (0.42), another sphere lit from the camera's side (0.40) and a
+/// torus whose quad was a strip along the horizon (0.37).
 pub const EDGE_FLAG: f64 = 0.5;
 
 /// Whether `shadow` reaches the object's base by `render_reference.py`'s rule (this
