@@ -466,17 +466,23 @@ fn gpu_composite_over_the_pasted_glass_is_the_engines_glass_export() {
     };
     gpu.set_patches(&rs.queue, &image, std::slice::from_ref(&patch), 7);
     let out = render(&mut gpu, ShaderMode::Composite);
+    // Relative where the export exceeds 1: the disc, taken for a glass sphere, focuses the
+    // light it withholds into a spot some 80 times the floor's brightness (57 at its
+    // peak), where the f32 homography's sub-pixel shift alone moves a sample by 1e-4.
     let mut worst = 0.0f32;
     let mut changed = 0;
     for (i, (a, b)) in out.iter().zip(&r.image.pixels).enumerate() {
         for c in 0..3 {
-            worst = worst.max((a[c] - b[c]).abs());
+            worst = worst.max((a[c] - b[c]).abs() / b[c].abs().max(1.0));
         }
         changed += (mask.data[i] >= 1.0 && (b[0] - image.pixels[i][0]).abs() > 0.02) as usize;
     }
-    eprintln!("glass: largest |GPU − export| = {worst:.2e}, {changed} object pixels changed");
+    eprintln!(
+        "glass: largest |GPU − export| / max(1, export) = {worst:.2e}, {changed} object pixels \
+         changed"
+    );
     assert!(changed > 500, "the glass changed the object ({changed} px)");
-    assert!(worst <= TOLERANCE, "largest difference {worst}");
+    assert!(worst <= TOLERANCE, "largest (relative) difference {worst}");
     // The patch taken away: the photo again, bit for bit.
     gpu.set_patches(&rs.queue, &image, &[], 0);
     let out = render(&mut gpu, ShaderMode::Original);
