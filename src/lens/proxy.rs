@@ -151,8 +151,9 @@ impl Body {
             let (dx, dy) = (x as f64 + 0.5 - cx, y as f64 + 0.5 - cy);
             dx * dx + dy * dy < rad * rad
         };
-        // Over the disc's box: its cells in the mask and its cells outside it. The union is
-        // the mask's area and the disc's cells outside it.
+        // Over the disc's box: its cells in the mask and its cells outside it (a NaN cell,
+        // counted in neither the area nor here, is in neither). The union is the mask's
+        // area and the disc's cells outside it.
         let (mut both, mut disc_only) = (0.0f64, 0.0f64);
         let (x0, x1) = (
             (cx - rad).floor().max(0.0) as usize,
